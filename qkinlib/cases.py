@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import cost as observables
-from .cost import Cost, Term
+from .cost import Cost, PositionTerm, Term
 from .encoding import Axis, Grid
 from .kinematics import gravity_torques, manipulability, planar_jacobian
 from .problem import CONTACT_ROUNDING, Case, PlanarArm, Verification, arm_clearance  # noqa: F401
@@ -68,7 +68,7 @@ def _position_term(case_arms: Sequence[PlanarArm], grid: Grid, targets: np.ndarr
         p = np.stack([arm.end_effector(grid, values) for arm in case_arms], axis=-2)
         return np.sum(observables.position_error(p, targets), axis=-1)
 
-    return Term("position", 1.0, position)
+    return PositionTerm("position", 1.0, position, targets=targets)
 
 
 def one_dof(

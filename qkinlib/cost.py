@@ -32,6 +32,8 @@ __all__ = [
     "energy_cost",
     "collision_cost",
     "Term",
+    "PositionTerm",
+    "OrientationTerm",
     "Cost",
 ]
 
@@ -141,6 +143,41 @@ class Term:
                 f"cost term {self.name!r} must return shape {values.shape[:-1]}, got {out.shape}"
             )
         return out
+
+
+@dataclass(frozen=True)
+class PositionTerm(Term):
+    """A squared end-effector distance to ``targets`` (m^2), declared as such by its type.
+
+    Code that exploits the structure of a position cost (closed-form marked-set counts,
+    compiled oracles) recognises it by this type and reads the targets from the term
+    itself, never from the term's name; a plain :class:`Term` named ``"position"`` is
+    an ordinary user function.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = PositionTerm("position", 1.0, lambda v: v[..., 0] ** 2, targets=np.zeros((1, 2)))
+    >>> t.targets.shape
+    (1, 2)
+    """
+
+    targets: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "targets", array(self.targets, "targets", unit="m"))
+
+
+@dataclass(frozen=True)
+class OrientationTerm(Term):
+    """A squared SO(3) geodesic distance to a target rotation (rad^2), declared by its type.
+
+    Examples
+    --------
+    >>> OrientationTerm("orientation", 0.5, lambda v: v[..., 0] * 0.0).weight
+    0.5
+    """
 
 
 @dataclass(frozen=True)
