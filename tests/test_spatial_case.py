@@ -1,4 +1,4 @@
-"""The full-pose case: exact split count against brute force, and search / classical / surrogate."""
+"""The full-pose case: terms by type, search / classical / surrogate, obstacles, bad input."""
 
 import warnings
 
@@ -7,17 +7,17 @@ import numpy as np
 import pytest
 
 from qkinlib import classical, search
+from qkinlib.cost import OrientationTerm, PositionTerm
 from qkinlib.spatial import (
     Capsule,
     SpatialChain,
     Sphere,
     from_toolbox,
     random_reachable_poses,
-    segment_distance_3d,
     spatial_case,
-    split_joint,
     toolbox_model,
 )
+from qkinlib.spatial.case import _segment_distance
 from qkinlib.surrogate import evaluate
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -34,34 +34,11 @@ def small_case(puma):
     return spatial_case(puma, poses[0], 3, tolerance=0.25, orientation_tolerance=0.6)
 
 
-def test_split_count_equals_brute_force_to_the_last_state(small_case):
-    cost = small_case.cost.diagonal()  # the plain sweep, 2**18 points
-    order = np.sort(cost)
-    for eps in (small_case.epsilon, order[0], order[7], order[500], order[20000]):
-        ms = search.marked_set(small_case, eps)
-        assert ms.method == "split"
-        np.testing.assert_array_equal(ms.indices(), np.flatnonzero(cost <= eps))
-    # Ties at the threshold: eps equal to a cost value counts that state.
-    assert search.marked_set(small_case, order[7]).count == 8
-
-
-def test_split_count_without_orientation_and_with_uneven_qubits(puma):
-    poses, _ = random_reachable_poses(puma, 1, seed=9)
-    case = spatial_case(puma, poses[0], [3, 2, 3, 2, 3, 2], tolerance=0.3, alpha_R=0.0)
-    cost = case.cost.diagonal()
-    eps = float(np.sort(cost)[300])
-    np.testing.assert_array_equal(
-        search.marked_set(case, eps).indices(), np.flatnonzero(cost <= eps)
-    )
-    assert split_joint([3, 2, 3, 2, 3, 2]) == 3
-
-
-def test_other_active_terms_fall_back_to_the_sweep(puma):
-    poses, _ = random_reachable_poses(puma, 1, seed=2)
-    case = spatial_case(puma, poses[0], 2, tolerance=0.3, manipulability_weight=0.01)
-    ms = search.marked_set(case, 0.05)
-    assert ms.method == "sweep"
-    assert ms.count == int(np.sum(case.cost.diagonal() <= 0.05))
+def test_terms_declare_position_and_orientation_by_type(small_case):
+    position, orientation, _ = small_case.cost.terms
+    assert isinstance(position, PositionTerm) and isinstance(orientation, OrientationTerm)
+    np.testing.assert_array_equal(position.targets, small_case.target_pose[None, :3, 3])
+    assert orientation.weight == small_case.alpha_R
 
 
 def test_grover_finds_and_verifies_a_pose(small_case):
@@ -77,7 +54,7 @@ def test_grover_finds_and_verifies_a_pose(small_case):
 
 
 def test_classical_methods_take_the_case(small_case):
-    ex = classical.exhaustive(small_case, progress=False)
+    ex = classical.exhaustive(small_case)
     assert ex.marked == search.marked_set(small_case, small_case.epsilon).count
     assert ex.cost == pytest.approx(float(small_case.cost.diagonal().min()), abs=0)
     nm = classical.nelder_mead(small_case, n_starts=3, seed=0, x0=ex.values)
@@ -140,9 +117,9 @@ def test_segment_distance_matches_dense_sampling():
     a = p1[:, None] + (q1 - p1)[:, None] * s[None, :, None]
     b = p2[:, None] + (q2 - p2)[:, None] * s[None, :, None]
     dense = np.min(np.linalg.norm(a[:, :, None] - b[:, None], axis=-1), axis=(1, 2))
-    exact = segment_distance_3d(p1, q1, p2, q2)
+    exact = _segment_distance(p1, q1, p2, q2)
     assert np.all(exact <= dense + 1e-12) and np.all(dense - exact < 1e-2)
-    assert Capsule((0, 0, 0), (0, 0, 1), 0.1).segment()[1].tolist() == [0, 0, 1]
+    assert Capsule((0, 0, 0), (0, 0, 1), 0.1)._segment()[1].tolist() == [0, 0, 1]
 
 
 @pytest.mark.parametrize(

@@ -1,4 +1,4 @@
-"""Spatial chains against the Robotics Toolbox: poses, Jacobians, manipulability to 1e-10."""
+"""Spatial chains against the Robotics Toolbox: poses, Jacobians, manipulability to 1e-14."""
 
 import warnings
 
@@ -10,7 +10,7 @@ rtb = pytest.importorskip("roboticstoolbox")
 
 from qkinlib.spatial import SpatialChain, from_toolbox, toolbox_model  # noqa: E402
 
-TOL = 1e-10
+TOL = 1e-14  # a few ulps of the arm's reach
 CONFIGS = 25
 
 
@@ -52,14 +52,11 @@ def test_random_dh_robots_with_offsets_flips_prismatic_base_and_tool():
     rng = np.random.default_rng(11)
     for modified in (False, True):
         for trial in range(3):
-            links, cls = (
-                [],
+            links = []
+            cls = (
                 (rtb.RevoluteMDH, rtb.PrismaticMDH)
                 if modified
-                else (
-                    rtb.RevoluteDH,
-                    rtb.PrismaticDH,
-                ),
+                else (rtb.RevoluteDH, rtb.PrismaticDH)
             )
             for j in range(6):
                 a, d, alpha, off = rng.uniform(-0.5, 0.5, 4)

@@ -1,58 +1,108 @@
-"""Spatial serial chains: forward kinematics, geometric Jacobian and manipulability.
+"""Spatial serial chains: SE(3) forward kinematics, Jacobian, manipulability, Toolbox models.
 
-Every chain is reduced to one canonical form, a product of constant transforms and
-one elementary joint transform per joint:
-
-    T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 E_2(s_2 q_2 + o_2) ... E_n(s_n q_n + o_n) C_n,
-
-with ``E_j`` a rotation (``"Rx"``, ``"Ry"``, ``"Rz"``, rad) or translation (``"tx"``,
-``"ty"``, ``"tz"``, m) about or along a local axis, ``s_j = +1`` or ``-1`` (a flipped
-joint) and ``o_j`` its offset; ``C_0`` holds the base, ``C_n`` the tool. Standard DH
-(``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` per link), modified DH
-(``Rx(alpha) Tx(a) Rz(theta) Tz(d)``) and elementary-transform sequences all map onto
-it (:meth:`SpatialChain.from_dh`, :meth:`SpatialChain.from_ets`), as do the Robotics
-Toolbox's models (:func:`qkinlib.spatial.from_toolbox`). Joint limits ``qlim`` become
-the bounds of the grid axes (:meth:`SpatialChain.grid`).
-
-Forward kinematics is vectorized over a batch: one pass over the joints, each a few
-element-wise operations on all configurations at once (``qkinlib.spatial.frames``).
+Every chain is ``T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 ... E_n(s_n q_n + o_n) C_n``: constant
+transforms ``C_j`` (m) and one elementary joint transform ``E_j`` per joint (``"Rx"``,
+``"Ry"``, ``"Rz"`` in rad; ``"tx"``, ``"ty"``, ``"tz"`` in m), sign ``s_j = +-1`` and offset
+``o_j``. Standard DH (``Rz(theta) Tz(d) Tx(a) Rx(alpha)``), modified DH
+(``Rx(alpha) Tx(a) Rz(theta) Tz(d)``), elementary-transform sequences and Robotics Toolbox
+models map onto it. A batch of frames is held component-major, ``(3, 4, m)``, and every
+operation is element-wise in a fixed order, so a configuration's pose does not depend on
+the batch it is computed in, to the last bit (the exact counters rely on this).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..encoding import Axis, Grid
-from ..validation import array, frozen, generator, integer
-from . import frames as fr
-from .dh import dh_transforms
+from ..validation import array, boolean, frozen, integer
 
-__all__ = ["SpatialChain"]
-
-TWO_PI = 2.0 * np.pi
-_JOINT_KINDS = fr.ROTATIONS + fr.TRANSLATIONS
+_ROTATIONS, _TRANSLATIONS = ("Rx", "Ry", "Rz"), ("tx", "ty", "tz")
+_KINDS = _ROTATIONS + _TRANSLATIONS
+_PLANE = ((1, 2), (2, 0), (0, 1))  # the columns a rotation about x, y, z turns into each other
+_ORTHONORMAL_TOL = 1e-6  # |R^T R - I|, |det R - 1| allowed in a given pose (9-digit rounding)
 
 
-def _check_qlim(qlim, kinds: Sequence[str]) -> np.ndarray:
-    n = len(kinds)
-    if qlim is None:
-        if any(k in fr.TRANSLATIONS for k in kinds):
-            raise ValueError(
-                "qlim must be given (shape (2, n), m) for a chain with prismatic joints"
-            )
-        return np.array([[-np.pi] * n, [np.pi] * n])
-    q = array(qlim, "qlim", shape=(2, n))
-    bad = np.flatnonzero(~(q[0] < q[1]))
-    if bad.size:
-        j = int(bad[0])
+def _axis(kind: str) -> int:
+    return "xyz".index(kind[1])
+
+
+def _elementary(kind: str, value: float) -> np.ndarray:
+    T = np.eye(4)
+    if kind in _TRANSLATIONS:
+        T[_axis(kind), 3] = value
+        return T
+    c, s = np.cos(value), np.sin(value)
+    i, j = _PLANE[_axis(kind)]
+    T[i, i], T[i, j], T[j, i], T[j, j] = c, -s, s, c
+    return T
+
+
+def _check_pose(value, name: str) -> np.ndarray:
+    """A 4x4 homogeneous transform (or spatialmath ``SE3``) in SE(3), else ``ValueError``."""
+    if hasattr(value, "A") and not isinstance(value, np.ndarray):
+        value = value.A
+    T = array(value, name, shape=(4, 4), unit="m")
+    R = T[:3, :3]
+    err, det = float(np.max(np.abs(R.T @ R - np.eye(3)))), float(np.linalg.det(R))
+    if not np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0]):
+        raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {T[3].tolist()}")
+    if err > _ORTHONORMAL_TOL or abs(det - 1.0) > _ORTHONORMAL_TOL:
         raise ValueError(
-            f"qlim must have low < high for every joint; joint {j + 1} has "
-            f"low={q[0, j]}, high={q[1, j]}"
+            f"the rotation of {name} must be a rotation matrix (R^T R = I to "
+            f"{_ORTHONORMAL_TOL:g}, det R = +1); got max |R^T R - I| = {err:.3g}, det {det:.6g}"
         )
-    return q
+    return T
+
+
+def _times_constant(F: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """``F @ C`` for frames ``(3, 4, m)``; zero entries skipped, unit entries not multiplied."""
+    out = np.empty_like(F)
+    for j in range(4):
+        acc = F[:, 3, :].copy() if j == 3 else None
+        for k in range(3):
+            c = float(C[k, j])
+            if c != 0.0:
+                term = F[:, k, :] if c == 1.0 else F[:, k, :] * c
+                acc = term.copy() if acc is None else acc + term
+        out[:, j, :] = 0.0 if acc is None else acc
+    return out
+
+
+def _apply_joint(F: np.ndarray, kind: str, value: np.ndarray) -> np.ndarray:
+    """``F @ E(value)`` for frames ``(3, 4, m)`` and joint values ``(m,)``."""
+    out = F.copy()
+    if kind in _TRANSLATIONS:
+        out[:, 3, :] = F[:, 3, :] + F[:, _axis(kind), :] * value
+        return out
+    c, s = np.cos(value), np.sin(value)
+    i, j = _PLANE[_axis(kind)]
+    out[:, i, :] = F[:, i, :] * c + F[:, j, :] * s
+    out[:, j, :] = F[:, j, :] * c - F[:, i, :] * s
+    return out
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.stack(
+        [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    )
+
+
+def _trace_against(R: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """``tr(R_t^T R)`` for rotations ``(3, 3, m)`` and one ``R_t (3, 3)``, element-wise."""
+    total = np.zeros(R.shape[2])
+    for i in range(3):
+        for j in range(3):
+            if target[i, j] != 0.0:
+                total = total + R[i, j] * float(target[i, j])
+    return total
+
+
+def _geodesic(trace: np.ndarray) -> np.ndarray:
+    """The SO(3) geodesic ``arccos((tr - 1) / 2)`` (rad) of a trace, rounding clipped."""
+    return np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,163 +112,136 @@ class SpatialChain:
     Parameters
     ----------
     constants : ndarray, shape (n + 1, 4, 4)
-        ``C_0, ..., C_n`` (homogeneous transforms, m).
+        ``C_0, ..., C_n`` (m).
     kinds : tuple of str
         Joint transform of each joint, ``"Rx"`` ... ``"tz"``.
     signs, offsets : ndarray, shape (n,)
         ``s_j`` (+1 or -1) and ``o_j`` (rad or m).
-    qlim : ndarray, shape (2, n)
-        Lower and upper joint limits (rad or m), ``low < high``.
+    qlim : ndarray, shape (2, n), or None
+        Joint limits (rad or m), ``low < high``; ``None``: ``[-pi, pi]`` (revolute only).
     name : str
-        A label (the robot's name).
+        A label.
+
+    Examples
+    --------
+    >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0), ("Rz", "q"), ("tx", 1.0)])
+    >>> arm.fkine([0.0, np.pi / 2])[:3, 3].round(12), arm.jacob0([0.0, 0.0]).shape
+    (array([1., 1., 0.]), (6, 2))
     """
 
     constants: np.ndarray
     kinds: tuple[str, ...]
     signs: np.ndarray
     offsets: np.ndarray
-    qlim: np.ndarray
+    qlim: np.ndarray | None
     name: str = "chain"
 
     def __post_init__(self) -> None:
         n = len(self.kinds)
-        if n < 1 or any(k not in _JOINT_KINDS for k in self.kinds):
-            raise ValueError(f"kinds must be 1 or more of {_JOINT_KINDS}, got {self.kinds!r}")
+        if n < 1 or any(k not in _KINDS for k in self.kinds):
+            raise ValueError(f"kinds must be 1 or more of {_KINDS}, got {self.kinds!r}")
         for field, shape in (("constants", (n + 1, 4, 4)), ("signs", (n,)), ("offsets", (n,))):
             object.__setattr__(self, field, frozen(array(getattr(self, field), field, shape=shape)))
         if not np.all(np.abs(self.signs) == 1.0):
             raise ValueError(f"signs must be +1 or -1, got {self.signs.tolist()}")
-        object.__setattr__(self, "qlim", frozen(_check_qlim(self.qlim, self.kinds)))
+        if self.qlim is None:
+            if any(k in _TRANSLATIONS for k in self.kinds):
+                raise ValueError("qlim must be given (shape (2, n), m) for prismatic joints")
+            q = np.array([[-np.pi] * n, [np.pi] * n])
+        else:
+            q = array(self.qlim, "qlim", shape=(2, n))
+            bad = np.flatnonzero(~(q[0] < q[1]))
+            if bad.size:
+                j = int(bad[0])
+                raise ValueError(
+                    f"qlim must have low < high for every joint; joint {j + 1} has "
+                    f"low={q[0, j]}, high={q[1, j]}"
+                )
+        object.__setattr__(self, "qlim", frozen(q))
 
     def __repr__(self) -> str:
         joints = " ".join(("-" if s < 0 else "") + k for k, s in zip(self.kinds, self.signs))
         return f"SpatialChain({self.name!r}, {self.n} joints: {joints})"
 
-    # ------------------------------------------------------------------ building
-
     @classmethod
     def from_ets(cls, transforms, *, qlim=None, name: str = "ets") -> SpatialChain:
-        """A chain from a sequence of elementary transforms.
+        """A chain from elementary transforms, base to tool.
 
-        Parameters
-        ----------
-        transforms : sequence
-            Items in order from base to tool: ``(kind, value)`` with ``kind`` one of
-            ``"Rx", "Ry", "Rz", "tx", "ty", "tz"`` and ``value`` a constant (rad or m),
-            ``"q"`` (a joint) or ``"-q"`` (a flipped joint); ``(kind, "q", offset)``
-            for a joint with an offset; or a 4x4 homogeneous matrix (a constant).
-        qlim : array_like, shape (2, n), optional
-            Joint limits; default ``[-pi, pi]`` for revolute joints.
-        name : str
-            Label.
+        ``transforms`` holds ``(kind, value)`` (``kind`` in ``"Rx"`` ... ``"tz"``, ``value``
+        a constant in rad or m, ``"q"`` a joint, ``"-q"`` a flipped joint),
+        ``(kind, "q", offset)`` or 4x4 matrices (constants); ``qlim (2, n)`` as the class.
 
         Examples
         --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0), ("Rz", "q"), ("tx", 1.0)])
-        >>> arm.fkine([[0.0, np.pi / 2]])[0, :3, 3].round(12)
-        array([1., 1., 0.])
+        >>> SpatialChain.from_ets([("Rz", "q"), ("tz", 0.5)]).fkine([0.0])[:3, 3]
+        array([0. , 0. , 0.5])
         """
         constants, kinds, signs, offsets = [np.eye(4)], [], [], []
         for i, item in enumerate(transforms):
-            if isinstance(item, np.ndarray) or (
-                hasattr(item, "A") and not isinstance(item, (tuple, list))
-            ):
-                constants[-1] = constants[-1] @ fr.check_pose(item, f"transforms[{i}]")
+            if not isinstance(item, (tuple, list)):
+                constants[-1] = constants[-1] @ _check_pose(item, f"transforms[{i}]")
                 continue
-            if not isinstance(item, (tuple, list)) or len(item) not in (2, 3):
+            if len(item) not in (2, 3) or item[0] not in _KINDS:
                 raise ValueError(
-                    f"transforms[{i}] must be (kind, value), (kind, 'q', offset) or a 4x4 "
-                    f"matrix, got {item!r}"
+                    f"transforms[{i}] must be (kind, value) or (kind, 'q', offset) with kind "
+                    f"one of {_KINDS}, or a 4x4 matrix; got {item!r}"
                 )
-            kind, value = item[0], item[1]
-            if kind not in _JOINT_KINDS:
-                raise ValueError(
-                    f"transforms[{i}]: kind must be one of {_JOINT_KINDS}, got {kind!r}"
-                )
-            if isinstance(value, str):
-                if value not in ("q", "-q"):
-                    raise ValueError(f"transforms[{i}]: a joint is 'q' or '-q', got {value!r}")
-                kinds.append(kind)
-                signs.append(-1.0 if value == "-q" else 1.0)
+            if isinstance(item[1], str):
+                if item[1] not in ("q", "-q"):
+                    raise ValueError(f"transforms[{i}]: a joint is 'q' or '-q', got {item[1]!r}")
+                kinds.append(item[0])
+                signs.append(-1.0 if item[1] == "-q" else 1.0)
                 offsets.append(float(item[2]) if len(item) == 3 else 0.0)
                 constants.append(np.eye(4))
             else:
-                constants[-1] = constants[-1] @ fr.elementary(kind, float(value))
+                constants[-1] = constants[-1] @ _elementary(item[0], float(item[1]))
         if not kinds:
             raise ValueError("transforms must contain at least one joint ('q')")
         return cls(np.array(constants), tuple(kinds), signs, offsets, qlim, name)
 
     @classmethod
     def from_dh(
-        cls,
-        dh,
-        *,
-        modified: bool = False,
-        prismatic=None,
-        flip=None,
-        qlim=None,
-        base=None,
-        tool=None,
+        cls, dh, *, modified=False, prismatic=None, flip=None, qlim=None, base=None, tool=None,
         name: str = "dh",
-    ) -> SpatialChain:
-        """A chain from a Denavit-Hartenberg table.
+    ) -> SpatialChain:  # fmt: skip
+        """A chain from a DH table ``(n, 4)`` of rows ``[theta, d, a, alpha]`` (rad, m, m, rad).
 
-        Parameters
-        ----------
-        dh : array_like, shape (n, 4)
-            One row ``[theta, d, a, alpha]`` per link (rad, m, m, rad). For a revolute
-            joint ``theta`` is the joint offset (``theta = q + theta``), for a
-            prismatic joint ``d`` is (``d = q + d``) -- the Toolbox's convention.
-        modified : bool
-            Modified (Craig) DH, ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``; default standard.
-        prismatic, flip : sequence of bool, shape (n,), optional
-            Prismatic joints; joints whose variable enters negated.
-        qlim : array_like, shape (2, n), optional
-            Joint limits (rad or m).
-        base, tool : array_like, shape (4, 4), optional
-            Transforms before the first and after the last link.
-        name : str
-            Label.
+        ``theta`` (revolute) or ``d`` (prismatic) is the joint's offset, as in the Toolbox;
+        ``modified`` selects modified DH; ``prismatic``, ``flip``: ``n`` booleans;
+        ``base``, ``tool``: 4x4 transforms (m) before the first and after the last link.
 
         Examples
         --------
-        >>> two_link = SpatialChain.from_dh([[0, 0, 1.0, 0], [0, 0, 1.0, 0]])
-        >>> two_link.fkine([[0.0, 0.0]])[0, :3, 3]
+        >>> SpatialChain.from_dh([[0, 0, 1.0, 0], [0, 0, 1.0, 0]]).fkine([0.0, 0.0])[:3, 3]
         array([2., 0., 0.])
         """
-        items = dh_transforms(
-            dh, modified=modified, prismatic=prismatic, flip=flip, base=base, tool=tool
-        )
+        table = array(dh, "dh", shape=(None, 4), min_size=4, unit="rad, m")
+        n, modified = table.shape[0], boolean(modified, "modified")
+        flags = []
+        for value, label in ((prismatic, "prismatic"), (flip, "flip")):
+            v = np.zeros(n, dtype=bool) if value is None else np.asarray(value)
+            if v.shape != (n,) or v.dtype != bool:
+                raise ValueError(f"{label} must be {n} booleans (one per DH row), got {value!r}")
+            flags.append(v)
+        items: list = [] if base is None else [_check_pose(base, "base")]
+        for (theta, d, a, alpha), slide, flipped in zip(table.tolist(), *flags):
+            q = "-q" if flipped else "q"
+            joint = [("Rz", theta), ("tz", q, d)] if slide else [("Rz", q, theta), ("tz", d)]
+            link = [("tx", a), ("Rx", alpha)]
+            items += link[::-1] + joint if modified else joint + link
+        items += [] if tool is None else [_check_pose(tool, "tool")]
         return cls.from_ets(items, qlim=qlim, name=name)
-
-    # ------------------------------------------------------------------ properties
 
     @property
     def n(self) -> int:
         """Number of joints."""
         return len(self.kinds)
 
-    @property
-    def revolute(self) -> np.ndarray:
-        """Boolean ``(n,)``: which joints rotate."""
-        return np.array([k in fr.ROTATIONS for k in self.kinds])
-
-    def joint_names(self) -> tuple[str, ...]:
-        """``("q1", ..., "qn")``: the grid axis names.
-
-        Examples
-        --------
-        >>> SpatialChain.from_ets([("Rz", "q"), ("tz", "q")], qlim=[[-1, 0], [1, 1]]).joint_names()
-        ('q1', 'q2')
-        """
-        return tuple(f"q{j + 1}" for j in range(self.n))
-
     def grid(self, qubits) -> Grid:
-        """The joint grid: one axis per joint over its limits, ``qubits`` each (int or ``(n,)``).
+        """The joint grid over ``qlim``, ``qubits`` (int or ``n`` ints) per joint.
 
-        A revolute joint whose range spans a full turn (``high - low >= 2 pi``) is a
-        periodic axis on ``[low, low + 2 pi)``; every other joint is a bounded axis
-        whose levels include both limits.
+        A revolute joint spanning a full turn is periodic on ``[low, low + 2 pi)``; every
+        other axis includes both limits.
 
         Examples
         --------
@@ -229,13 +252,13 @@ class SpatialChain:
         if len(per) != self.n:
             raise ValueError(f"qubits must be one integer or {self.n} integers, got {qubits!r}")
         axes = []
-        for j, (name, b) in enumerate(zip(self.joint_names(), per)):
-            b = integer(b, "qubits", low=1, high=30)
-            lo, hi = float(self.qlim[0, j]), float(self.qlim[1, j])
-            if self.revolute[j] and hi - lo >= TWO_PI - 1e-12:
-                axes.append(Axis(name, lo, lo + TWO_PI, b, periodic=True, unit="rad"))
+        for j, (kind, b) in enumerate(zip(self.kinds, per)):
+            b, (lo, hi) = integer(b, "qubits", low=1, high=30), map(float, self.qlim[:, j])
+            if kind in _ROTATIONS and hi - lo >= 2 * np.pi - 1e-12:
+                axes.append(Axis(f"q{j + 1}", lo, lo + 2 * np.pi, b, periodic=True, unit="rad"))
             else:
-                axes.append(Axis(name, lo, hi, b, unit="rad" if self.revolute[j] else "m"))
+                unit = "rad" if kind in _ROTATIONS else "m"
+                axes.append(Axis(f"q{j + 1}", lo, hi, b, unit=unit))
         return Grid(axes)
 
     def within_limits(self, q) -> np.ndarray:
@@ -243,29 +266,11 @@ class SpatialChain:
 
         Examples
         --------
-        >>> arm = SpatialChain.from_dh([[0, 0, 1.0, 0]], qlim=[[-1.0], [1.0]])
-        >>> arm.within_limits([[0.5], [1.5]]).tolist()
-        [True, False]
+        >>> SpatialChain.from_dh([[0, 0, 1.0, 0]], qlim=[[-1], [1]]).within_limits([[0.5], [2]])
+        array([ True, False])
         """
         q = self._check_q(q)
         return np.all((q >= self.qlim[0]) & (q <= self.qlim[1]), axis=-1)
-
-    def random_configurations(self, rng, count: int) -> np.ndarray:
-        """``count`` configurations drawn uniformly within ``qlim``, ``(count, n)`` (rad or m).
-
-        ``rng`` is a numpy Generator (or a seed); one ``rng.random((count, n))`` call.
-
-        Examples
-        --------
-        >>> arm = SpatialChain.from_dh([[0, 0, 1.0, 0]], qlim=[[-1.0], [1.0]])
-        >>> q = arm.random_configurations(np.random.default_rng(0), 3)
-        >>> q.shape, bool(arm.within_limits(q).all())
-        ((3, 1), True)
-        """
-        rng, count = generator(rng, "rng"), integer(count, "count", low=1)
-        return self.qlim[0] + (self.qlim[1] - self.qlim[0]) * rng.random((count, self.n))
-
-    # ------------------------------------------------------------------ kinematics
 
     def _check_q(self, q) -> np.ndarray:
         q = array(q, "q", unit="rad or m")
@@ -273,76 +278,59 @@ class SpatialChain:
             raise ValueError(f"q must have shape (..., {self.n}), got shape {q.shape}")
         return q
 
-    def frames(self, q) -> tuple[np.ndarray, list[np.ndarray]]:
-        """End-effector frames ``(3, 4, m)`` and the frame before each joint (list of ``n``).
+    def _random(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """``count`` configurations uniform in ``qlim``: one ``rng.random((count, n))``."""
+        return self.qlim[0] + (self.qlim[1] - self.qlim[0]) * rng.random((count, self.n))
 
-        ``q`` has shape ``(m, n)``; the frame before joint ``j`` holds its axis (a column
-        of its rotation) and its origin. Component-major, see ``qkinlib.spatial.frames``.
-
-        Examples
-        --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)])
-        >>> F, before = arm.frames(np.zeros((4, 1)))
-        >>> F.shape, len(before)
-        ((3, 4, 4), 1)
-        """
-        q = np.asarray(q, dtype=float)
-        F = fr.identity_frames(self.constants[0], q.shape[0])
+    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+        """End-effector frames ``(3, 4, m)`` of ``q (m, n)`` and the frame before each joint."""
+        F = np.repeat(self.constants[0][:3, :, None], q.shape[0], axis=2)
         before = []
         for j, kind in enumerate(self.kinds):
             before.append(F)
-            value = q[:, j] * self.signs[j] + self.offsets[j]
-            F = fr.times_constant(fr.apply_joint(F, kind, value), self.constants[j + 1])
+            F = _apply_joint(F, kind, q[:, j] * self.signs[j] + self.offsets[j])
+            F = _times_constant(F, self.constants[j + 1])
         return F, before
 
     def fkine(self, q) -> np.ndarray:
-        """End-effector poses in SE(3), shape ``(..., 4, 4)`` (m), for ``q (..., n)``.
+        """End-effector poses ``(..., 4, 4)`` (m) of ``q (..., n)``.
 
         Examples
         --------
-        >>> arm = SpatialChain.from_dh([[0, 0.5, 0, 0]])
-        >>> arm.fkine([0.0])[:3, 3]
-        array([0. , 0. , 0.5])
+        >>> SpatialChain.from_dh([[0, 0.5, 0, 0]]).fkine([[0.0], [1.0]]).shape
+        (2, 4, 4)
         """
         q = self._check_q(q)
-        F, _ = self.frames(q.reshape(-1, self.n))
-        return fr.as_matrices(F).reshape(q.shape[:-1] + (4, 4))
+        F, _ = self._frames(q.reshape(-1, self.n))
+        T = np.zeros((F.shape[2], 4, 4))
+        T[:, :3, :], T[:, 3, 3] = np.moveaxis(F, 2, 0), 1.0
+        return T.reshape(q.shape[:-1] + (4, 4))
 
     def jacob0(self, q) -> np.ndarray:
-        """Geometric Jacobian in the base frame, ``(..., 6, n)``: rows ``[v (m/rad); w (1)]``.
-
-        Column ``j`` of a revolute joint is ``[z_j x (p - o_j); z_j]``, of a prismatic
-        joint ``[z_j; 0]``, with ``z_j`` its (signed) axis and ``o_j`` its origin.
+        """Geometric Jacobian in the base frame, ``(..., 6, n)``: rows ``[v (m/rad); w]``.
 
         Examples
         --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)])
-        >>> arm.jacob0([0.0])[:, 0]
+        >>> SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)]).jacob0([0.0])[:, 0]
         array([0., 1., 0., 0., 0., 1.])
         """
         q = self._check_q(q)
-        F, before = self.frames(q.reshape(-1, self.n))
-        p = F[:, 3, :]
+        F, before = self._frames(q.reshape(-1, self.n))
         J = np.zeros((6, self.n, F.shape[2]))
         for j, (kind, B) in enumerate(zip(self.kinds, before)):
-            z = B[:, fr.axis_index(kind), :] * self.signs[j]
-            if kind in fr.ROTATIONS:
-                J[:3, j] = fr.cross(z, p - B[:, 3, :])
-                J[3:, j] = z
+            z = B[:, _axis(kind), :] * self.signs[j]
+            if kind in _ROTATIONS:
+                J[:3, j], J[3:, j] = _cross(z, F[:, 3, :] - B[:, 3, :]), z
             else:
                 J[:3, j] = z
         return np.moveaxis(J, 2, 0).reshape(q.shape[:-1] + (6, self.n))
 
     def manipulability(self, q) -> np.ndarray:
-        """Yoshikawa's measure of ``jacob0``: ``|det J|`` (n = 6), else ``sqrt(det(J J^T))``.
-
-        As in the Toolbox, all six rows count, so a chain of fewer than six joints has
-        manipulability 0.
+        """Yoshikawa's ``|det J|`` (6 joints), else ``sqrt(det(J J^T))`` (0 below 6), ``(...)``.
 
         Examples
         --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)])
-        >>> float(arm.manipulability([0.3]))
+        >>> float(SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)]).manipulability([0.3]))
         0.0
         """
         J = self.jacob0(q)
@@ -350,40 +338,15 @@ class SpatialChain:
             return np.abs(np.linalg.det(J))
         return np.sqrt(np.abs(np.linalg.det(J @ np.swapaxes(J, -1, -2))))
 
-    def link_points(self, q) -> np.ndarray:
-        """Base, the origin of every joint frame and the end effector: ``(..., n + 2, 3)`` m.
-
-        Consecutive points bound the link segments that collision checks thicken into
-        capsules.
-
-        Examples
-        --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)])
-        >>> arm.link_points([0.0]).tolist()
-        [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
-        """
-        q = self._check_q(q)
-        F, before = self.frames(q.reshape(-1, self.n))
-        m = F.shape[2]
-        base = np.repeat(self.constants[0][:3, 3, None], m, axis=1)
+    def _link_points(self, q: np.ndarray) -> np.ndarray:
+        """Base, every joint frame's origin and the end effector, ``(m, n + 2, 3)`` (m)."""
+        F, before = self._frames(q)
+        base = np.repeat(self.constants[0][:3, 3, None], F.shape[2], axis=1)
         pts = np.stack([base] + [B[:, 3, :] for B in before] + [F[:, 3, :]], axis=0)
-        return np.moveaxis(pts, 2, 0).reshape(q.shape[:-1] + (self.n + 2, 3))
+        return np.moveaxis(pts, 2, 0)
 
-    def split(self, joints: int) -> tuple[SpatialChain, SpatialChain]:
-        """``(head, tail)`` with ``T(q) = T_head(q[:joints]) T_tail(q[joints:])``.
-
-        The head keeps the base and ends with ``C_joints``; the tail starts at joint
-        ``joints + 1`` and keeps the tool.
-
-        Examples
-        --------
-        >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0), ("Rz", "q"), ("tx", 1.0)])
-        >>> head, tail = arm.split(1)
-        >>> q = np.array([0.3, -0.2])
-        >>> bool(np.allclose(head.fkine(q[:1]) @ tail.fkine(q[1:]), arm.fkine(q)))
-        True
-        """
-        s = integer(joints, "joints", low=1, high=self.n - 1)
+    def _split(self, s: int) -> tuple[SpatialChain, SpatialChain]:
+        """Head (joints ``1..s``) and tail (``s+1..n``): ``T(q) = T_head T_tail``."""
         head = SpatialChain(
             self.constants[: s + 1], self.kinds[:s], self.signs[:s], self.offsets[:s],
             self.qlim[:, :s], f"{self.name}[:{s}]",
@@ -393,3 +356,78 @@ class SpatialChain:
             self.signs[s:], self.offsets[s:], self.qlim[:, s:], f"{self.name}[{s}:]",
         )  # fmt: skip
         return head, tail
+
+
+def toolbox_model(name: str):
+    """A DH model of the Robotics Toolbox by class name (``"Puma560"``, ``"UR5"``, ...).
+
+    Examples
+    --------
+    >>> toolbox_model("UR5").n
+    6
+    """
+    import roboticstoolbox as rtb
+
+    cls = getattr(rtb.models.DH, str(name), None)
+    if cls is None:
+        known = sorted(n for n in dir(rtb.models.DH) if not n.startswith("_"))
+        raise ValueError(f"name must be a DH model of the Robotics Toolbox, one of {known}")
+    return cls()
+
+
+def from_toolbox(robot, *, qlim=None) -> SpatialChain:
+    """Convert a Robotics Toolbox ``DHRobot``, ``ERobot``/``Robot`` (``robot.ets()``) or ``ETS``.
+
+    ``qlim (2, n)`` (rad or m) replaces the model's limits (needed where it has none). The
+    chain has the Toolbox's joint order, limits, base and tool.
+
+    Examples
+    --------
+    >>> puma = toolbox_model("Puma560")
+    >>> q = np.array([0.1, 0.2, -0.3, 0.4, 0.5, -0.6])
+    >>> bool(np.allclose(from_toolbox(puma).fkine(q), puma.fkine(q).A, atol=1e-12))
+    True
+    """
+    from roboticstoolbox import DHRobot
+    from roboticstoolbox.ets import ETS
+
+    if isinstance(robot, DHRobot):
+        source, name = robot, str(robot.name)
+    elif isinstance(robot, ETS):
+        source, name = robot, "ets"
+    elif callable(getattr(robot, "ets", None)):
+        source, name = robot.ets(), str(robot.name)
+    else:
+        raise TypeError(
+            "robot must be a roboticstoolbox DHRobot, a Robot with ets(), or an ETS, "
+            f"got {type(robot).__name__}"
+        )
+    if qlim is None:
+        try:
+            qlim = np.asarray(source.qlim, dtype=float)
+        except ValueError as exc:  # the Toolbox refuses undefined prismatic limits
+            raise ValueError(
+                f"the model has joints without limits ({exc}); pass qlim=(2, n) to from_toolbox"
+            ) from None
+    if not isinstance(robot, DHRobot):
+        items = [
+            (et.kind, "-q" if et.isflip else "q", float(et.offset))
+            if et.isjoint
+            else np.asarray(et.A(), dtype=float)
+            for et in source
+        ]
+        return SpatialChain.from_ets(items, qlim=qlim, name=name)
+    rows = [
+        [
+            float(link.theta if not link.isrevolute else link.offset),
+            float(link.offset if not link.isrevolute else link.d),
+            float(link.a),
+            float(link.alpha),
+        ]
+        for link in robot.links
+    ]
+    return SpatialChain.from_dh(
+        rows, modified=bool(robot.mdh), prismatic=np.array([not k.isrevolute for k in robot.links]),
+        flip=np.array([bool(k.isflip) for k in robot.links]), qlim=qlim, base=robot.base.A,
+        tool=robot.tool.A, name=name,
+    )  # fmt: skip

@@ -1,28 +1,16 @@
-"""Exact marked-set count of a spatial pose case without a per-point sweep.
+"""Exact marked-set count of a spatial pose case by splitting the chain in two tables.
 
-Split the chain after joint ``s``: ``T(q) = T_a(q_1..q_s) T_b(q_{s+1}..q_n)`` (head and
-tail, :meth:`~qkinlib.spatial.SpatialChain.split`). With ``u_a = 2 R_a^T (p_a - p_t)``
-and ``A_a = R_t^T R_a``,
-
-    ||R_a p_b + p_a - p_t||^2 = ||p_a - p_t||^2 + ||p_b||^2 + u_a . p_b,
-    tr(R_t^T R_a R_b)         = sum_ij (A_a)_ij (R_b)_ji,
-
-both bilinear in a head feature vector and a tail feature vector. So the position
-error of every pair (head level, tail level) is one matrix product of two tables
-(``2**q_a`` and ``2**q_b`` rows) -- BLAS instead of ``2**N`` forward kinematics -- and
-the trace of the survivors a row-wise dot product. Sorting both tables by
-``||p_a - p_t||`` and ``||p_b||`` restricts each block of head rows to the tail rows
-that can lie within reach (``|| |p_a - p_t| - |p_b| || <= sqrt(epsilon)``).
-
-Exactness. The bilinear values differ from the plain cost by rounding only (about
-``1e-15`` of the arm's squared reach), far inside a margin ``delta = 1e-9`` of it. A
-pair is counted without further ado when its bilinear cost is below ``epsilon -
-delta`` (and its rotation error below 3 rad, where the geodesic of a trace is well
-conditioned), dropped when above ``epsilon + delta``; every other pair -- those near
-the threshold -- is decided by ``case.cost.at(k) <= epsilon``: the function a plain
-sweep evaluates, element-wise and therefore bit for bit the same whatever the batch.
-The count equals a brute-force sweep to the last state (tested, ties included), and
-blocks run through :func:`qkinlib.sweep.map_blocks` on any executor.
+Split after joint ``s``: ``T(q) = T_a T_b``. With ``u_a = 2 R_a^T (p_a - p_t)`` and
+``A_a = R_t^T R_a``, ``||R_a p_b + p_a - p_t||^2 = ||p_a - p_t||^2 + ||p_b||^2 + u_a . p_b``
+and ``tr(R_t^T R_a R_b) = sum_ij (A_a)_ij (R_b)_ji`` are bilinear in head and tail
+features: the position error of every (head, tail) pair is one matrix product of two
+tables (``2**q_a`` and ``2**q_b`` rows), the trace of the survivors a row-wise dot
+product; both tables sorted by radius restrict each block of head rows to the tail rows
+within reach. Exactness: the bilinear values differ from the plain cost by rounding
+(about 1e-15 of the arm's squared reach); a pair is counted when below ``epsilon - delta``
+(``delta = 1e-9`` of it, rotation error below 3 rad), dropped above ``epsilon + delta``,
+and decided by ``case.cost.at(k) <= epsilon`` -- bit for bit what a sweep evaluates --
+in between. The count equals a brute-force sweep to the last state, ties included.
 """
 
 from __future__ import annotations
@@ -32,12 +20,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..cost import OrientationTerm, PositionTerm
 from ..memory import require_memory
 from ..search.marked import _CACHE_ENTRIES, BlockMarkedSet, IndexBlock
 from ..sweep import imap_blocks
-from . import frames as fr
-
-__all__ = ["split_count", "split_joint", "SplitTables"]
+from .chain import _geodesic
 
 _PAIRS_PER_BLOCK = 1 << 16  # pair entries per product block (512 KiB of float64: in cache)
 _REL_MARGIN = 1e-9  # margin relative to the squared scale of the arm (m^2) and the weights
@@ -46,51 +33,50 @@ _SAFE_ANGLE = 3.0  # rad: beyond it the geodesic of the bilinear trace is not tr
 _UNSAFE_MARGIN = 1e-5  # rad^2: margin on d_R^2 beyond _SAFE_ANGLE
 
 
-def split_joint(qubits) -> int:
-    """Joints in the head: the split that balances the two tables' qubits.
-
-    Examples
-    --------
-    >>> split_joint([5, 5, 5, 5, 5, 5])
-    3
-    """
+def _split_joint(qubits) -> int:
+    """Joints in the head: the split that balances the two tables' qubits."""
     q = np.asarray(qubits)
     before = np.cumsum(q)[:-1]
     return int(np.argmin(np.abs(before - (q.sum() - before)))) + 1
 
 
-def _pose_weights(case) -> tuple[float, float] | None:
-    """``(w_position, w_orientation)`` if those are the only active terms, else ``None``."""
-    w = {t.name: t.weight for t in case.cost.terms if t.weight != 0.0}
-    if set(w) - {"position", "orientation"} or w.get("position", 0.0) <= 0.0:
+def _pose_weights(case):
+    """``(position term, orientation weight)``, or ``None`` unless those two are all."""
+    active = [t for t in case.cost.terms if t.weight != 0.0]
+    pos = [t for t in active if isinstance(t, PositionTerm)]
+    rot = [t for t in active if isinstance(t, OrientationTerm)]
+    if len(pos) != 1 or len(rot) > 1 or len(pos) + len(rot) != len(active):
         return None
-    return w["position"], w.get("orientation", 0.0)
+    if pos[0].weight <= 0.0 or pos[0].targets.shape != (1, 3):
+        return None
+    return pos[0], rot[0].weight if rot else 0.0
 
 
 @dataclass
-class SplitTables:
+class _SplitTables:
     """Head and tail tables of a case, sorted by radius; built lazily, never pickled."""
 
     case: object
     split: int
+    target: np.ndarray  # the position term's target (m), shape (3,)
     head_bits: int = 0
     arrays: dict = field(default_factory=dict)
 
     def __getstate__(self):
-        return {"case": self.case, "split": self.split, "head_bits": self.head_bits, "arrays": {}}
+        return {**self.__dict__, "arrays": {}}
 
     def build(self) -> dict:
         """The sorted tables (computed on first use in each process)."""
         if self.arrays:
             return self.arrays
-        case, s = self.case, self.split
-        grid, t, Rt = case.grid, case.target_pose[:3, 3], case.target_pose[:3, :3]
-        head, tail = case.chain.split(s)
+        case, s, t = self.case, self.split, self.target
+        grid, Rt = case.grid, case.target_pose[:3, :3]
+        head, tail = case.chain._split(s)
         self.head_bits = sum(a.qubits for a in grid.axes[:s])
         ka = np.arange(1 << self.head_bits, dtype=np.int64)
         kb = np.arange(grid.size >> self.head_bits, dtype=np.int64)
-        Fa, _ = head.frames(grid.decode(ka)[:, :s])
-        Fb, _ = tail.frames(grid.decode(kb << self.head_bits)[:, s:])
+        Fa, _ = head._frames(grid.decode(ka)[:, :s])
+        Fb, _ = tail._frames(grid.decode(kb << self.head_bits)[:, s:])
         Ra, pa, Rb, pb = Fa[:, :3], Fa[:, 3] - t[:, None], Fb[:, :3], Fb[:, 3]
         ca = np.sum(pa**2, axis=0)
         ua = 2.0 * np.einsum("ijn,in->jn", Ra, pa)
@@ -117,7 +103,7 @@ class SplitTables:
 class _SplitBlocks:
     """Marked states of blocks of head rows: ``(start, stop)`` of blocks -> list of results."""
 
-    tables: SplitTables
+    tables: _SplitTables
     epsilon: float
     weights: tuple[float, float]
     rows: int
@@ -148,7 +134,7 @@ class _SplitBlocks:
                 trace = (T["A"][lo:hi] @ T["B"][:, j0:j1])[li, lj]
             else:
                 trace = np.sum(T["A"][ii] * T["B"][:, jj].T, axis=1)
-            angle = fr.geodesic(trace)
+            angle = _geodesic(trace)
             approx = approx + w_o * angle**2
             safe = angle < _SAFE_ANGLE  # d(d_R^2)/d(trace) is bounded below it
         near = np.abs(approx - self.epsilon) <= delta
@@ -169,16 +155,14 @@ class _SplitBlocks:
         return out
 
 
-def split_count(space, epsilon: float, *, progress: bool = False, executor=None):
+def split_count(space, epsilon: float, *, executor=None):
     """Count ``cost <= epsilon`` of ``space.case`` (a SpatialCase) by the split chain.
 
-    Returns a :class:`~qkinlib.search.BlockMarkedSet` (``method="split"``), or
-    ``None`` when the case's active cost terms are not position and orientation
-    alone, or the chain has a single joint. ``executor`` as in
-    :func:`qkinlib.sweep.map_blocks`. ``ValueError`` when the two tables would not
-    fit in memory (at 9 qubits per joint of a 6-joint arm they hold ``2**27`` rows
-    each). The time grows with the pairs within reach of each other, at most
-    ``2**N``: seconds at ``N = 30`` here, minutes at 36.
+    Returns a :class:`~qkinlib.search.BlockMarkedSet` (``method="split"``), or ``None``
+    when the active cost terms are not one :class:`~qkinlib.cost.PositionTerm` and at most
+    one :class:`~qkinlib.cost.OrientationTerm`, or the chain has one joint. ``executor``
+    as in :func:`qkinlib.sweep.map_blocks`; ``ValueError`` when the tables would not fit
+    in memory (``2**27`` rows each at 9 qubits per joint of six joints).
 
     Examples
     --------
@@ -191,28 +175,26 @@ def split_count(space, epsilon: float, *, progress: bool = False, executor=None)
     ('split', True)
     """
     case = space.case
-    weights = _pose_weights(case)
-    if weights is None or case.chain.n < 2:
+    found = _pose_weights(case)
+    if found is None or case.chain.n < 2:
         return None
-    s = split_joint([a.qubits for a in case.grid.axes])
+    position, w_o = found
+    s = _split_joint([a.qubits for a in case.grid.axes])
     bits = sum(a.qubits for a in case.grid.axes[:s])
     rows = (1 << bits) + (case.grid.size >> bits)
     require_memory(rows * _TABLE_BYTES_PER_ROW, f"the split-chain tables of {case.grid!r}")
-    tables = SplitTables(case, s)
+    tables = _SplitTables(case, s, np.asarray(position.targets[0], dtype=float))
     T = tables.build()
     rows = max(1, _PAIRS_PER_BLOCK // T["rb"].size)
     num_blocks = -(-T["ra"].size // rows)
     keep = max(_CACHE_ENTRIES // num_blocks, 1 << 16)
-    task = _SplitBlocks(tables, float(epsilon), weights, rows, keep)
-    per_task = max(1, num_blocks // 64)
+    task = _SplitBlocks(tables, float(epsilon), (position.weight, w_o), rows, keep)
     counts = np.zeros(num_blocks, dtype=np.int64)
     cache: dict[int, IndexBlock] = {}
     stored, b = 0, 0
-    results = imap_blocks(
-        task, num_blocks, block_size=per_task, executor=executor, progress=progress,
-        desc="split count",
-    )  # fmt: skip
-    for chunk in results:
+    for chunk in imap_blocks(
+        task, num_blocks, block_size=max(1, num_blocks // 64), executor=executor
+    ):
         for count, marked in chunk:
             counts[b] = count
             if count and marked is not None and stored + count <= _CACHE_ENTRIES:

@@ -1,24 +1,30 @@
-"""Local inverse-kinematics refinement of one start, with its work counted.
+"""Grover-seeded hybrid inverse kinematics, its peers, and their comparison.
 
-Two refiners, each taking a start ``q0`` to a pose ``target`` (4x4, m):
+Each method solves one target pose with at most ``max_starts`` local solves, all judged
+by one test (position and orientation errors from our forward kinematics within
+``tolerance`` m and ``orientation_tolerance`` rad, joints within limits):
 
-* :func:`refine_scipy` -- ``scipy.optimize.least_squares`` (trust-region reflective,
-  joint limits as bounds) on the 6-vector residual ``[p - p_t; log(R R_t^T)]`` (m, rad)
-  with the geometric Jacobian of :meth:`~qkinlib.spatial.SpatialChain.jacob0`;
-* :func:`refine_toolbox` -- one search of the Robotics Toolbox's Levenberg-Marquardt
-  solver ``ikine_LM`` (Chan's damping, the Toolbox default) from ``q0``.
+* ``"grover + <refiner>"``: the coarse grid of the joint limits marks the configurations
+  within a coarse pose tolerance (:class:`Seeding`); each start is a marked
+  configuration found by BBHT search (:func:`qkinlib.search.bbht`, oracle queries
+  counted), refined locally. When BBHT exhausts its budget the coarse tolerances grow by
+  ``Seeding.escalation``, the spent queries staying on the bill;
+* ``"random + <refiner>"``: starts uniform in the joint limits, the same refiner;
+* ``"toolbox"``: the Robotics Toolbox's ``ikine_LM`` with its own random restarts (its
+  rejected solutions outside the limits are hidden: ``violations`` is ``nan``).
 
-Work is counted the same way for both (and for the Toolbox's own restarts, see
-``qkinlib.spatial.hybrid``): ``evaluations`` are forward-kinematics evaluations of one
-configuration, ``jacobians`` Jacobian evaluations. The Toolbox's LM step evaluates the
-pose twice and the Jacobian once per iteration, plus the pose once per search.
-
-:func:`pose_errors` is the one acceptance test every method is judged by: position
-error (m) and SO(3) geodesic (rad) from our forward kinematics, and the joint limits.
+Refiners: ``"scipy"`` (``least_squares``, trust-region reflective, limits as bounds, on
+``[p - p_t; log(R R_t^T)]`` with the analytic Jacobian) and ``"toolbox"`` (one
+``ikine_LM`` search from the start). Work is counted alike: forward-kinematics and
+Jacobian evaluations (``ikine_LM``: two poses and one Jacobian per iteration, one pose
+per search). Simulating Grover needs the marked set counted classically; that time is
+``simulation_time``, apart from ``wall_time``.
 """
 
 from __future__ import annotations
 
+import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,129 +32,104 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from ..kinematics import so3_geodesic
-from ..validation import array, integer, real
-from . import frames as fr
-from .chain import SpatialChain
+from ..search import bbht, marked_set
+from ..validation import array, choice, frozen, generator, instance, integer, real
+from .case import spatial_case
+from .chain import SpatialChain, _check_pose
 
-__all__ = [
-    "Refinement",
-    "IKTolerance",
-    "pose_errors",
-    "refine_scipy",
-    "refine_toolbox",
-    "REFINERS",
-]
-
-REFINERS = ("scipy", "toolbox")
-_INSIDE = 1e-9  # rad or m: starts are moved this far inside the limits for the bounded solver
+_METHODS = ("grover + toolbox", "random + toolbox", "toolbox", "grover + scipy", "random + scipy")
+_INSIDE = 1e-9  # rad or m: scipy starts are moved this far inside the limits
 
 
 @dataclass(frozen=True)
-class IKTolerance:
-    """When a configuration solves the pose: position (m) and orientation (rad) errors.
+class Seeding:
+    """How Grover seeds: grid, coarse tolerances (m, rad), escalation, BBHT budget.
+
+    ``qubits`` per joint; ``escalation`` scales both tolerances level by level; BBHT
+    gets ``budget_factor * sqrt(M)`` iterations per start.
 
     Examples
     --------
-    >>> IKTolerance().position
-    0.0001
+    >>> Seeding(qubits=5).escalation
+    (1.0, 1.5, 2.25)
     """
 
-    position: float = 1e-4
-    orientation: float = 1e-3
+    qubits: int = 4
+    tolerance: float = 0.12
+    orientation_tolerance: float = 0.5
+    escalation: tuple[float, ...] = (1.0, 1.5, 2.25)
+    budget_factor: float = 4.5
 
     def __post_init__(self) -> None:
-        real(self.position, "position", low=0.0, low_open=True, unit="m")
-        real(self.orientation, "orientation", low=0.0, low_open=True, unit="rad")
+        integer(self.qubits, "qubits", low=1, high=10)
+        real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
+        real(self.orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True)
+        real(self.budget_factor, "budget_factor", low=0.0, low_open=True)
+        if not self.escalation or min(self.escalation) <= 0:
+            raise ValueError(f"escalation must be factors > 0, got {self.escalation!r}")
 
 
 @dataclass(frozen=True)
-class Refinement:
-    """One local solve: final ``q`` (rad or m), its errors, and the work it took.
+class SolveRecord:
+    """One method on one target; ``q`` ``(n,)`` (rad or m): the best local solve's joints.
 
-    ``reached`` is position and orientation within tolerance; ``within_limits`` the
-    joint limits; ``solved`` both. ``evaluations`` / ``jacobians`` count forward
-    kinematics and Jacobian evaluations.
+    ``solved``: ``q`` reaches the pose within tolerance and the joint limits.
+
+    ``violations``: starts that reached the pose outside the limits (``nan`` for the
+    Toolbox's restarts); ``evaluations`` / ``jacobians``: forward kinematics and Jacobians
+    of the local solves; ``oracle_queries``: Grover iterations; ``starts``: local solves;
+    ``checks``: measured candidates checked classically; errors in m and rad, times in s;
+    ``marked``, ``coarse_tolerance`` (m), ``escalations``: Grover's last coarse level.
     """
 
+    method: str
+    solved: bool
+    q: np.ndarray
+    violations: float
+    evaluations: int
+    jacobians: int
+    oracle_queries: int
+    starts: int
+    position_error: float
+    orientation_error: float
+    wall_time: float
+    simulation_time: float = 0.0
+    checks: int = 0
+    marked: int | None = None
+    coarse_tolerance: float | None = None
+    escalations: int = 0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "q", frozen(self.q))
+
+
+@dataclass(frozen=True)
+class _Refinement:
     q: np.ndarray
     position_error: float
     orientation_error: float
-    reached: bool
-    within_limits: bool
+    solved: bool
+    violation: bool  # reached the pose outside the joint limits
     evaluations: int
     jacobians: int
 
-    @property
-    def solved(self) -> bool:
-        """Pose within tolerance and joints within limits."""
-        return self.reached and self.within_limits
 
-    @property
-    def violation(self) -> bool:
-        """Pose reached, but outside the joint limits."""
-        return self.reached and not self.within_limits
-
-
-def pose_errors(chain: SpatialChain, target, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Position error (m), orientation error (rad) and limit check of ``q (..., n)``.
-
-    Examples
-    --------
-    >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)])
-    >>> e_p, e_r, ok = pose_errors(arm, arm.fkine([0.5]), [[0.5], [0.6]])
-    >>> e_p.round(3).tolist(), ok.tolist()
-    ([0.0, 0.1], [True, True])
-    """
+def _refinement(chain, Tt, q, tol, evaluations: int, jacobians: int) -> _Refinement:
     T = chain.fkine(q)
-    Tt = fr.check_pose(target, "target")
-    e_p = np.linalg.norm(T[..., :3, 3] - Tt[:3, 3], axis=-1)
-    e_r = so3_geodesic(Tt[:3, :3], T[..., :3, :3])
-    return e_p, e_r, chain.within_limits(q)
+    e_p = float(np.linalg.norm(T[:3, 3] - Tt[:3, 3]))
+    e_r = float(so3_geodesic(Tt[:3, :3], T[:3, :3]))
+    reached, ok = e_p <= tol[0] and e_r <= tol[1], bool(chain.within_limits(q))
+    return _Refinement(q, e_p, e_r, reached and ok, reached and not ok, evaluations, jacobians)
 
 
-def _finish(chain, target, q, tol: IKTolerance, evaluations: int, jacobians: int) -> Refinement:
-    e_p, e_r, ok = pose_errors(chain, target, q)
-    reached = bool(e_p <= tol.position and e_r <= tol.orientation)
-    return Refinement(
-        np.asarray(q, dtype=float),
-        float(e_p),
-        float(e_r),
-        reached,
-        bool(ok),
-        evaluations,
-        jacobians,
-    )
-
-
-def refine_scipy(
-    chain: SpatialChain,
-    target,
-    q0,
-    *,
-    tolerance: IKTolerance = IKTolerance(),
-    max_evaluations: int = 100,
-) -> Refinement:
-    """Bounded least squares from ``q0`` (trust-region reflective, analytic Jacobian).
-
-    Examples
-    --------
-    >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0), ("Rz", "q"), ("tx", 1.0)])
-    >>> r = refine_scipy(arm, arm.fkine([0.4, 0.9]), [0.3, 1.0])
-    >>> r.solved, bool(np.allclose(r.q, [0.4, 0.9], atol=1e-6))
-    (True, True)
-    """
-    Tt = fr.check_pose(target, "target")
-    q0 = array(q0, "q0", shape=(chain.n,))
-    max_evaluations = integer(max_evaluations, "max_evaluations", low=1)
+def _refine_scipy(chain: SpatialChain, Tt, q0, tol, max_evaluations: int = 100) -> _Refinement:
     lo, hi = chain.qlim
-    x0 = np.clip(q0, lo + _INSIDE, hi - _INSIDE)
-    Rt = Tt[:3, :3]
     count = {"f": 0, "j": 0}
 
     def residual(q):
         count["f"] += 1
         T = chain.fkine(q)
-        rot = Rotation.from_matrix(T[:3, :3] @ Rt.T).as_rotvec()
+        rot = Rotation.from_matrix(T[:3, :3] @ Tt[:3, :3].T).as_rotvec()
         return np.concatenate([T[:3, 3] - Tt[:3, 3], rot])
 
     def jacobian(q):
@@ -156,42 +137,297 @@ def refine_scipy(
         return chain.jacob0(q)
 
     fit = least_squares(
-        residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac",
-        ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=max_evaluations,
+        residual, np.clip(q0, lo + _INSIDE, hi - _INSIDE), jac=jacobian, bounds=(lo, hi),
+        method="trf", x_scale="jac", ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=max_evaluations,
     )  # fmt: skip
-    return _finish(chain, Tt, fit.x, tolerance, count["f"], count["j"])
+    return _refinement(chain, Tt, fit.x, tol, count["f"], count["j"])
 
 
-def refine_toolbox(
-    robot,
-    chain: SpatialChain,
-    target,
-    q0,
-    *,
-    tolerance: IKTolerance = IKTolerance(),
-    ilimit: int = 30,
-) -> Refinement:
-    """One ``ikine_LM`` search of the Toolbox ``robot`` from ``q0`` (no restarts).
+def _refine_toolbox(robot, chain, Tt, q0, tol, ilimit: int = 30) -> _Refinement:
+    """One ``ikine_LM`` search; residual tolerance tight, limit rejection off (counted)."""
+    sol = robot.ikine_LM(Tt, q0=q0, ilimit=ilimit, slimit=1, tol=1e-10, joint_limits=False)
+    q, searches, iterations = np.asarray(sol.q, dtype=float), int(sol.searches), int(sol.iterations)
+    return _refinement(chain, Tt, q, tol, searches + 2 * iterations, iterations)
 
-    ``chain`` is the same robot as a :class:`SpatialChain` (for the common acceptance
-    test); the Toolbox's own residual tolerance is set tight (``1e-10``) so that it
-    stops no earlier than ``tolerance`` demands, and its joint-limit rejection is off
-    so a solution outside the limits is seen (and counted) as such.
+
+def _refiner(name: str, robot, chain: SpatialChain, tol):
+    if choice(name, "refiner", ("scipy", "toolbox")) == "scipy":
+        return lambda Tt, q0: _refine_scipy(chain, Tt, q0, tol)
+    return lambda Tt, q0: _refine_toolbox(robot, chain, Tt, q0, tol)
+
+
+def _check_robot(robot) -> None:
+    if robot is None:
+        raise ValueError("the Toolbox methods need the Toolbox robot (robot=...)")
+    if not callable(getattr(robot, "ikine_LM", None)):
+        raise TypeError(f"robot must be a Robotics Toolbox model, got {type(robot).__name__}")
+
+
+def _check_tolerances(tolerance, orientation_tolerance) -> tuple[float, float]:
+    return (
+        real(tolerance, "tolerance", low=0.0, low_open=True, unit="m"),
+        real(orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True, unit="rad"),
+    )
+
+
+class _Bill:
+    """Running totals of one solve; the best refinement is solved first, then closest."""
+
+    def __init__(self, n: int):
+        self.evaluations = self.jacobians = self.queries = self.starts = self.checks = 0
+        self.violations, self.wall, self.n = 0, 0.0, n
+        self.best: _Refinement | None = None
+
+    def add(self, r: _Refinement) -> bool:
+        self.evaluations += r.evaluations
+        self.jacobians += r.jacobians
+        self.starts += 1
+        self.violations += int(r.violation)
+        b = self.best
+        if b is None or (r.solved, -r.position_error) > (b.solved, -b.position_error):
+            self.best = r
+        return r.solved
+
+    def record(self, method: str, **extra) -> SolveRecord:
+        b = self.best
+        return SolveRecord(
+            method, bool(b is not None and b.solved), np.full(self.n, np.nan) if b is None else b.q,
+            float(self.violations), self.evaluations, self.jacobians, self.queries, self.starts,
+            math.inf if b is None else b.position_error,
+            math.inf if b is None else b.orientation_error, self.wall, checks=self.checks, **extra,
+        )  # fmt: skip
+
+
+def _random_seeded(chain, Tt, refine, refiner: str, max_starts: int, rng) -> SolveRecord:
+    bill = _Bill(chain.n)
+    t0 = time.perf_counter()
+    for _ in range(max_starts):
+        if bill.add(refine(Tt, chain._random(rng, 1)[0])):
+            break
+    bill.wall = time.perf_counter() - t0
+    return bill.record(f"random + {refiner}")
+
+
+def _toolbox_restarts(robot, chain, Tt, max_starts: int, tol, rng) -> SolveRecord:
+    t0 = time.perf_counter()
+    seed = int(rng.integers(0, 2**31 - 1))
+    sol = robot.ikine_LM(Tt, ilimit=30, slimit=max_starts, tol=1e-10, seed=seed)
+    wall = time.perf_counter() - t0
+    r = _refinement(chain, Tt, np.asarray(sol.q, dtype=float), tol, 0, 0)
+    searches, iterations = int(sol.searches), int(sol.iterations)
+    return SolveRecord(
+        "toolbox ikine_LM restarts", r.solved, r.q, math.nan, searches + 2 * iterations,
+        iterations, 0, searches, r.position_error, r.orientation_error, wall,
+    )  # fmt: skip
+
+
+class _CoarseLevels:
+    """The coarse cases and marked sets of one target, one per escalation step, made once.
+
+    ``get(level)`` is ``(case, marked_set, seconds)``; ``seconds``, the classical count
+    that simulating Grover needs, is reported to every method sharing the levels.
+    """
+
+    def __init__(self, chain: SpatialChain, Tt, seeding: Seeding, executor=None):
+        self.chain, self.target, self.seeding, self.executor = chain, Tt, seeding, executor
+        self._made: dict[int, tuple] = {}
+
+    def get(self, level: int):
+        if level not in self._made:
+            t0 = time.perf_counter()
+            factor, s = self.seeding.escalation[level], self.seeding
+            case = spatial_case(
+                self.chain, self.target, s.qubits, tolerance=s.tolerance * factor,
+                orientation_tolerance=s.orientation_tolerance * factor,
+            )  # fmt: skip
+            marked = marked_set(case, case.epsilon, executor=self.executor)
+            self._made[level] = (case, marked, time.perf_counter() - t0)
+        return self._made[level]
+
+
+def _grover_seeded(chain, Tt, refine, refiner: str, levels, max_starts: int, rng) -> SolveRecord:
+    bill, simulation = _Bill(chain.n), 0.0
+    for level in range(len(levels.seeding.escalation)):
+        case, marked, seconds = levels.get(level)
+        simulation += seconds
+        budget = int(math.ceil(levels.seeding.budget_factor * math.sqrt(marked.num_states)))
+        while bill.starts < max_starts:
+            t0 = time.perf_counter()
+            found = bbht(marked, case.epsilon, seed=rng, max_queries=budget)
+            simulation += time.perf_counter() - t0
+            bill.queries += found.oracle_queries
+            bill.checks += found.classical_checks  # each measured candidate is checked
+            if not found.found:
+                break  # too little marked at this level: widen the tolerances
+            t0 = time.perf_counter()
+            solved = bill.add(refine(Tt, case.grid.decode(found.index)))
+            bill.wall += time.perf_counter() - t0
+            if solved:
+                break
+        if bill.starts >= max_starts or (bill.best is not None and bill.best.solved):
+            break
+    return bill.record(
+        f"grover + {refiner}", simulation_time=simulation, marked=marked.count,
+        coarse_tolerance=case.tolerance, escalations=level,
+    )  # fmt: skip
+
+
+def grover_seeded(
+    chain: SpatialChain, target, *, robot=None, refiner: str = "toolbox",
+    seeding: Seeding | None = None, max_starts: int = 10, tolerance: float = 1e-4,
+    orientation_tolerance: float = 1e-3, seed=None, executor=None,
+) -> SolveRecord:  # fmt: skip
+    """Solve the pose ``target`` (4x4, m): Grover (BBHT) seeds on the coarse grid, refined.
+
+    ``robot`` is the Toolbox model (needed by ``refiner="toolbox"``; ``"scipy"`` is the
+    other); ``seeding`` the coarse grid (default :class:`Seeding`); ``tolerance`` (m) and
+    ``orientation_tolerance`` (rad) the acceptance test; ``executor`` counts the marked
+    sets. The record's ``q`` is the solution.
 
     Examples
     --------
     >>> from qkinlib.spatial import from_toolbox, toolbox_model
-    >>> puma = toolbox_model("Puma560")
-    >>> chain = from_toolbox(puma)
-    >>> q = np.array([0.2, 0.5, -0.4, 0.3, 0.6, -0.2])
-    >>> refine_toolbox(puma, chain, chain.fkine(q), q + 0.05).solved
-    True
+    >>> ur5 = toolbox_model("UR5")
+    >>> chain = from_toolbox(ur5)
+    >>> target = chain.fkine([0.1, -1.0, 1.2, 0.3, 0.8, 0.0])
+    >>> r = grover_seeded(chain, target, robot=ur5, seed=1)
+    >>> r.solved, r.oracle_queries > 0, bool(np.abs(chain.fkine(r.q) - target).max() < 1e-4)
+    (True, True, True)
     """
-    Tt = fr.check_pose(target, "target")
-    q0 = array(q0, "q0", shape=(chain.n,))
-    ilimit = integer(ilimit, "ilimit", low=1)
-    sol = robot.ikine_LM(Tt, q0=q0, ilimit=ilimit, slimit=1, tol=1e-10, joint_limits=False)
-    searches, iterations = int(sol.searches), int(sol.iterations)
-    return _finish(
-        chain, Tt, np.asarray(sol.q, dtype=float), tolerance, searches + 2 * iterations, iterations
-    )
+    instance(chain, "chain", SpatialChain)
+    Tt = _check_pose(target, "target")
+    tol = _check_tolerances(tolerance, orientation_tolerance)
+    if refiner == "toolbox":
+        _check_robot(robot)
+    refine = _refiner(refiner, robot, chain, tol)
+    seeding = Seeding() if seeding is None else seeding
+    if not isinstance(seeding, Seeding):
+        raise TypeError(f"seeding must be a Seeding, got {type(seeding).__name__}")
+    levels = _CoarseLevels(chain, Tt, seeding, executor)
+    max_starts = integer(max_starts, "max_starts", low=1)
+    return _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, generator(seed))
+
+
+@dataclass(frozen=True)
+class MethodSummary:
+    """One method over ``targets`` targets: success rate and means of :class:`SolveRecord`.
+
+    ``escalated``: the fraction of targets whose Grover seeds needed wider tolerances.
+    """
+
+    arm: str
+    method: str
+    targets: int
+    success_rate: float
+    violations: float
+    evaluations: float
+    jacobians: float
+    oracle_queries: float
+    starts: float
+    wall_time: float
+    simulation_time: float
+    checks: float = 0.0
+    escalated: float = 0.0
+
+    def row(self) -> dict:
+        """The summary as one row of a results table (times in ms and s)."""
+        return {
+            "arm": self.arm, "method": self.method, "targets": self.targets,
+            "success": self.success_rate, "limit violations / solve": self.violations,
+            "FK evaluations / solve": self.evaluations, "Jacobians / solve": self.jacobians,
+            "candidate checks / solve": self.checks, "oracle queries / solve": self.oracle_queries,
+            "starts / solve": self.starts, "wall time / solve (ms)": 1e3 * self.wall_time,
+            "simulation / solve (s)": self.simulation_time,
+        }  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Per-method records (one per target, in target order) and their summaries."""
+
+    arm: str
+    targets: np.ndarray
+    records: dict[str, tuple[SolveRecord, ...]]
+    summaries: tuple[MethodSummary, ...]
+
+    def rows(self) -> list[dict]:
+        """Summary rows for ``qkinlib.report.markdown_table``."""
+        return [s.row() for s in self.summaries]
+
+
+def _summarize(arm: str, method: str, recs: list[SolveRecord]) -> MethodSummary:
+    def mean(field: str) -> float:
+        return float(np.mean([getattr(r, field) for r in recs]))
+
+    fields = ("solved", "violations", "evaluations", "jacobians", "oracle_queries", "starts")
+    fields += ("wall_time", "simulation_time", "checks")
+    escalated = float(np.mean([r.escalations > 0 for r in recs]))
+    return MethodSummary(arm, method, len(recs), *(mean(f) for f in fields), escalated)
+
+
+def compare_ik(
+    robot, chain: SpatialChain, targets, *, methods=_METHODS, seeding: Seeding | None = None,
+    max_starts: int = 10, tolerance: float = 1e-4, orientation_tolerance: float = 1e-3,
+    seed=None, executor=None,
+) -> Comparison:  # fmt: skip
+    """Run ``methods`` on every target pose and summarize them.
+
+    Parameters
+    ----------
+    robot : roboticstoolbox DHRobot or Robot
+        The Toolbox model; ``chain`` is the same robot (``from_toolbox(robot)``).
+    targets : array_like, shape (k, 4, 4)
+        Target poses (m).
+    methods : sequence of str
+        Of ``"grover + toolbox"``, ``"random + toolbox"``, ``"toolbox"``,
+        ``"grover + scipy"``, ``"random + scipy"`` (default all, in this order).
+    seeding : Seeding, optional
+        Coarse grid and tolerances of the Grover seeds, shared by both refiners.
+    max_starts : int
+        Local solves (starts, restarts) per target, the same for every method.
+    tolerance, orientation_tolerance : float
+        The acceptance test (m, rad).
+    seed : int or numpy Generator, optional
+        One stream per (target, method), spawned from this seed.
+    executor : concurrent.futures.Executor, optional
+        Runs the marked-set counts of the Grover seeds.
+
+    Examples
+    --------
+    >>> from qkinlib.spatial import from_toolbox, random_reachable_poses, toolbox_model
+    >>> ur5 = toolbox_model("UR5")
+    >>> chain = from_toolbox(ur5)
+    >>> poses, _ = random_reachable_poses(chain, 2, seed=0)
+    >>> c = compare_ik(ur5, chain, poses, methods=("random + toolbox", "toolbox"), seed=1)
+    >>> [s.targets for s in c.summaries]
+    [2, 2]
+    """
+    instance(chain, "chain", SpatialChain)
+    poses = array(targets, "targets", shape=(None, 4, 4), unit="m")
+    poses = np.array([_check_pose(p, f"targets[{i}]") for i, p in enumerate(poses)])
+    methods = tuple(choice(m, "methods", _METHODS) for m in methods)
+    if any(m.endswith("toolbox") for m in methods):
+        _check_robot(robot)
+    max_starts = integer(max_starts, "max_starts", low=1)
+    tol = _check_tolerances(tolerance, orientation_tolerance)
+    seeding = Seeding() if seeding is None else seeding
+    if not isinstance(seeding, Seeding):
+        raise TypeError(f"seeding must be a Seeding, got {type(seeding).__name__}")
+    streams = generator(seed).spawn(len(poses) * len(methods))
+    records: dict[str, list[SolveRecord]] = {m: [] for m in methods}
+    for t, Tt in enumerate(poses):
+        levels = _CoarseLevels(chain, Tt, seeding, executor)
+        for i, method in enumerate(methods):
+            rng = streams[t * len(methods) + i]
+            if method == "toolbox":
+                records[method].append(_toolbox_restarts(robot, chain, Tt, max_starts, tol, rng))
+                continue
+            kind, refiner = method.split(" + ")
+            refine = _refiner(refiner, robot, chain, tol)
+            if kind == "random":
+                records[method].append(_random_seeded(chain, Tt, refine, refiner, max_starts, rng))
+            else:
+                rec = _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, rng)
+                records[method].append(rec)
+    summaries = tuple(_summarize(chain.name, m, records[m]) for m in methods)
+    return Comparison(chain.name, poses, {m: tuple(r) for m, r in records.items()}, summaries)
