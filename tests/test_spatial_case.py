@@ -1,4 +1,4 @@
-"""The full-pose case: terms by type, search / classical / surrogate, obstacles, bad input."""
+"""The full-pose case: terms by type, search / classical / surrogate, pickling, bad input."""
 
 import warnings
 
@@ -8,16 +8,7 @@ import pytest
 
 from qkinlib import classical, search
 from qkinlib.cost import OrientationTerm, PositionTerm
-from qkinlib.spatial import (
-    Capsule,
-    SpatialChain,
-    Sphere,
-    from_toolbox,
-    random_reachable_poses,
-    spatial_case,
-    toolbox_model,
-)
-from qkinlib.spatial.case import _segment_distance
+from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
 from qkinlib.surrogate import evaluate
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
@@ -47,7 +38,7 @@ def test_grover_finds_and_verifies_a_pose(small_case):
     check = small_case.verify(np.array(list(r.best.values.values()))[None])
     assert check.within_tolerance[0]
     assert check.position_error[0] <= small_case.tolerance
-    T = small_case.poses(np.array(list(r.best.values.values()))[None])[0]
+    T = small_case.chain.fkine(np.array(list(r.best.values.values())))
     assert np.linalg.norm(T[:3, 3] - small_case.target_pose[:3, 3]) == pytest.approx(
         check.position_error[0], abs=1e-12
     )
@@ -96,32 +87,6 @@ def test_case_survives_cloudpickle(small_case):
     np.testing.assert_array_equal(copy.cost.at(k), small_case.cost.at(k))
 
 
-def test_obstacles_give_clearance_and_a_collision_term():
-    arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)], qlim=[[-np.pi], [np.pi]])
-    wall = Sphere((0.0, 1.0, 0.0), 0.2)
-    case = spatial_case(
-        arm, arm.fkine([0.0]), 4, obstacles=[wall], collision_weight=1e-6, link_radius=0.05
-    )
-    q = np.array([[0.0], [np.pi / 2]])
-    c = case.verify(q).clearance
-    np.testing.assert_allclose(c, [1.0 - 0.25, -0.25], atol=1e-12)  # 1 m to the link at q = 0
-    assert case.verify(q).feasible.tolist() == [True, False]
-    assert "collision" in case.cost.terms_at(q)
-
-
-def test_segment_distance_matches_dense_sampling():
-    rng = np.random.default_rng(3)
-    p1, q1, p2, q2 = rng.normal(size=(4, 60, 3))
-    q2[:6] = p2[:6]  # some point "segments"
-    s = np.linspace(0, 1, 201)
-    a = p1[:, None] + (q1 - p1)[:, None] * s[None, :, None]
-    b = p2[:, None] + (q2 - p2)[:, None] * s[None, :, None]
-    dense = np.min(np.linalg.norm(a[:, :, None] - b[:, None], axis=-1), axis=(1, 2))
-    exact = _segment_distance(p1, q1, p2, q2)
-    assert np.all(exact <= dense + 1e-12) and np.all(dense - exact < 1e-2)
-    assert Capsule((0, 0, 0), (0, 0, 1), 0.1)._segment()[1].tolist() == [0, 0, 1]
-
-
 @pytest.mark.parametrize(
     "kwargs, error, match",
     [
@@ -129,7 +94,9 @@ def test_segment_distance_matches_dense_sampling():
         ({"target": np.eye(3)}, ValueError, "target must have shape"),
         ({"alpha_R": -1.0}, ValueError, "alpha_R"),
         ({"tolerance": 0.0}, ValueError, "tolerance"),
-        ({"obstacles": [(0, 0, 0)]}, TypeError, "obstacles"),
+        ({"orientation_tolerance": -1.0}, ValueError, "orientation_tolerance"),
+        ({"qubits": [2, 2]}, ValueError, "qubits"),
+        ({"manipulability_weight": np.nan}, ValueError, "manipulability_weight"),
         ({"qubits": 0}, ValueError, "qubits"),
     ],
 )

@@ -4,13 +4,13 @@
   ``jacob0``, ``manipulability``), :func:`from_toolbox` and :func:`toolbox_model` for the
   Robotics Toolbox's models;
 * :func:`spatial_case` -- a :class:`~qkinlib.cases.Case` for a full target pose (Table I's
-  position and ``alpha_R`` x SO(3) geodesic squared), with obstacles (:class:`Sphere`,
-  :class:`Capsule`); its marked set is counted exactly by splitting the chain;
+  position and ``alpha_R`` x SO(3) geodesic squared); its marked set is counted exactly
+  by splitting the chain;
 * :func:`grover_seeded` -- Grover-seeded hybrid IK (:class:`Seeding`, :class:`SolveRecord`),
   and :func:`compare_ik`, which compares it with random starts and the Toolbox's restarts.
 """
 
-from .case import Capsule, SpatialCase, Sphere, random_reachable_poses, spatial_case
+from .case import SpatialCase, random_reachable_poses, spatial_case
 from .chain import SpatialChain, from_toolbox, toolbox_model
 from .ik import Seeding, SolveRecord, compare_ik, grover_seeded
 
@@ -21,8 +21,6 @@ __all__ = [
     "SpatialCase",
     "spatial_case",
     "random_reachable_poses",
-    "Sphere",
-    "Capsule",
     "Seeding",
     "SolveRecord",
     "grover_seeded",

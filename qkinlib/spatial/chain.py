@@ -1,13 +1,11 @@
 """Spatial serial chains: SE(3) forward kinematics, Jacobian, manipulability, Toolbox models.
 
-Every chain is ``T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 ... E_n(s_n q_n + o_n) C_n``: constant
-transforms ``C_j`` (m) and one elementary joint transform ``E_j`` per joint (``"Rx"``,
-``"Ry"``, ``"Rz"`` in rad; ``"tx"``, ``"ty"``, ``"tz"`` in m), sign ``s_j = +-1`` and offset
-``o_j``. Standard DH (``Rz(theta) Tz(d) Tx(a) Rx(alpha)``), modified DH
-(``Rx(alpha) Tx(a) Rz(theta) Tz(d)``), elementary-transform sequences and Robotics Toolbox
-models map onto it. A batch of frames is held component-major, ``(3, 4, m)``, and every
-operation is element-wise in a fixed order, so a configuration's pose does not depend on
-the batch it is computed in, to the last bit (the exact counters rely on this).
+A chain is ``T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 ... E_n(s_n q_n + o_n) C_n``: constants ``C_j``
+(m) and one elementary joint transform ``E_j`` per joint (``"Rx"``, ``"Ry"``, ``"Rz"``, rad;
+``"tx"``, ``"ty"``, ``"tz"``, m) with sign ``s_j = +-1`` and offset ``o_j``; DH tables,
+elementary-transform sequences and Toolbox models map onto it. Frames are batched
+component-major, ``(3, 4, m)``, and every operation is element-wise in a fixed order: a
+pose does not depend on its batch, to the last bit (the exact counters rely on this).
 """
 
 from __future__ import annotations
@@ -22,7 +20,7 @@ from ..validation import array, boolean, frozen, integer
 _ROTATIONS, _TRANSLATIONS = ("Rx", "Ry", "Rz"), ("tx", "ty", "tz")
 _KINDS = _ROTATIONS + _TRANSLATIONS
 _PLANE = ((1, 2), (2, 0), (0, 1))  # the columns a rotation about x, y, z turns into each other
-_ORTHONORMAL_TOL = 1e-6  # |R^T R - I|, |det R - 1| allowed in a given pose (9-digit rounding)
+_ORTHO_TOL = 1e-6  # |R^T R - I|, |det R - 1| allowed in a given pose (9-digit rounding)
 
 
 def _axis(kind: str) -> int:
@@ -47,12 +45,11 @@ def _check_pose(value, name: str) -> np.ndarray:
     T = array(value, name, shape=(4, 4), unit="m")
     R = T[:3, :3]
     err, det = float(np.max(np.abs(R.T @ R - np.eye(3)))), float(np.linalg.det(R))
-    if not np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0]):
-        raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {T[3].tolist()}")
-    if err > _ORTHONORMAL_TOL or abs(det - 1.0) > _ORTHONORMAL_TOL:
+    if not np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0]) or max(err, abs(det - 1)) > _ORTHO_TOL:
         raise ValueError(
-            f"the rotation of {name} must be a rotation matrix (R^T R = I to "
-            f"{_ORTHONORMAL_TOL:g}, det R = +1); got max |R^T R - I| = {err:.3g}, det {det:.6g}"
+            f"{name} must be in SE(3): last row [0, 0, 0, 1] (got {T[3].tolist()}), and the "
+            f"rotation of {name} with R^T R = I to {_ORTHO_TOL:g} and det R = +1 (got "
+            f"max |R^T R - I| = {err:.3g}, det {det:.6g})"
         )
     return T
 
@@ -109,18 +106,8 @@ def _geodesic(trace: np.ndarray) -> np.ndarray:
 class SpatialChain:
     """A spatial serial chain in the canonical form of the module docstring.
 
-    Parameters
-    ----------
-    constants : ndarray, shape (n + 1, 4, 4)
-        ``C_0, ..., C_n`` (m).
-    kinds : tuple of str
-        Joint transform of each joint, ``"Rx"`` ... ``"tz"``.
-    signs, offsets : ndarray, shape (n,)
-        ``s_j`` (+1 or -1) and ``o_j`` (rad or m).
-    qlim : ndarray, shape (2, n), or None
-        Joint limits (rad or m), ``low < high``; ``None``: ``[-pi, pi]`` (revolute only).
-    name : str
-        A label.
+    ``constants (n + 1, 4, 4)`` (m); joint ``kinds``, ``signs`` and ``offsets`` ``(n,)``;
+    ``qlim (2, n)`` (rad or m, ``low < high``; ``None``: ``[-pi, pi]``, revolute only).
 
     Examples
     --------
@@ -171,10 +158,6 @@ class SpatialChain:
         a constant in rad or m, ``"q"`` a joint, ``"-q"`` a flipped joint),
         ``(kind, "q", offset)`` or 4x4 matrices (constants); ``qlim (2, n)`` as the class.
 
-        Examples
-        --------
-        >>> SpatialChain.from_ets([("Rz", "q"), ("tz", 0.5)]).fkine([0.0])[:3, 3]
-        array([0. , 0. , 0.5])
         """
         constants, kinds, signs, offsets = [np.eye(4)], [], [], []
         for i, item in enumerate(transforms):
@@ -262,13 +245,7 @@ class SpatialChain:
         return Grid(axes)
 
     def within_limits(self, q) -> np.ndarray:
-        """Whether configurations ``q (..., n)`` (rad or m) respect ``qlim``, bool ``(...)``.
-
-        Examples
-        --------
-        >>> SpatialChain.from_dh([[0, 0, 1.0, 0]], qlim=[[-1], [1]]).within_limits([[0.5], [2]])
-        array([ True, False])
-        """
+        """Whether configurations ``q (..., n)`` (rad or m) respect ``qlim``, bool ``(...)``."""
         q = self._check_q(q)
         return np.all((q >= self.qlim[0]) & (q <= self.qlim[1]), axis=-1)
 
@@ -293,13 +270,7 @@ class SpatialChain:
         return F, before
 
     def fkine(self, q) -> np.ndarray:
-        """End-effector poses ``(..., 4, 4)`` (m) of ``q (..., n)``.
-
-        Examples
-        --------
-        >>> SpatialChain.from_dh([[0, 0.5, 0, 0]]).fkine([[0.0], [1.0]]).shape
-        (2, 4, 4)
-        """
+        """End-effector poses ``(..., 4, 4)`` (m) of ``q (..., n)``."""
         q = self._check_q(q)
         F, _ = self._frames(q.reshape(-1, self.n))
         T = np.zeros((F.shape[2], 4, 4))
@@ -307,13 +278,7 @@ class SpatialChain:
         return T.reshape(q.shape[:-1] + (4, 4))
 
     def jacob0(self, q) -> np.ndarray:
-        """Geometric Jacobian in the base frame, ``(..., 6, n)``: rows ``[v (m/rad); w]``.
-
-        Examples
-        --------
-        >>> SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)]).jacob0([0.0])[:, 0]
-        array([0., 1., 0., 0., 0., 1.])
-        """
+        """Geometric Jacobian in the base frame, ``(..., 6, n)``: rows ``[v (m/rad); w]``."""
         q = self._check_q(q)
         F, before = self._frames(q.reshape(-1, self.n))
         J = np.zeros((6, self.n, F.shape[2]))
@@ -326,24 +291,11 @@ class SpatialChain:
         return np.moveaxis(J, 2, 0).reshape(q.shape[:-1] + (6, self.n))
 
     def manipulability(self, q) -> np.ndarray:
-        """Yoshikawa's ``|det J|`` (6 joints), else ``sqrt(det(J J^T))`` (0 below 6), ``(...)``.
-
-        Examples
-        --------
-        >>> float(SpatialChain.from_ets([("Rz", "q"), ("tx", 1.0)]).manipulability([0.3]))
-        0.0
-        """
+        """Yoshikawa's ``|det J|`` (6 joints), else ``sqrt(det(J J^T))`` (0 below 6), ``(...)``."""
         J = self.jacob0(q)
         if self.n == 6:
             return np.abs(np.linalg.det(J))
         return np.sqrt(np.abs(np.linalg.det(J @ np.swapaxes(J, -1, -2))))
-
-    def _link_points(self, q: np.ndarray) -> np.ndarray:
-        """Base, every joint frame's origin and the end effector, ``(m, n + 2, 3)`` (m)."""
-        F, before = self._frames(q)
-        base = np.repeat(self.constants[0][:3, 3, None], F.shape[2], axis=1)
-        pts = np.stack([base] + [B[:, 3, :] for B in before] + [F[:, 3, :]], axis=0)
-        return np.moveaxis(pts, 2, 0)
 
     def _split(self, s: int) -> tuple[SpatialChain, SpatialChain]:
         """Head (joints ``1..s``) and tail (``s+1..n``): ``T(q) = T_head T_tail``."""
@@ -410,24 +362,15 @@ def from_toolbox(robot, *, qlim=None) -> SpatialChain:
                 f"the model has joints without limits ({exc}); pass qlim=(2, n) to from_toolbox"
             ) from None
     if not isinstance(robot, DHRobot):
-        items = [
-            (et.kind, "-q" if et.isflip else "q", float(et.offset))
-            if et.isjoint
-            else np.asarray(et.A(), dtype=float)
-            for et in source
-        ]
+        joint = lambda et: (et.kind, "-q" if et.isflip else "q", float(et.offset))  # noqa: E731
+        items = [joint(et) if et.isjoint else np.asarray(et.A(), dtype=float) for et in source]
         return SpatialChain.from_ets(items, qlim=qlim, name=name)
-    rows = [
-        [
-            float(link.theta if not link.isrevolute else link.offset),
-            float(link.offset if not link.isrevolute else link.d),
-            float(link.a),
-            float(link.alpha),
-        ]
-        for link in robot.links
-    ]
+    rows, slides = [], np.array([not link.isrevolute for link in robot.links])
+    for link, slide in zip(robot.links, slides):
+        theta, d = (link.theta, link.offset) if slide else (link.offset, link.d)
+        rows.append([float(theta), float(d), float(link.a), float(link.alpha)])
     return SpatialChain.from_dh(
-        rows, modified=bool(robot.mdh), prismatic=np.array([not k.isrevolute for k in robot.links]),
+        rows, modified=bool(robot.mdh), prismatic=slides,
         flip=np.array([bool(k.isflip) for k in robot.links]), qlim=qlim, base=robot.base.A,
         tool=robot.tool.A, name=name,
     )  # fmt: skip

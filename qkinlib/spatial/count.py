@@ -86,16 +86,12 @@ class _SplitTables:
         oa, ob = np.argsort(ra, kind="stable"), np.argsort(rb, kind="stable")
         ones_a, ones_b = np.ones_like(ca), np.ones_like(rb)
         self.arrays = {
-            "ka": ka[oa],
-            "kb": kb[ob],
-            "ra": ra[oa],
-            "rb": rb[ob],
+            "ka": ka[oa], "kb": kb[ob], "ra": ra[oa], "rb": rb[ob],
             "X": np.column_stack([ua.T, ca, ones_a])[oa],
             "Y": np.ascontiguousarray(np.column_stack([pb.T, ones_b, rb**2])[ob].T),
-            "A": np.ascontiguousarray(A.T[oa]),
-            "B": np.ascontiguousarray(B[:, ob]),
+            "A": np.ascontiguousarray(A.T[oa]), "B": np.ascontiguousarray(B[:, ob]),
             "scale": float(ra.max() + rb.max()) ** 2 + 1.0,
-        }
+        }  # fmt: skip
         return self.arrays
 
 
@@ -148,21 +144,16 @@ class _SplitBlocks:
         return np.sort(np.concatenate([k[sure], decided]))
 
     def __call__(self, start: int, stop: int) -> list[tuple[int, np.ndarray | None]]:
-        out = []
-        for b in range(start, stop):
-            k = self.block(b)
-            out.append((int(k.size), k if k.size <= self.keep else None))
-        return out
+        found = [self.block(b) for b in range(start, stop)]
+        return [(int(k.size), k if k.size <= self.keep else None) for k in found]
 
 
-def split_count(space, epsilon: float, *, executor=None):
-    """Count ``cost <= epsilon`` of ``space.case`` (a SpatialCase) by the split chain.
+def _split_count(space, epsilon: float, *, executor=None):
+    """The marked set of ``space.case`` (a SpatialCase), ``BlockMarkedSet`` ``method="split"``.
 
-    Returns a :class:`~qkinlib.search.BlockMarkedSet` (``method="split"``), or ``None``
-    when the active cost terms are not one :class:`~qkinlib.cost.PositionTerm` and at most
-    one :class:`~qkinlib.cost.OrientationTerm`, or the chain has one joint. ``executor``
-    as in :func:`qkinlib.sweep.map_blocks`; ``ValueError`` when the tables would not fit
-    in memory (``2**27`` rows each at 9 qubits per joint of six joints).
+    ``None`` when the active terms are not one ``PositionTerm`` and at most one
+    ``OrientationTerm``, or the chain has one joint; ``executor`` as in
+    :func:`qkinlib.sweep.map_blocks`; ``ValueError`` when the tables exceed the memory.
 
     Examples
     --------
@@ -192,9 +183,8 @@ def split_count(space, epsilon: float, *, executor=None):
     counts = np.zeros(num_blocks, dtype=np.int64)
     cache: dict[int, IndexBlock] = {}
     stored, b = 0, 0
-    for chunk in imap_blocks(
-        task, num_blocks, block_size=max(1, num_blocks // 64), executor=executor
-    ):
+    per_task = max(1, num_blocks // 64)
+    for chunk in imap_blocks(task, num_blocks, block_size=per_task, executor=executor):
         for count, marked in chunk:
             counts[b] = count
             if count and marked is not None and stored + count <= _CACHE_ENTRIES:

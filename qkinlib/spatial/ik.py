@@ -1,24 +1,16 @@
 """Grover-seeded hybrid inverse kinematics, its peers, and their comparison.
 
-Each method solves one target pose with at most ``max_starts`` local solves, all judged
-by one test (position and orientation errors from our forward kinematics within
-``tolerance`` m and ``orientation_tolerance`` rad, joints within limits):
-
-* ``"grover + <refiner>"``: the coarse grid of the joint limits marks the configurations
-  within a coarse pose tolerance (:class:`Seeding`); each start is a marked
-  configuration found by BBHT search (:func:`qkinlib.search.bbht`, oracle queries
-  counted), refined locally. When BBHT exhausts its budget the coarse tolerances grow by
-  ``Seeding.escalation``, the spent queries staying on the bill;
-* ``"random + <refiner>"``: starts uniform in the joint limits, the same refiner;
-* ``"toolbox"``: the Robotics Toolbox's ``ikine_LM`` with its own random restarts (its
-  rejected solutions outside the limits are hidden: ``violations`` is ``nan``).
-
-Refiners: ``"scipy"`` (``least_squares``, trust-region reflective, limits as bounds, on
-``[p - p_t; log(R R_t^T)]`` with the analytic Jacobian) and ``"toolbox"`` (one
-``ikine_LM`` search from the start). Work is counted alike: forward-kinematics and
-Jacobian evaluations (``ikine_LM``: two poses and one Jacobian per iteration, one pose
-per search). Simulating Grover needs the marked set counted classically; that time is
-``simulation_time``, apart from ``wall_time``.
+Every method has at most ``max_starts`` local solves per target pose and one acceptance
+test (position and orientation errors within ``tolerance`` m and ``orientation_tolerance``
+rad, joints within limits). ``"grover + <refiner>"``: starts are marked configurations of
+the coarse grid (:class:`Seeding`) found by BBHT search (:func:`qkinlib.search.bbht`),
+whose tolerances grow by ``Seeding.escalation`` when BBHT exhausts its budget (the spent
+queries stay on the bill); ``"random + <refiner>"``: uniform starts; ``"toolbox"``: the
+Toolbox's ``ikine_LM`` with its own restarts (it hides solutions outside the limits, so
+``violations`` is ``nan``). Refiners: ``"scipy"`` (bounded ``least_squares`` on
+``[p - p_t; log(R R_t^T)]``, analytic Jacobian) and ``"toolbox"`` (one ``ikine_LM``
+search: two poses and one Jacobian per iteration, one pose per search, counted). The
+classical count that simulating Grover needs is ``simulation_time``, apart from ``wall_time``.
 """
 
 from __future__ import annotations
@@ -74,7 +66,6 @@ class SolveRecord:
     """One method on one target; ``q`` ``(n,)`` (rad or m): the best local solve's joints.
 
     ``solved``: ``q`` reaches the pose within tolerance and the joint limits.
-
     ``violations``: starts that reached the pose outside the limits (``nan`` for the
     Toolbox's restarts); ``evaluations`` / ``jacobians``: forward kinematics and Jacobians
     of the local solves; ``oracle_queries``: Grover iterations; ``starts``: local solves;
@@ -151,23 +142,21 @@ def _refine_toolbox(robot, chain, Tt, q0, tol, ilimit: int = 30) -> _Refinement:
 
 
 def _refiner(name: str, robot, chain: SpatialChain, tol):
-    if choice(name, "refiner", ("scipy", "toolbox")) == "scipy":
+    if name == "scipy":
         return lambda Tt, q0: _refine_scipy(chain, Tt, q0, tol)
     return lambda Tt, q0: _refine_toolbox(robot, chain, Tt, q0, tol)
 
 
-def _check_robot(robot) -> None:
-    if robot is None:
-        raise ValueError("the Toolbox methods need the Toolbox robot (robot=...)")
-    if not callable(getattr(robot, "ikine_LM", None)):
-        raise TypeError(f"robot must be a Robotics Toolbox model, got {type(robot).__name__}")
-
-
-def _check_tolerances(tolerance, orientation_tolerance) -> tuple[float, float]:
-    return (
-        real(tolerance, "tolerance", low=0.0, low_open=True, unit="m"),
-        real(orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True, unit="rad"),
-    )
+def _check(chain, robot, refiners, seeding, max_starts, tolerance, orientation_tolerance):
+    """The arguments both public functions share, checked: ``(tol, seeding, max_starts)``."""
+    instance(chain, "chain", SpatialChain)
+    if "toolbox" in refiners and not callable(getattr(robot, "ikine_LM", None)):
+        what = type(robot).__name__
+        raise TypeError(f"robot must be a Robotics Toolbox model (for ikine_LM), got {what}")
+    seeding = Seeding() if seeding is None else instance(seeding, "seeding", Seeding)
+    position = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
+    rotation = real(orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True)
+    return (position, rotation), seeding, integer(max_starts, "max_starts", low=1)
 
 
 class _Bill:
@@ -294,17 +283,13 @@ def grover_seeded(
     >>> r.solved, r.oracle_queries > 0, bool(np.abs(chain.fkine(r.q) - target).max() < 1e-4)
     (True, True, True)
     """
-    instance(chain, "chain", SpatialChain)
     Tt = _check_pose(target, "target")
-    tol = _check_tolerances(tolerance, orientation_tolerance)
-    if refiner == "toolbox":
-        _check_robot(robot)
-    refine = _refiner(refiner, robot, chain, tol)
-    seeding = Seeding() if seeding is None else seeding
-    if not isinstance(seeding, Seeding):
-        raise TypeError(f"seeding must be a Seeding, got {type(seeding).__name__}")
+    choice(refiner, "refiner", ("scipy", "toolbox"))
+    tol, seeding, max_starts = _check(
+        chain, robot, (refiner,), seeding, max_starts, tolerance, orientation_tolerance
+    )
     levels = _CoarseLevels(chain, Tt, seeding, executor)
-    max_starts = integer(max_starts, "max_starts", low=1)
+    refine = _refiner(refiner, robot, chain, tol)
     return _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, generator(seed))
 
 
@@ -370,27 +355,13 @@ def compare_ik(
     max_starts: int = 10, tolerance: float = 1e-4, orientation_tolerance: float = 1e-3,
     seed=None, executor=None,
 ) -> Comparison:  # fmt: skip
-    """Run ``methods`` on every target pose and summarize them.
+    """Run ``methods`` on every target pose (``(k, 4, 4)``, m) and summarize them.
 
-    Parameters
-    ----------
-    robot : roboticstoolbox DHRobot or Robot
-        The Toolbox model; ``chain`` is the same robot (``from_toolbox(robot)``).
-    targets : array_like, shape (k, 4, 4)
-        Target poses (m).
-    methods : sequence of str
-        Of ``"grover + toolbox"``, ``"random + toolbox"``, ``"toolbox"``,
-        ``"grover + scipy"``, ``"random + scipy"`` (default all, in this order).
-    seeding : Seeding, optional
-        Coarse grid and tolerances of the Grover seeds, shared by both refiners.
-    max_starts : int
-        Local solves (starts, restarts) per target, the same for every method.
-    tolerance, orientation_tolerance : float
-        The acceptance test (m, rad).
-    seed : int or numpy Generator, optional
-        One stream per (target, method), spawned from this seed.
-    executor : concurrent.futures.Executor, optional
-        Runs the marked-set counts of the Grover seeds.
+    ``robot`` is the Toolbox model, ``chain`` the same robot (``from_toolbox(robot)``);
+    ``methods`` any of ``"grover + toolbox"``, ``"random + toolbox"``, ``"toolbox"``,
+    ``"grover + scipy"``, ``"random + scipy"`` (default all, in this order); ``seeding``,
+    ``max_starts``, the tolerances and ``executor`` as in :func:`grover_seeded`, the same
+    for every method; ``seed`` spawns one stream per (target, method).
 
     Examples
     --------
@@ -402,32 +373,26 @@ def compare_ik(
     >>> [s.targets for s in c.summaries]
     [2, 2]
     """
-    instance(chain, "chain", SpatialChain)
     poses = array(targets, "targets", shape=(None, 4, 4), unit="m")
     poses = np.array([_check_pose(p, f"targets[{i}]") for i, p in enumerate(poses)])
     methods = tuple(choice(m, "methods", _METHODS) for m in methods)
-    if any(m.endswith("toolbox") for m in methods):
-        _check_robot(robot)
-    max_starts = integer(max_starts, "max_starts", low=1)
-    tol = _check_tolerances(tolerance, orientation_tolerance)
-    seeding = Seeding() if seeding is None else seeding
-    if not isinstance(seeding, Seeding):
-        raise TypeError(f"seeding must be a Seeding, got {type(seeding).__name__}")
-    streams = generator(seed).spawn(len(poses) * len(methods))
+    refiners = {m.split(" + ")[-1] for m in methods}
+    tol, seeding, max_starts = _check(
+        chain, robot, refiners, seeding, max_starts, tolerance, orientation_tolerance
+    )
+    streams = iter(generator(seed).spawn(len(poses) * len(methods)))
     records: dict[str, list[SolveRecord]] = {m: [] for m in methods}
-    for t, Tt in enumerate(poses):
+    for Tt in poses:
         levels = _CoarseLevels(chain, Tt, seeding, executor)
-        for i, method in enumerate(methods):
-            rng = streams[t * len(methods) + i]
-            if method == "toolbox":
-                records[method].append(_toolbox_restarts(robot, chain, Tt, max_starts, tol, rng))
-                continue
-            kind, refiner = method.split(" + ")
+        for method, rng in zip(methods, streams):
+            kind, refiner = (method.split(" + ") + ["toolbox"])[:2]
             refine = _refiner(refiner, robot, chain, tol)
-            if kind == "random":
-                records[method].append(_random_seeded(chain, Tt, refine, refiner, max_starts, rng))
+            if kind == "toolbox":
+                rec = _toolbox_restarts(robot, chain, Tt, max_starts, tol, rng)
+            elif kind == "random":
+                rec = _random_seeded(chain, Tt, refine, refiner, max_starts, rng)
             else:
                 rec = _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, rng)
-                records[method].append(rec)
+            records[method].append(rec)
     summaries = tuple(_summarize(chain.name, m, records[m]) for m in methods)
     return Comparison(chain.name, poses, {m: tuple(r) for m, r in records.items()}, summaries)
