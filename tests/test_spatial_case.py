@@ -98,9 +98,10 @@ def test_case_survives_cloudpickle(small_case):
         ({"qubits": [2, 2]}, ValueError, "qubits"),
         ({"manipulability_weight": np.nan}, ValueError, "manipulability_weight"),
         ({"qubits": 0}, ValueError, "qubits"),
+        ({"chain": "Puma560"}, TypeError, "chain must be"),
     ],
 )
 def test_bad_case_input_is_refused_by_name(puma, kwargs, error, match):
     args = {"target": np.eye(4), "qubits": 2, **kwargs}
     with pytest.raises(error, match=match):
-        spatial_case(puma, args.pop("target"), args.pop("qubits"), **args)
+        spatial_case(args.pop("chain", puma), args.pop("target"), args.pop("qubits"), **args)

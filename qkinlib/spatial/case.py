@@ -25,6 +25,14 @@ from .count import _split_count
 _BATCH = 1 << 15  # configurations per forward-kinematics pass (bounds temporary memory)
 
 
+def _as_chain(chain) -> SpatialChain:
+    try:
+        return chain if isinstance(chain, SpatialChain) else from_toolbox(chain)
+    except TypeError:
+        what = type(chain).__name__
+        raise TypeError(f"chain must be a SpatialChain or a Toolbox model, got {what}") from None
+
+
 class _LastFeatures:
     """Per-thread cache of the last batch's pose features, keyed by a copy of the values."""
 
@@ -146,7 +154,7 @@ def spatial_case(
     >>> case.num_qubits, case.grid.names
     (12, ('q1', 'q2'))
     """
-    chain = chain if isinstance(chain, SpatialChain) else from_toolbox(chain)
+    chain = _as_chain(chain)
     pose = _check_pose(target, "target")
     tol = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
     tol_r = real(orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True, unit="rad")
@@ -185,6 +193,6 @@ def random_reachable_poses(chain, count: int, *, seed=None) -> tuple[np.ndarray,
     >>> poses.shape, q.shape
     ((3, 4, 4), (3, 1))
     """
-    chain = chain if isinstance(chain, SpatialChain) else from_toolbox(chain)
+    chain = _as_chain(chain)
     q = chain._random(generator(seed), integer(count, "count", low=1))
     return chain.fkine(q), q
