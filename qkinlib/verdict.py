@@ -1,69 +1,34 @@
 """Verdicts as code: how a number we measure is judged against the paper's.
 
-Each rule is a function of our value and the paper's that returns a :class:`Verdict`;
-no verdict in the book is typed by hand. The rule follows from the claim's ``kind``
-(:mod:`qkinlib.paper`) unless a row names another:
+A rule follows from the claim's ``kind`` (:mod:`qkinlib.paper`) unless a row names one:
 
-* :func:`match` -- "reproduced" when ``|ours / paper - 1| <= rel`` (default 5 %: the
-  paper rounds, e.g. "approximately 0.7 deg"), else "not reproduced";
-* :func:`exact` -- "reproduced" only when equal (levels, qubit counts);
-* :func:`upper_bound` -- one-sided: "reproduced" when ``ours <= bound`` ("up to 100";
-  for a printed range such as 0.1-0.5 mm, its high end), else "not reproduced"; a value
-  below the bound is never held against it;
-* :func:`wall_time` -- "not comparable": seconds, or ratios of seconds, measured on this
-  machine against the paper's hardware are never auto-matched;
-* :func:`formula` -- "property of the formula": true by construction, so not counted as
-  a reproduced measurement.
-
-A :class:`ReproductionTable` collects rows; adding one is one call of
-:meth:`ReproductionTable.add`, and :meth:`ReproductionTable.markdown` renders the
-table with a ``{doc}`` link to the chapter that derives each number.
-
-Examples
---------
->>> match(0.703, 0.7).outcome, upper_bound(65282, 100).outcome
-('reproduced', 'not reproduced')
->>> wall_time(0.005, 2100.0).outcome
-'not comparable'
+* ``"match"`` (values) -- reproduced when ``|ours / paper - 1| <= rel`` (5 %: the paper
+  rounds, e.g. "approximately 0.7 deg");
+* ``"exact"`` (counts) -- reproduced only when equal;
+* ``"upper bound"`` -- reproduced when ``ours <= bound`` (a printed range: its high end);
+* ``"wall time"`` -- "not comparable": seconds here against the paper's hardware;
+* ``"formula"`` -- "property of the formula": true by construction, not counted.
 """
 
 from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from . import paper
 from .report import format_value, markdown_table
-from .validation import real
+from .validation import choice, real, text
 
-__all__ = [
-    "Verdict",
-    "Row",
-    "ReproductionTable",
-    "OUTCOMES",
-    "DEFAULT_RELATIVE_TOLERANCE",
-    "match",
-    "exact",
-    "upper_bound",
-    "wall_time",
-    "formula",
-    "rule_for",
-]
+__all__ = ["ReproductionTable"]
 
-#: Relative tolerance of :func:`match` (5 %).
-DEFAULT_RELATIVE_TOLERANCE = 0.05
-#: The possible outcomes of a rule; the first two count as measurements.
-OUTCOMES = ("reproduced", "not reproduced", "not comparable", "property of the formula")
+_OUTCOMES = ("reproduced", "not reproduced", "not comparable", "property of the formula")
+_RELATIVE_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True)
 class Verdict:
-    """Outcome of one rule: ``outcome`` (one of :data:`OUTCOMES`), ``rule``, ``detail``.
-
-    ``counted`` is whether the row counts as a measurement (reproduced or not).
-    """
+    """Outcome of one rule: ``outcome`` (one of the table's ``OUTCOMES``), ``rule``, ``detail``."""
 
     outcome: str
     rule: str
@@ -71,118 +36,67 @@ class Verdict:
 
     @property
     def counted(self) -> bool:
-        """True for "reproduced" and "not reproduced"."""
-        return self.outcome in OUTCOMES[:2]
+        """True for "reproduced" and "not reproduced" (a measurement)."""
+        return self.outcome in _OUTCOMES[:2]
 
 
-def _number(value, name: str) -> float:
-    return real(value, name)  # TypeError for non-numbers, ValueError for NaN / infinity
+def _judged(ok: bool, rule: str, detail: str) -> Verdict:
+    return Verdict(_OUTCOMES[0] if ok else _OUTCOMES[1], rule, detail)
 
 
-def match(ours, paper_value, *, rel: float = DEFAULT_RELATIVE_TOLERANCE) -> Verdict:
-    """Reproduced when ``|ours / paper - 1| <= rel`` (``paper`` non-zero).
-
-    Examples
-    --------
-    >>> match(0.0037183, 0.0037).detail
-    'ours / paper = 1.005 (tolerance 5 %)'
-    """
-    o, p = _number(ours, "ours"), _number(paper_value, "paper_value")
+def _match(ours, paper_value, *, rel: float = _RELATIVE_TOLERANCE) -> Verdict:
+    o, p = real(ours, "ours"), real(paper_value, "paper_value")
     rel = real(rel, "rel", low=0.0)
     if p == 0.0:
         raise ValueError("paper_value must be non-zero for a relative match")
     ratio = o / p
-    ok = abs(ratio - 1.0) <= rel
     detail = f"ours / paper = {format_value(ratio, 4)} (tolerance {100 * rel:g} %)"
-    return Verdict("reproduced" if ok else "not reproduced", "match", detail)
+    return _judged(abs(ratio - 1.0) <= rel, "match", detail)
 
 
-def exact(ours, paper_value) -> Verdict:
-    """Reproduced only when ``ours == paper`` (integers fixed by the set-up).
-
-    Examples
-    --------
-    >>> exact(512, 512).outcome
-    'reproduced'
-    """
-    o, p = _number(ours, "ours"), _number(paper_value, "paper_value")
-    ok = o == p
-    return Verdict("reproduced" if ok else "not reproduced", "exact", "equal" if ok else "differ")
+def _exact(ours, paper_value) -> Verdict:
+    ok = real(ours, "ours") == real(paper_value, "paper_value")
+    return _judged(ok, "exact", "equal" if ok else "differ")
 
 
-def upper_bound(ours, bound) -> Verdict:
-    """One-sided: reproduced when ``ours <= bound`` (a range's high end for a tuple).
-
-    Examples
-    --------
-    >>> upper_bound(0.3, (0.1, 0.5)).outcome, upper_bound(4.1, (0.1, 0.5)).detail
-    ('reproduced', 'ours / bound = 8.20')
-    """
-    high = bound[1] if isinstance(bound, tuple) else bound
-    o, b = _number(ours, "ours"), _number(high, "bound")
-    ok = o <= b
-    detail = "at or below the bound" if ok else f"ours / bound = {format_value(o / b, 3)}"
-    return Verdict("reproduced" if ok else "not reproduced", "upper bound", detail)
+def _upper_bound(ours, bound) -> Verdict:
+    o = real(ours, "ours")
+    b = real(bound[1] if isinstance(bound, tuple) else bound, "bound")
+    detail = "at or below the bound" if o <= b else f"ours / bound = {format_value(o / b, 3)}"
+    return _judged(o <= b, "upper bound", detail)
 
 
-def wall_time(ours, paper_value) -> Verdict:
-    """Never matched: times on this machine and on the paper's hardware are not comparable.
-
-    The detail still states the ratio, so the size of the gap is on the page. ``ours``
-    may be ``None`` when our time is quoted from the chapter that measures it (wall
-    times are measured once, on one page).
-
-    Examples
-    --------
-    >>> wall_time(21.0, 2100.0).detail
-    'ours / paper = 0.010; different hardware and software'
-    """
-    p = _number(paper_value, "paper_value")
-    if ours is None:
-        return Verdict("not comparable", "wall time", "different hardware and software")
-    o = _number(ours, "ours")
-    ratio = o / p if p else math.inf
-    return Verdict(
-        "not comparable",
-        "wall time",
-        f"ours / paper = {format_value(ratio, 2)}; different hardware and software",
-    )
+def _wall_time(ours, paper_value) -> Verdict:
+    """Never matched; the detail states the ratio (``ours=None``: quoted from its chapter)."""
+    p = real(paper_value, "paper_value")
+    detail = "different hardware and software"
+    if ours is not None:
+        ratio = real(ours, "ours") / p if p else math.inf
+        detail = f"ours / paper = {format_value(ratio, 2)}; {detail}"
+    return Verdict(_OUTCOMES[2], "wall time", detail)
 
 
-def formula(statement: str) -> Verdict:
-    """A property that holds by construction (e.g. of ``K = floor(pi/4 sqrt(M/m))``).
-
-    Examples
-    --------
-    >>> formula("P_K >= 1 - m/M").outcome
-    'property of the formula'
-    """
-    if not isinstance(statement, str) or not statement:
-        raise TypeError(f"statement must be a non-empty str, got {statement!r}")
-    return Verdict("property of the formula", "formula", "holds by construction")
+def _formula(statement) -> Verdict:
+    text(statement, "statement")
+    return Verdict(_OUTCOMES[3], "formula", "holds by construction")
 
 
-_RULES: dict[str, Callable] = {
-    "value": match,
-    "count": exact,
-    "upper bound": upper_bound,
-    "wall time": wall_time,
-    "time ratio": wall_time,
+_RULES = {"match": _match, "exact": _exact, "upper bound": _upper_bound, "wall time": _wall_time}
+_BY_KIND = {
+    "value": "match",
+    "count": "exact",
+    "upper bound": "upper bound",
+    "wall time": "wall time",
+    "time ratio": "wall time",
 }
 
 
-def rule_for(key: str) -> Callable:
-    """The rule for claim ``key``, from its kind (``ValueError`` for a setting).
-
-    Examples
-    --------
-    >>> rule_for("depth").__name__, rule_for("two_dof_speedup").__name__
-    ('upper_bound', 'wall_time')
-    """
+def _rule_for(key: str) -> str:
+    """The rule name for claim ``key``, from its kind (``ValueError`` for a setting)."""
     kind = paper.claim(key).kind
-    if kind not in _RULES:
+    if kind not in _BY_KIND:
         raise ValueError(f"claim {key!r} is a {kind}, which the paper chose; it is not checked")
-    return _RULES[kind]
+    return _BY_KIND[kind]
 
 
 @dataclass(frozen=True)
@@ -212,13 +126,22 @@ class Row:
 class ReproductionTable:
     """The rows of the reproduction report, in the order added.
 
+    ``OUTCOMES`` are the possible outcomes (the first two count as measurements),
+    ``RELATIVE_TOLERANCE`` the default ``rel`` of the ``"match"`` rule.
+
     Examples
     --------
     >>> table = ReproductionTable()
     >>> row = table.add("bins", 512, chapter="03_framework", how="Axis(qubits=9).levels")
     >>> row.verdict.outcome, table.tally()["reproduced"]
     ('reproduced', 1)
+    >>> table.add("depth", 65282, chapter="08_hardware", how="transpiled").verdict.outcome
+    'not reproduced'
     """
+
+    OUTCOMES = _OUTCOMES
+    RELATIVE_TOLERANCE = _RELATIVE_TOLERANCE
+    RULES = (*_RULES, "formula")
 
     def __init__(self) -> None:
         self.rows: list[Row] = []
@@ -230,7 +153,7 @@ class ReproductionTable:
         *,
         chapter: str,
         how: str,
-        rule: Callable | None = None,
+        rule: str | None = None,
         shown: str | None = None,
         claim: str | None = None,
         paper_text: str | None = None,
@@ -238,30 +161,32 @@ class ReproductionTable:
     ) -> Row:
         """Judge ``ours`` against claim ``key`` and append the row.
 
-        ``rule`` defaults to :func:`rule_for` (key); ``shown`` is the text of our value
-        (default: ``ours`` formatted; it may hold a ``{glue:text}`` paste of a number
-        derived on another page); ``claim`` and ``paper_text`` default to the claim's
-        text and printed value. ``key=None`` with ``rule=formula`` is a formula row:
-        ``ours`` is then the statement that holds.
+        ``rule`` (one of ``RULES``) defaults to the claim kind's; ``shown`` is the text of
+        our value (default ``ours`` formatted; it may hold a ``{glue:text}`` paste);
+        ``claim`` and ``paper_text`` default to the claim's text and printed value.
+        ``key=None`` with ``rule="formula"`` is a formula row: ``ours`` is the statement
+        that holds (``claim`` and ``paper_text`` then required). ``rule_options``
+        (e.g. ``rel``) go to the rule.
         """
-        if not isinstance(chapter, str) or not chapter:
-            raise TypeError(f"chapter must be a document name (str), got {chapter!r}")
+        text(chapter, "chapter", what="a document name")
+        if rule is not None:
+            choice(rule, "rule", self.RULES)
         if key is None:
-            if rule is not formula or claim is None or paper_text is None:
-                raise ValueError("key=None needs rule=formula, claim and paper_text")
-            verdict, text = formula(str(ours)), str(shown or ours)
+            if rule != "formula" or claim is None or paper_text is None:
+                raise ValueError("key=None needs rule='formula', claim and paper_text")
+            verdict, shown = _formula(str(ours)), str(shown or ours)
         else:
             c = paper.claim(key)
-            verdict = (rule or rule_for(key))(ours, c.value, **rule_options)
+            verdict = _RULES[rule or _rule_for(key)](ours, c.value, **rule_options)
             claim, paper_text = claim or c.text, paper_text or f"{c.formatted()} ({c.where})"
-            text = shown if shown is not None else f"{format_value(ours)} {c.unit}".strip()
-        row = Row(claim, paper_text, text, how, chapter, verdict)
+            shown = shown if shown is not None else f"{format_value(ours)} {c.unit}".strip()
+        row = Row(claim, paper_text, shown, how, chapter, verdict)
         self.rows.append(row)
         return row
 
     def tally(self) -> Counter:
-        """How many rows have each outcome (every outcome of :data:`OUTCOMES` present)."""
-        counts = Counter({o: 0 for o in OUTCOMES})
+        """How many rows have each outcome (every one of ``OUTCOMES`` present)."""
+        counts = Counter(dict.fromkeys(_OUTCOMES, 0))
         counts.update(r.verdict.outcome for r in self.rows)
         return counts
 

@@ -28,6 +28,8 @@ from qiskit.quantum_info import SparsePauliOp
 
 from qkinlib import cases, classical, coherent, cost, encoding, kinematics, search, surrogate
 from qkinlib import hardware as hw
+from qkinlib.classical.box import box as classical_box
+from qkinlib.comparison.methods import with_targets
 
 NAN, INF = math.nan, math.inf
 
@@ -203,7 +205,7 @@ OBSERVABLE = SparsePauliOp.from_list([("ZI", 1.0), ("IZ", 0.5)])
 REPORT = hw.resource_report(GHZ, DEVICE, seed=1, mode="unrouted")
 COMPILED = coherent.compile_case(cases.one_dof(2))
 DECOMPOSITION = coherent.decompose_case(cases.one_dof(2))
-BOX = classical.box(C2)
+BOX = classical_box(C2)
 RESULT = classical.closed_form(C2)
 TERM = cost.Term("t", 1.0, lambda v: np.zeros(len(v)))
 ARM = cases.PlanarArm(("theta1", "theta2"), ("l1", "l2"))
@@ -921,7 +923,6 @@ CLASSICAL = [
         tolerance=reals(0.005, low=0.0, optional=True),
         bounds=BOUNDS,
         objective=OBJECTIVE_BAD,
-        progress=bools(),
     ),
     T(
         "classical.nelder_mead",
@@ -937,7 +938,6 @@ CLASSICAL = [
         tolerance=reals(0.005, low=0.0, optional=True),
         bounds=BOUNDS,
         objective=OBJECTIVE_BAD,
-        progress=bools(),
     ),
     T(
         "classical.pso",
@@ -955,19 +955,15 @@ CLASSICAL = [
         tolerance=reals(0.005, low=0.0, optional=True),
         bounds=BOUNDS,
         objective=OBJECTIVE_BAD,
-        progress=bools(),
     ),
     T(
         "classical.exhaustive",
         classical.exhaustive,
-        dict(case=C2, chunk_size=64, progress=False),
+        dict(case=C2, chunk_size=64),
         case=objects(),
         chunk_size=ints(64, low=1),
-        max_evaluations=ints(1 << 20, low=1, huge=False),
-        force=bools(),
         tolerance=reals(0.005, low=0.0, optional=True),
         objective=OBJECTIVE_BAD + [("nan", lambda v: np.full(len(v), NAN))],
-        progress=bools(),
     ),
     T(
         "classical.exhaustive_estimate",
@@ -1003,57 +999,10 @@ CLASSICAL = [
         bounds=BOUNDS,
     ),
     T(
-        "classical.success_rate",
-        classical.success_rate,
-        dict(method="closed-form", case=C2, n_targets=2, seed=0, progress=False),
-        method=[("unknown", "bogus"), ("int", 3), ("None", None)],
-        case=objects(),
-        n_targets=ints(2, low=1),
-        seed=seeds(),
-        progress=bools(),
-    ),
-    T(
-        "classical.random_reachable_targets",
-        classical.random_reachable_targets,
-        dict(case=C2, n=3, seed=0),
-        case=objects(),
-        n=ints(3, low=1),
-        seed=seeds(),
-    ),
-    T(
-        "classical.with_targets",
-        classical.with_targets,
+        "comparison.with_targets",
+        with_targets,
         dict(case=C2, targets=[[1.0, 0.5]]),
-        case=objects(),
         targets=arrays([[1.0, 0.5]], wrong_shape=[[1.0, 0.5], [0.0, 1.0]]),
-    ),
-    T(
-        "classical.position_cost_and_gradient",
-        classical.position_cost_and_gradient,
-        dict(case=C2, values=VALUES2),
-        case=objects(),
-        values=arrays(VALUES2, wrong_shape=np.zeros((2, 3))),
-    ),
-    T(
-        "classical.reach",
-        classical.reach,
-        dict(case=C2, space=None),
-        case=objects(),
-        space=objects(optional=True) + [("other box", classical.box(C1))],
-    ),
-    T("classical.box", classical.box, dict(case=C2, bounds=None), case=objects(), bounds=BOUNDS),
-    T(
-        "Box.sample",
-        lambda rng, n: BOX.sample(rng, n),
-        dict(rng=RNG, n=3),
-        rng=[("str", "rng"), ("float", 1.5)],
-        n=ints(3, low=0),
-    ),
-    T(
-        "Box.wrap",
-        lambda values: BOX.wrap(values),
-        dict(values=VALUES2),
-        values=arrays(VALUES2, wrong_shape=np.zeros((2, 3))),
     ),
     T(
         "Box.check_point",
@@ -1069,17 +1018,6 @@ CLASSICAL = [
     ),
 ]
 
-CLASSICAL += [
-    T(
-        "classical.Box",
-        classical.Box,
-        dict(names=BOX.names, low=BOX.low, high=BOX.high, periodic=BOX.periodic),
-        names=[("str", "theta1"), ("ints", (1, 2, 3, 4)), ("None", None)],
-        low=arrays(BOX.low, wrong_shape=BOX.low[:2]),
-        high=arrays(BOX.high, wrong_shape=BOX.high[:3]) + [("reversed", BOX.low - 1.0)],
-        periodic=[("ints", [1, 1, 0, 0]), ("short", BOX.periodic[:2]), ("None", None)],
-    ),
-]
 
 TRAIN = dict(steps=2, batch_size=4, learning_rate=0.05, seed=0, init_scale=0.1, progress=False)
 V1 = C1.grid.decode(np.arange(6))
@@ -1788,7 +1726,7 @@ CONSISTENCY = [
     Consistency(
         "exhaustive with a NaN objective",
         "objective",
-        lambda: classical.exhaustive(C2, objective=lambda v: np.full(len(v), NAN), progress=False),
+        lambda: classical.exhaustive(C2, objective=lambda v: np.full(len(v), NAN)),
     ),
     Consistency(
         "bfgs with a NaN objective",
@@ -1823,7 +1761,7 @@ CONSISTENCY = [
     Consistency(
         "convex relaxation of an unreachable NaN target",
         "targets",
-        lambda: classical.with_targets(C2, [[NAN, 0.0]]),
+        lambda: with_targets(C2, [[NAN, 0.0]]),
     ),
     Consistency(
         "a surrogate cost vector of another grid",

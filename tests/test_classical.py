@@ -3,6 +3,8 @@
 Answers are not checked through the method's own cost.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.optimize import approx_fprime
@@ -10,6 +12,9 @@ from scipy.optimize import approx_fprime
 from qkinlib import cases
 from qkinlib import classical as C
 from qkinlib.classical import local
+from qkinlib.classical.box import _Tracker, box
+from qkinlib.comparison.methods import with_targets
+from qkinlib.cost import Cost, PositionTerm, Term
 from qkinlib.kinematics import planar_fk
 
 PAPER_CASES = {"one_dof": cases.one_dof, "two_dof": cases.two_dof, "dual_arm": cases.dual_arm}
@@ -55,7 +60,7 @@ def test_each_method_reaches_the_target(method, case_name):
     r = SEARCHES[method](case)
     err = independent_error(case, r.values)
     assert err <= case.tolerance
-    assert r.success and r.reachable and r.workspace_distance == 0.0
+    assert r.success and r.workspace_distance == 0.0
     assert r.error == pytest.approx(err, abs=1e-12)
     assert r.values.shape == (len(case.grid.axes),) and r.axes == case.grid.names
     for a, v in zip(case.grid.axes, r.values):  # inside the grid's box, angles wrapped
@@ -75,37 +80,36 @@ def test_dual_arm_solution_is_also_a_grasp_when_the_method_finds_the_ideal_conta
     ids=lambda c: c.name,
 )
 def test_analytic_gradient_matches_finite_differences(case):
-    rng = np.random.default_rng(3)
-    points = C.box(case).sample(rng, 5)
-    cost, grad = C.position_cost_and_gradient(case, points)
-    np.testing.assert_allclose(cost, case.position_cost(points), rtol=1e-12)
+    points = box(case).sample(np.random.default_rng(3), 5)
+    grad = local._analytic_gradient(case, local._position_terms(case), points)
     for z, g in zip(points, grad):
         fd = approx_fprime(z, lambda x: case.position_cost(x[None])[0], 1e-7)
         np.testing.assert_allclose(g, fd, atol=2e-5)
+    tracker = _Tracker(case.position_cost, box(case), None)  # central differences agree
+    np.testing.assert_allclose(local._central_gradient(tracker, box(case), points[0]), grad[0],
+                               atol=1e-5)
 
 
 def test_central_gradient_is_one_sided_at_a_length_bound():
-    from qkinlib.classical.result import Tracker
-
     case = cases.two_dof()
-    space = C.box(case)
-    tracker = Tracker(case.position_cost, space, None)
+    space = box(case)
+    tracker = _Tracker(case.position_cost, space, None)
     for z in ([0.4, 1.0, 2.0, 0.1], [5.0, 0.2, 0.1, 2.0]):  # lengths on their bounds
         z = np.array(z)
         g = local._central_gradient(tracker, space, z)
-        np.testing.assert_allclose(g, C.position_cost_and_gradient(case, z[None])[1][0], atol=1e-5)
+        exact = local._analytic_gradient(case, local._position_terms(case), z[None])[0]
+        np.testing.assert_allclose(g, exact, atol=1e-5)
     assert tracker.evaluations == 2 * 2 * 4
 
 
 def test_exhaustive_minimum_is_argmin_of_the_cost_diagonal():
     for case in (cases.two_dof(3), cases.dual_arm(3), cases.one_dof(5)):
         diag = case.cost.diagonal()
-        r = C.exhaustive(case, chunk_size=333, progress=False)  # chunks that do not divide M
+        r = C.exhaustive(case, chunk_size=333)  # chunks that do not divide M
         assert r.grid_index == int(np.argmin(diag))
         np.testing.assert_array_equal(r.values, case.grid.decode(np.argmin(diag)))
         assert r.marked == int(np.count_nonzero(diag <= case.epsilon))
         assert r.evaluations == case.grid.size
-        assert r.cost == pytest.approx(diag.min(), abs=1e-15)
         assert r.success == (diag.min() <= case.epsilon)
 
 
@@ -116,7 +120,7 @@ def test_exhaustive_breaks_ties_like_argmin_and_marks_cost_equal_to_epsilon():
     def plateau(values):  # many exact ties, all exactly at the threshold
         return np.where(case.position_cost(values) <= 0.1, case.epsilon, 1.0)
 
-    r = C.exhaustive(case, objective=plateau, chunk_size=100, progress=False)
+    r = C.exhaustive(case, objective=plateau, chunk_size=100)
     assert r.grid_index == int(np.argmax(diag <= 0.1))  # the first tied point
     assert r.marked == int(np.count_nonzero(diag <= 0.1)) > 1
 
@@ -125,47 +129,46 @@ def test_exhaustive_counts_marked_points_with_its_own_tolerance():
     case = cases.two_dof(3)
     diag = case.cost.diagonal()
     tol = 0.2
-    r = C.exhaustive(case, tolerance=tol, progress=False)
+    r = C.exhaustive(case, tolerance=tol)
     assert r.marked == int(np.count_nonzero(diag <= tol**2)) > 0 and r.success
 
 
-def test_exhaustive_refuses_large_grids_unless_forced():
-    with pytest.raises(ValueError, match=r"2\*\*36.*max_evaluations"):
+def test_exhaustive_refuses_grids_beyond_the_time_budget(monkeypatch):
+    with pytest.raises(ValueError, match=r"2\*\*36"):
         C.exhaustive(cases.two_dof(9))
     case = cases.two_dof(3)
-    with pytest.raises(ValueError, match="max_evaluations"):
-        C.exhaustive(case, max_evaluations=100)
-    assert (
-        C.exhaustive(case, max_evaluations=100, force=True, progress=False).evaluations
-        == case.grid.size
-    )
+    monkeypatch.setenv("QKINLIB_TIME_BUDGET", "1e-5")
+    with pytest.raises(ValueError, match="exhaustive"):
+        C.exhaustive(case)
+    monkeypatch.delenv("QKINLIB_TIME_BUDGET")
+    assert C.exhaustive(case).evaluations == case.grid.size
     est = C.exhaustive_estimate(case, sample=512)
-    assert est.evaluations == case.grid.size and est.seconds == pytest.approx(
-        est.evaluations / est.rate
-    )
+    assert est.evaluations == case.grid.size
+    assert est.seconds == pytest.approx(est.evaluations / est.rate)
 
 
 def test_evaluation_counts_match_an_external_counter(monkeypatch):
     case = cases.two_dof()
     gradient_calls = []
-    real_gradient = local.position_cost_and_gradient
+    real_gradient = local._analytic_gradient
 
-    def counted_gradient(c, values):
+    def counted_gradient(c, terms, values):
         gradient_calls.append(len(values))
-        return real_gradient(c, values)
+        return real_gradient(c, terms, values)
 
-    monkeypatch.setattr(local, "position_cost_and_gradient", counted_gradient)
+    monkeypatch.setattr(local, "_analytic_gradient", counted_gradient)
+
+    def own_cost(f):  # the case with the counter as its position term: analytic gradient
+        term = PositionTerm("position", 1.0, f, targets=case.targets)
+        return dataclasses.replace(case, cost=Cost(case.grid, (term,)))
+
     runs = {
-        "bfgs analytic": lambda f: C.bfgs(
-            case, objective=f, gradient="analytic", n_starts=3, stop="never"
-        ),
+        "bfgs analytic": lambda f: C.bfgs(own_cost(f), n_starts=3, stop="never"),
         "bfgs central": lambda f: C.bfgs(case, objective=f, n_starts=2, stop="never"),
         "nelder-mead": lambda f: C.nelder_mead(case, objective=f, n_starts=3, stop="never"),
         "pso": lambda f: C.pso(case, objective=f, swarm_size=7, max_iterations=11, stop="never"),
         "pso early stop": lambda f: C.pso(case, objective=f, seed=5),
-        "exhaustive": lambda f: C.exhaustive(
-            cases.one_dof(4), objective=Counter(cases.one_dof(4)), progress=False
-        ),
+        "exhaustive": lambda f: C.exhaustive(cases.one_dof(4), objective=Counter(cases.one_dof(4))),
     }
     for name, run in runs.items():
         gradient_calls.clear()
@@ -187,7 +190,7 @@ def test_evaluation_counts_match_an_external_counter(monkeypatch):
             assert np.all(np.diff(r.history.cost) <= 0) and np.all(
                 np.diff(r.history.evaluations) > 0
             )
-            assert r.history.cost[-1] == pytest.approx(r.cost, rel=1e-9)
+            assert r.history.cost[-1] == pytest.approx(r.error**2, rel=1e-6, abs=1e-20)
 
 
 def test_multistart_stop_rules():
@@ -236,7 +239,7 @@ def test_pso_is_reproducible_with_a_seed_and_differs_with_another():
 def test_pso_wraps_angles_and_clips_lengths():
     case = cases.two_dof()
     r = C.pso(case, max_iterations=30, stop="never", velocity_clamp=1.0)
-    space = C.box(case)
+    space = box(case)
     assert np.all(r.history.values >= space.low) and np.all(r.history.values <= space.high)
     assert np.all(r.history.values[:, :2] < 2 * np.pi)
 
@@ -290,21 +293,19 @@ def test_unreachable_targets_give_the_closest_point_not_a_crash():
         C.pso(case, max_iterations=50),
         C.closed_form(case),
         C.convex_relaxation(case),
-        C.exhaustive(case, progress=False),
+        C.exhaustive(case),
     ]
     for r in results:
-        assert not r.success and not r.reachable, r.method
-        np.testing.assert_allclose(r.closest_points, [[2.0, 0.0]], atol=1e-12)
+        assert not r.success, r.method
         assert r.workspace_distance == pytest.approx(1.0)
         assert independent_error(case, r.values) >= 1.0 - 1e-9
     for r in results[:5]:  # the continuous methods find the closest point itself
         assert r.error == pytest.approx(1.0, abs=1e-3), r.method
     # inside the inner hole of a 2R arm with links 0.5 and 0.4 m (reach 0.1 .. 0.9 m)
     base = cases.dual_arm()
-    case = C.with_targets(base, [[-0.6 + 0.02, 0.0], base.targets[1]])
+    case = with_targets(base, [[-0.6 + 0.02, 0.0], base.targets[1]])
     for r in (C.closed_form(case), C.bfgs(case), C.convex_relaxation(case, refine=20)):
-        assert not r.reachable and not r.success and r.workspace_distance == pytest.approx(0.08)
-        np.testing.assert_allclose(r.closest_points[0], [-0.5, 0.0], atol=1e-12)
+        assert not r.success and r.workspace_distance == pytest.approx(0.08)
         assert r.error >= 0.08 - 1e-9
         if (
             r.method != "convex-relaxation"
@@ -314,36 +315,37 @@ def test_unreachable_targets_give_the_closest_point_not_a_crash():
 
 def test_reach_annulus_contains_sampled_tips():
     case = cases.dual_arm()
-    space = C.box(case)
-    tips_ = case.end_effectors(space.sample(np.random.default_rng(0), 20000))
+    tips_ = case.end_effectors(box(case).sample(np.random.default_rng(0), 20000))
     r = np.linalg.norm(tips_ - np.array([arm.base for arm in case.arms]), axis=-1)
     assert r.min() >= 0.1 - 1e-12 and r.max() <= 0.9 + 1e-12
     assert r.min() < 0.11 and r.max() > 0.89  # and the annulus is tight
-    assert C.reach(case).reachable
 
 
-def test_success_rate_over_random_reachable_targets():
+def test_baselines_minimise_the_case_own_weighted_cost_by_default():
+    base = cases.two_dof(3)
+    heading = Term("heading", 1.0, lambda v: (v[:, 0] + v[:, 1] - 1.0) ** 2)  # rad^2
+    case = dataclasses.replace(base, cost=Cost(base.grid, (*base.cost.terms, heading)))
+    runs = {C.bfgs: dict(n_starts=3), C.pso: dict(max_iterations=300)}
+    for method, options in runs.items():
+        own = method(case, seed=0, stop="never", **options)
+        position = method(case, seed=0, stop="never", objective=base.position_cost, **options)
+        heading_error = [abs(r.values[0] + r.values[1] - 1.0) for r in (own, position)]
+        assert heading_error[0] < 1e-3 < heading_error[1], method
+        assert own.error < 1e-3  # a reachable target: both terms reach zero together
+    assert local._position_terms(case) is None  # so bfgs used central differences
+    with pytest.raises(ValueError, match="analytic"):
+        C.bfgs(case, gradient="analytic")
+    sweep = C.exhaustive(case)
+    assert sweep.grid_index == int(np.argmin(case.cost.diagonal()))
+
+
+def test_the_default_stop_rule_returns_the_first_point_inside_the_tolerance():
     case = cases.two_dof()
-    targets = C.random_reachable_targets(case, 8, seed=4)
-    np.testing.assert_array_equal(targets, C.random_reachable_targets(case, 8, seed=4))
-    moved = C.with_targets(case, targets[0])
-    z = C.box(case).sample(np.random.default_rng(1), 3)
-    np.testing.assert_allclose(
-        moved.cost(z), [np.sum((tips(moved, v) - targets[0]) ** 2) for v in z]
-    )
-    rate = C.success_rate("bfgs", case, n_targets=8, seed=4, progress=False)
-    assert rate.n == 8 and rate.fraction == 1.0 and np.all(rate.errors <= case.tolerance)
-    assert rate.median_evaluations == np.median(rate.evaluations)
-    assert rate.median_wall_time == np.median(rate.wall_times)
-    closed = C.success_rate(C.closed_form, case, n_targets=8, seed=4, progress=False)
-    assert closed.fraction == 1.0 and np.all(closed.errors < 1e-9)
-    plain = C.success_rate(
-        "convex-relaxation", cases.dual_arm(), n_targets=8, seed=4, progress=False
-    )
-    refined = C.success_rate(
-        "convex-relaxation", cases.dual_arm(), n_targets=8, seed=4, progress=False, refine=20
-    )
-    assert plain.fraction < refined.fraction
+    for method in (C.bfgs, C.nelder_mead):
+        first = method(case, seed=0)
+        converged = method(case, seed=0, stop="never")
+        assert 0.01 * case.tolerance < first.error <= case.tolerance  # stopped at the tolerance
+        assert converged.error < 1e-9 and converged.evaluations > first.evaluations
 
 
 @pytest.mark.parametrize(
@@ -361,7 +363,7 @@ def test_success_rate_over_random_reachable_targets():
         (lambda c: C.bfgs(c, x0=[0.0, 0.0, 5.0, 1.0]), r"x0\[2\] \(l1\)"),
         (lambda c: C.bfgs(c, bounds={"l1": (1.0, 0.5)}), r"bounds\['l1'\]"),
         (lambda c: C.nelder_mead(c, bounds={"l1": (0.0, 0.5)}), r"bounds\['l1'\].*0.1"),
-        (lambda c: C.pso(c, bounds={"l9": (0.2, 0.5)}), "no axis 'l9'"),
+        (lambda c: C.pso(c, bounds={"l9": (0.2, 0.5)}), "bounds.*l1"),
         (lambda c: C.pso(c, bounds={"l1": 0.5}), "pair"),
         (lambda c: C.pso(c, swarm_size=1), "swarm_size"),
         (lambda c: C.pso(c, inertia=1.2), "inertia"),
@@ -374,11 +376,9 @@ def test_success_rate_over_random_reachable_targets():
         (lambda c: C.closed_form(c, lengths={"theta1": 1.0}), "lengths"),
         (lambda c: C.closed_form(cases.planar_chain(3)), "1 or 2 joints"),
         (lambda c: C.convex_relaxation(c, refine=-1), "refine"),
-        (lambda c: C.success_rate("simulated-annealing", c), "method"),
-        (lambda c: C.success_rate("bfgs", c, n_targets=0), "n_targets"),
         (lambda c: C.bfgs(c, objective="cost"), "objective"),
         (lambda c: C.bfgs(c, objective=lambda v: np.zeros(3), n_starts=1), "objective must return"),
-        (lambda c: C.with_targets(c, [[1.0, 2.0], [0.0, 0.0]]), "targets"),
+        (lambda c: C.exhaustive(c, objective=lambda v: np.full(len(v), np.nan)), "objective"),
     ],
 )
 def test_bad_input_names_the_parameter(call, match):

@@ -5,42 +5,42 @@ from __future__ import annotations
 import pytest
 
 from qkinlib import paper, verdict
+from qkinlib.verdict import ReproductionTable
 
 
 def test_match_uses_a_relative_tolerance_on_both_sides():
-    assert verdict.match(0.7 * 1.049, 0.7).outcome == "reproduced"
-    assert verdict.match(0.7 * 0.951, 0.7).outcome == "reproduced"
-    assert verdict.match(0.7 * 1.06, 0.7).outcome == "not reproduced"
-    assert verdict.match(0.7 * 1.06, 0.7, rel=0.1).outcome == "reproduced"
+    assert verdict._match(0.7 * 1.049, 0.7).outcome == "reproduced"
+    assert verdict._match(0.7 * 0.951, 0.7).outcome == "reproduced"
+    assert verdict._match(0.7 * 1.06, 0.7).outcome == "not reproduced"
+    assert verdict._match(0.7 * 1.06, 0.7, rel=0.1).outcome == "reproduced"
 
 
 def test_upper_bound_is_one_sided_and_reads_a_range_by_its_high_end():
-    assert verdict.upper_bound(1, 100).outcome == "reproduced"  # far below: never held against
-    assert verdict.upper_bound(65_282, 100).outcome == "not reproduced"
-    assert verdict.upper_bound(0.05, (0.1, 0.5)).outcome == "reproduced"
-    assert verdict.upper_bound(0.51, (0.1, 0.5)).outcome == "not reproduced"
+    assert verdict._upper_bound(1, 100).outcome == "reproduced"  # far below: never held against
+    assert verdict._upper_bound(65_282, 100).outcome == "not reproduced"
+    assert verdict._upper_bound(0.05, (0.1, 0.5)).outcome == "reproduced"
+    assert verdict._upper_bound(0.51, (0.1, 0.5)).outcome == "not reproduced"
 
 
 def test_wall_times_are_never_matched_even_when_equal():
-    v = verdict.wall_time(2100.0, 2100.0)
+    v = verdict._wall_time(2100.0, 2100.0)
     assert v.outcome == "not comparable" and not v.counted
     assert "1" in v.detail
 
 
 def test_formula_rows_are_not_counted_as_measurements():
-    v = verdict.formula("K = floor(pi/4 sqrt(M/m)) maximises P_K up to one iteration")
+    v = verdict._formula("K = floor(pi/4 sqrt(M/m)) maximises P_K up to one iteration")
     assert v.outcome == "property of the formula" and not v.counted
 
 
 def test_the_rule_follows_the_kind_of_the_claim():
-    assert verdict.rule_for("bins") is verdict.exact
-    assert verdict.rule_for("angle_resolution_deg") is verdict.match
-    assert verdict.rule_for("depth") is verdict.upper_bound
-    assert verdict.rule_for("accuracy_mm") is verdict.upper_bound
+    assert verdict._rule_for("bins") == "exact"
+    assert verdict._rule_for("angle_resolution_deg") == "match"
+    assert verdict._rule_for("depth") == verdict._rule_for("accuracy_mm") == "upper bound"
     for key in ("two_dof_time_s", "nelder_mead_s", "two_dof_speedup", "dual_arm_speedup"):
-        assert verdict.rule_for(key) is verdict.wall_time
+        assert verdict._rule_for(key) == "wall time"
     with pytest.raises(ValueError, match="not checked"):
-        verdict.rule_for("tolerance_mm")
+        verdict._rule_for("tolerance_mm")
 
 
 def test_every_claim_has_a_known_kind_and_a_place_in_the_paper():
@@ -52,21 +52,21 @@ def test_every_claim_has_a_known_kind_and_a_place_in_the_paper():
 
 
 def test_table_rows_judge_link_and_tally():
-    table = verdict.ReproductionTable()
+    table = ReproductionTable()
     table.add("bins", 512, chapter="03_framework", how="levels")
     table.add("depth", 65_282, chapter="08_hardware", how="transpiled")
     table.add("nelder_mead_s", 0.004, chapter="07_comparative_performance", how="median")
     table.add(
         None,
         "P_K >= 1 - m/M",
-        rule=verdict.formula,
+        rule="formula",
         claim="iteration count",
         paper_text="K = floor(pi/4 sqrt(M/m))",
         chapter="02_quantum_essentials",
         how="formula",
     )
     tally = table.tally()
-    assert [tally[o] for o in verdict.OUTCOMES] == [1, 1, 1, 1]
+    assert [tally[o] for o in ReproductionTable.OUTCOMES] == [1, 1, 1, 1]
     text = table.markdown().data
     assert "{doc}`ch. 8 <08_hardware>`" in text and "**not reproduced**" in text
     assert "100 (Sec. V-A)" in text
@@ -74,20 +74,24 @@ def test_table_rows_judge_link_and_tally():
 
 def test_bad_inputs_name_the_parameter():
     with pytest.raises(TypeError, match="ours"):
-        verdict.match("0.7", 0.7)
+        verdict._match("0.7", 0.7)
     with pytest.raises(ValueError, match="ours"):
-        verdict.match(float("nan"), 0.7)
+        verdict._match(float("nan"), 0.7)
     with pytest.raises(ValueError, match="paper_value"):
-        verdict.match(1.0, 0.0)
+        verdict._match(1.0, 0.0)
     with pytest.raises(ValueError, match="key must be one of"):
-        verdict.ReproductionTable().add("nonsense", 1, chapter="x", how="y")
+        ReproductionTable().add("nonsense", 1, chapter="x", how="y")
     with pytest.raises(ValueError, match="formula"):
-        verdict.ReproductionTable().add(None, 1, chapter="x", how="y")
+        ReproductionTable().add(None, 1, chapter="x", how="y")
+    with pytest.raises(ValueError, match="rule"):
+        ReproductionTable().add("bins", 512, chapter="x", how="y", rule="close enough")
+    row = ReproductionTable().add("bins", 510, chapter="x", how="y", rule="match", rel=0.01)
+    assert row.verdict.outcome == "reproduced"
 
 
 def test_a_quoted_wall_time_needs_no_number_of_ours():
-    table = verdict.ReproductionTable()
+    table = ReproductionTable()
     row = table.add("bfgs_s", None, shown="{glue:text}`x.ipynb::k`", chapter="07", how="median")
     assert row.verdict.outcome == "not comparable" and row.ours.startswith("{glue:text}")
     with pytest.raises(TypeError, match="ours"):
-        verdict.match(None, 1.0)
+        verdict._match(None, 1.0)

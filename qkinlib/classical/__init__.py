@@ -1,51 +1,18 @@
-"""Classical baselines on the same problems as the quantum search.
+"""Classical baselines on the same problems as the quantum search, on one continuous box.
 
-Every method takes a :class:`~qkinlib.cases.Case`, minimizes its position cost over
-the continuous box of its grid (angles periodic, lengths bounded) or over the grid
-itself (``exhaustive``), and returns a :class:`ClassicalResult`: the solution in grid
-axis order, its verified error, cost evaluations (one per configuration, comparable
-with Grover oracle queries and with M), gradient evaluations, wall time and, for
-iterative methods, a per-iteration :class:`History`.
-
-======================= ======================================================
-``bfgs``                multi-start BFGS / L-BFGS-B, analytic gradient (scipy)
-``nelder_mead``         multi-start Nelder-Mead (scipy)
-``pso``                 seeded global-best particle swarm (own, small)
-``exhaustive``          every grid point, chunked; minimum, marked count, M
-``closed_form``         analytic IK of 1- and 2-joint arms
-``convex_relaxation``   SOCP relaxation of planar IK (cvxpy + Clarabel)
-``success_rate``        fraction of random reachable targets a method solves
-======================= ======================================================
+Every method takes a :class:`~qkinlib.cases.Case`, minimizes its own cost ``case.cost``
+over the box of its grid (angles periodic, lengths bounded) or over the grid itself
+(:func:`exhaustive`), and returns a :class:`ClassicalResult`: the answer in grid axis
+order, its verified error, cost evaluations (one per configuration, comparable with
+Grover oracle queries and with M), wall time and, for iterative methods, a history.
 """
 
-from .closed_form import closed_form
-from .convex import convex_relaxation
-from .exhaustive import ExhaustiveEstimate, exhaustive, exhaustive_estimate
-from .gradient import position_cost_and_gradient
-from .local import STOP_RULES, bfgs, nelder_mead
-from .pso import pso
-from .result import ClassicalResult, History
-from .space import Box, Reach, box, reach
-from .success import SuccessRate, random_reachable_targets, success_rate, with_targets
-
-METHODS = {
-    "bfgs": bfgs,
-    "nelder-mead": nelder_mead,
-    "pso": pso,
-    "exhaustive": exhaustive,
-    "closed-form": closed_form,
-    "convex-relaxation": convex_relaxation,
-}
+from .box import ClassicalResult
+from .global_methods import closed_form, convex_relaxation, exhaustive, exhaustive_estimate
+from .local import bfgs, nelder_mead, pso
 
 __all__ = [
     "ClassicalResult",
-    "History",
-    "METHODS",
-    "STOP_RULES",
-    "Box",
-    "Reach",
-    "SuccessRate",
-    "ExhaustiveEstimate",
     "bfgs",
     "nelder_mead",
     "pso",
@@ -53,10 +20,4 @@ __all__ = [
     "exhaustive_estimate",
     "closed_form",
     "convex_relaxation",
-    "success_rate",
-    "random_reachable_targets",
-    "with_targets",
-    "position_cost_and_gradient",
-    "reach",
-    "box",
 ]

@@ -1,20 +1,12 @@
-"""Local optimizers with seeded multi-start: BFGS (gradient-based) and Nelder-Mead (direct search).
+"""Local and swarm optimizers on the box: multi-start BFGS and Nelder-Mead, and PSO.
 
-Both minimize the case's position cost (or any ``objective``) over the continuous box
-of its grid with ``scipy.optimize.minimize``. Angles are left unbounded (the cost is
-periodic in them) and wrapped into ``[0, 2pi)`` afterwards; bounded axes (link
-lengths) are enforced by the optimizer: ``bfgs`` runs scipy's BFGS when every axis is
-periodic and L-BFGS-B (BFGS with limited memory and box constraints) otherwise;
-Nelder-Mead clips to the bounds (scipy's bounded variant).
-
-Starts are drawn uniformly from the box with ``numpy.random.default_rng(seed)``
-(``x0``, if given, is the first). ``stop`` decides when to end:
-
-* ``"evaluation"`` (default): as soon as one evaluated configuration is within
-  tolerance, the analogue of a Grover search stopping at a marked measurement;
-* ``"start"``: every start runs to convergence; stop after the first start that ends
-  within tolerance;
-* ``"never"``: run all ``n_starts`` to convergence and return the best.
+All minimize the case's own cost ``case.cost`` (or ``objective``) over the continuous
+box of its grid, seeded by ``numpy.random.default_rng(seed)``. ``stop`` decides when a
+run ends: ``"evaluation"`` (default) at the first evaluated configuration within
+tolerance, the analogue of a Grover shot measuring a marked state, so the answer's
+error is just below the tolerance, not the optimizer's converged accuracy;
+``"start"`` after the first start that *converges* within tolerance; ``"never"``
+after every start (or iteration), returning the best.
 """
 
 from __future__ import annotations
@@ -24,73 +16,63 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 from scipy.optimize import minimize
-from tqdm import tqdm
 
 from .. import budget
 from ..cases import Case
-from ..validation import boolean, choice, function, generator, integer, real
-from .gradient import position_cost_and_gradient
-from .result import (
-    ClassicalResult,
-    Reached,
-    Tracker,
-    check_tolerance,
-    finish,
-)
-from .space import Box, box
-
-__all__ = ["bfgs", "nelder_mead", "STOP_RULES"]
+from ..cost import PositionTerm
+from ..kinematics import planar_fk, planar_jacobian
+from ..validation import choice, generator, integer, real
+from .box import ClassicalResult, _check_common, _finish, _Reached, _Tracker, box
 
 STOP_RULES = ("evaluation", "start", "never")
-GRADIENTS = ("analytic", "central")
-_FD_STEP = 1e-6  # rad or m: central-difference step, well above rounding, well below the grid step
+_FD_STEP = 1e-6  # rad or m: central-difference step
+_SECONDS_PER_CALL = 5e-5  # one objective call from scipy (s), for the time budget
+INERTIA, ACCELERATION = 0.7298, 1.49618  # Clerc and Kennedy (2002) constriction constants
 
 
-_SECONDS_PER_CALL = 5e-5  # one call of a case's cost from scipy (s), for the time budget
+def _position_terms(case: Case):
+    """The weighted position terms if they are the whole cost, else ``None``."""
+    terms = [t for t in case.cost.terms if t.weight != 0.0]
+    return terms if all(isinstance(t, PositionTerm) for t in terms) else None
 
 
-def check_stop(stop, allowed=STOP_RULES) -> str:
-    return choice(stop, "stop", allowed)
+def _analytic_gradient(case: Case, terms, z: np.ndarray) -> np.ndarray:
+    """Gradient (``(n, d)``, m^2 per axis unit) of weighted ``sum_k ||p_k - t_k||^2``.
+
+    ``d/dq_i = 2 (p - t) . J[:, i]``; ``d/dl_j = 2 (p - t) . (cos phi_j, sin phi_j)``
+    with ``phi_j = q_1 + ... + q_j``.
+    """
+    grad = np.zeros_like(z)
+    for term in terms:
+        for arm, target in zip(case.arms, term.targets):
+            q, l = arm.joint_values(case.grid, z)
+            r = planar_fk(q, l, base=arm.base) - target
+            d_q = 2.0 * np.einsum("nk,nkj->nj", r, planar_jacobian(q, l))
+            phi = np.cumsum(q, axis=-1)
+            d_l = 2.0 * (r[:, :1] * np.cos(phi) + r[:, 1:] * np.sin(phi))
+            for j, name in enumerate(arm.angles):
+                grad[:, case.grid.column(name)] += term.weight * d_q[:, j]
+            for j, length in enumerate(arm.lengths):
+                if isinstance(length, str):
+                    grad[:, case.grid.column(length)] += term.weight * d_l[:, j]
+    return grad
 
 
-def check_objective(objective, case: Case) -> Callable[[np.ndarray], np.ndarray]:
-    if objective is None:
-        return case.position_cost
-    return function(objective, "objective", "a callable values (n, d) -> costs (n,)")
-
-
-def require_calls(calls: float, what: str, force: bool) -> None:
-    """Refuse a run of about ``calls`` objective calls beyond the time budget."""
-    budget.require_time(calls * _SECONDS_PER_CALL, what, force=force)
-
-
-def _central_gradient(tracker: Tracker, space: Box, x: np.ndarray) -> np.ndarray:
-    """Central differences in one vectorized call of ``2 d`` evaluations; one-sided at a bound."""
+def _central_gradient(tracker: _Tracker, space, x: np.ndarray) -> np.ndarray:
+    """Central differences, ``2 d`` evaluations in one call; one-sided at a bound."""
     eye = np.eye(space.dim) * _FD_STEP
     plus, minus = x + eye, x - eye
-    bounded = ~space.periodic
-    plus[:, bounded] = np.minimum(plus[:, bounded], space.high[bounded])
-    minus[:, bounded] = np.maximum(minus[:, bounded], space.low[bounded])
+    b = ~space.periodic
+    plus[:, b] = np.minimum(plus[:, b], space.high[b])
+    minus[:, b] = np.maximum(minus[:, b], space.low[b])
     f = tracker(np.concatenate([plus, minus]))
     return (f[: space.dim] - f[space.dim :]) / (np.diag(plus) - np.diag(minus))
-
-
-def _simplex(space: Box, x0: np.ndarray, scale: float) -> np.ndarray:
-    """``x0`` and one vertex per axis, ``scale`` of the axis span away (inwards at a bound)."""
-    step = scale * space.span
-    vertices = [x0]
-    for i in range(space.dim):
-        v = x0.copy()
-        v[i] += step[i] if (space.periodic[i] or x0[i] + step[i] <= space.high[i]) else -step[i]
-        vertices.append(v)
-    return np.array(vertices)
 
 
 def _multistart(
     name,
     case,
     run_one,
-    describe,
     *,
     n_starts,
     seed,
@@ -99,45 +81,42 @@ def _multistart(
     tolerance,
     bounds,
     objective,
-    progress,
-    uses_gradient,
     calls_per_start,
-    force,
+    gradient,
 ):
-    tol = check_tolerance(tolerance, case)
+    case, tol, objective = _check_common(case, tolerance, objective)
     n_starts = integer(n_starts, "n_starts", low=1, high=100_000)
-    stop = check_stop(stop)
+    stop = choice(stop, "stop", STOP_RULES)
     space = box(case, bounds)
-    objective = check_objective(objective, case)
     rng = generator(seed)
-    progress = boolean(progress, "progress")
-    require_calls(n_starts * calls_per_start, f"{name} with n_starts={n_starts} (at most)", force)
+    budget.require_time(
+        n_starts * calls_per_start * _SECONDS_PER_CALL,
+        f"{name} with n_starts={n_starts} (at most)",
+        force=False,
+    )
     starts = space.sample(rng, n_starts)
     if x0 is not None:
         starts[0] = space.check_point(x0)
-    tracker = Tracker(objective, space, tol**2 if stop == "evaluation" else None)
-    ran = 0
-    t0 = time.perf_counter()
-    for s in tqdm(range(n_starts), desc=name, unit="start", disable=not progress):
+    tracker = _Tracker(objective, space, tol**2 if stop == "evaluation" else None)
+    t0, ran = time.perf_counter(), 0
+    for s in range(n_starts):
         tracker.start, ran = s, s + 1
         try:
             run_one(tracker, space, starts[s])
-        except Reached:
+        except _Reached:
             tracker.snapshot()
             break
         if stop == "start" and tracker.best_cost <= tol**2:
             break
-    wall = time.perf_counter() - t0
-    return finish(
+    return _finish(
         name,
         case,
         space,
         tracker.best_values,
-        tolerance=tol,
-        evaluations=tracker.evaluations,
-        gradient_evaluations=tracker.gradient_evaluations if uses_gradient else None,
-        wall_time=wall,
-        solver=describe(space),
+        tol,
+        tracker.evaluations,
+        time.perf_counter() - t0,
+        tracker.gradient_evaluations if gradient else None,
         history=tracker.history(),
         starts=ran,
     )
@@ -155,58 +134,77 @@ def bfgs(
     tolerance: float | None = None,
     bounds: Mapping[str, tuple[float, float]] | None = None,
     objective: Callable[[np.ndarray], np.ndarray] | None = None,
-    progress: bool = False,
-    force: bool = False,
 ) -> ClassicalResult:
     """Multi-start BFGS (L-BFGS-B when the box has bounded axes) on the case's cost.
 
-    ``gradient="analytic"`` (default without a custom ``objective``) uses the exact
-    gradient of the case's position cost (one gradient evaluation per call, no cost
-    evaluations); ``"central"`` (default with one) spends ``2 d`` cost evaluations per
-    gradient. ``max_iterations`` caps the iterations of each start. ``tolerance`` (m)
-    defaults to the case's. Returns a :class:`ClassicalResult` with its history. A run
-    whose ``n_starts * max_iterations`` could exceed the time budget of
-    :mod:`qkinlib.budget` is refused unless ``force``; an objective returning NaN is a
-    ``ValueError``.
+    Parameters
+    ----------
+    case : Case
+        The problem; its cost ``case.cost`` (every weighted term) is minimized.
+    n_starts, seed, x0
+        Starts drawn uniformly from the box with ``seed``; ``x0`` (``(d,)``) is the first.
+    stop : {"evaluation", "start", "never"}
+        ``"evaluation"`` (default) stops at the first point within tolerance, so the
+        error is just below it; use ``"never"`` for the converged accuracy.
+    gradient : {"analytic", "central"}, optional
+        ``"analytic"`` (default when the cost is position terms only, one gradient
+        evaluation per call) or central differences (``2 d`` cost evaluations each).
+    max_iterations : int
+        Iterations per start.
+    tolerance : float, optional
+        Success tolerance (m); default the case's.
+    bounds : mapping, optional
+        Narrowed axes ``{name: (low, high)}``.
+    objective : callable, optional
+        ``values (n, d) -> costs (n,)`` instead of ``case.cost``; NaN is a ``ValueError``.
+
+    Returns
+    -------
+    ClassicalResult
+        With its history. A run that could exceed the time budget is refused.
 
     Examples
     --------
     >>> from qkinlib import cases
     >>> r = bfgs(cases.two_dof(3), n_starts=2, seed=0)
-    >>> r.method, r.success, bool(r.error <= r.tolerance), r.gradient_evaluations > 0
-    ('bfgs', True, True, True)
+    >>> r.success, bool(r.error <= r.tolerance), r.gradient_evaluations > 0
+    (True, True, True)
     """
-    gradient = ("analytic" if objective is None else "central") if gradient is None else gradient
-    gradient = choice(gradient, "gradient", GRADIENTS)
+    terms = _position_terms(case) if objective is None and isinstance(case, Case) else None
+    default = "analytic" if terms is not None else "central"
+    gradient = choice(
+        default if gradient is None else gradient, "gradient", ("analytic", "central")
+    )
+    if gradient == "analytic" and terms is None:
+        raise ValueError(
+            "gradient='analytic' needs the case's own cost made of position terms; "
+            "use gradient='central'"
+        )
     max_iterations = integer(max_iterations, "max_iterations", low=1, high=1 << 62)
-    force = boolean(force, "force")
 
-    def scipy_method(space: Box) -> str:
-        return "BFGS" if np.all(space.periodic) else "L-BFGS-B"
-
-    def run_one(tracker: Tracker, space: Box, start: np.ndarray) -> None:
+    def run_one(tracker: _Tracker, space, start: np.ndarray) -> None:
         def fun(x):
             f = float(tracker(x)[0])
-            if gradient == "analytic":
-                g = position_cost_and_gradient(case, space.wrap(x)[None])[1][0]
-            else:
-                g = _central_gradient(tracker, space, space.wrap(x))
+            z = space.wrap(x)
+            g = (
+                _analytic_gradient(case, terms, z[None])[0]
+                if gradient == "analytic"
+                else _central_gradient(tracker, space, z)
+            )
             tracker.gradient_evaluations += 1
             return f, g
 
-        method = scipy_method(space)
+        periodic = bool(np.all(space.periodic))
         options = {"maxiter": max_iterations, "gtol": 1e-10}
-        if method == "L-BFGS-B":
-            options["ftol"] = (
-                1e-15  # L-BFGS-B's default relative ftol would stop long before 5 mm on an m^2 cost
-            )
+        if not periodic:
+            options["ftol"] = 1e-15  # the default relative ftol stops long before 5 mm on m^2
         minimize(
             fun,
             start,
             jac=True,
-            method=method,
+            method="BFGS" if periodic else "L-BFGS-B",
             callback=lambda xk: tracker.snapshot(),
-            bounds=None if method == "BFGS" else space.scipy_bounds(),
+            bounds=None if periodic else space.scipy_bounds(),
             options=options,
         )
         tracker.snapshot()
@@ -215,7 +213,6 @@ def bfgs(
         "bfgs",
         case,
         run_one,
-        lambda space: f"scipy {scipy_method(space)}, {gradient} gradient",
         n_starts=n_starts,
         seed=seed,
         x0=x0,
@@ -223,10 +220,8 @@ def bfgs(
         tolerance=tolerance,
         bounds=bounds,
         objective=objective,
-        progress=progress,
-        uses_gradient=True,
         calls_per_start=2 * max_iterations,
-        force=force,
+        gradient=True,
     )
 
 
@@ -242,16 +237,13 @@ def nelder_mead(
     tolerance: float | None = None,
     bounds: Mapping[str, tuple[float, float]] | None = None,
     objective: Callable[[np.ndarray], np.ndarray] | None = None,
-    progress: bool = False,
-    force: bool = False,
 ) -> ClassicalResult:
-    """Multi-start Nelder-Mead on the case's cost.
+    """Multi-start Nelder-Mead on the case's cost (bounded variant on length axes).
 
-    The initial simplex spans ``simplex_scale`` (in ``(0, 0.5]``) of each axis range
-    from the start (scipy's default of 5 % of the start's own value degenerates near
-    zero angles). Convergence: simplex within 1e-9 (axis units) and its costs within
-    1e-15 m^2, or ``max_iterations`` per start. Time budget and NaN objective as for
-    :func:`bfgs` (``force``).
+    Parameters as :func:`bfgs` (the same ``stop`` rule: by default the first point
+    within tolerance). The initial simplex spans ``simplex_scale`` (in ``(0, 0.5]``) of
+    each axis range; convergence is a simplex within 1e-9 and costs within 1e-15 m^2,
+    or ``max_iterations`` per start.
 
     Examples
     --------
@@ -262,9 +254,15 @@ def nelder_mead(
     """
     simplex_scale = real(simplex_scale, "simplex_scale", low=0.0, high=0.5, low_open=True)
     max_iterations = integer(max_iterations, "max_iterations", low=1, high=1 << 62)
-    force = boolean(force, "force")
 
-    def run_one(tracker: Tracker, space: Box, start: np.ndarray) -> None:
+    def run_one(tracker: _Tracker, space, start: np.ndarray) -> None:
+        step = simplex_scale * space.span
+        simplex = [start]
+        for i in range(space.dim):  # one vertex per axis, inwards at an upper bound
+            v = start.copy()
+            inside = space.periodic[i] or start[i] + step[i] <= space.high[i]
+            v[i] += step[i] if inside else -step[i]
+            simplex.append(v)
         bounded = not np.all(space.periodic)
         minimize(
             lambda x: float(tracker(x)[0]),
@@ -276,7 +274,7 @@ def nelder_mead(
                 "maxiter": max_iterations,
                 "xatol": 1e-9,
                 "fatol": 1e-15,
-                "initial_simplex": _simplex(space, start, simplex_scale),
+                "initial_simplex": np.array(simplex),
             },
         )
         tracker.snapshot()
@@ -285,7 +283,6 @@ def nelder_mead(
         "nelder-mead",
         case,
         run_one,
-        lambda space: "scipy Nelder-Mead",
         n_starts=n_starts,
         seed=seed,
         x0=x0,
@@ -293,8 +290,90 @@ def nelder_mead(
         tolerance=tolerance,
         bounds=bounds,
         objective=objective,
-        progress=progress,
-        uses_gradient=False,
         calls_per_start=2 * max_iterations,
-        force=force,
+        gradient=False,
+    )
+
+
+def pso(
+    case: Case,
+    *,
+    swarm_size: int = 30,
+    max_iterations: int = 300,
+    inertia: float = INERTIA,
+    cognitive: float = ACCELERATION,
+    social: float = ACCELERATION,
+    velocity_clamp: float = 0.2,
+    seed: int | None = 0,
+    stop: str = "evaluation",
+    tolerance: float | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    objective: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> ClassicalResult:
+    """Global-best particle swarm (Kennedy and Eberhart 1995) on the case's cost.
+
+    Constriction defaults (Clerc and Kennedy 2002); velocities clamped to
+    ``velocity_clamp`` of each axis span; angles wrap (attraction the short way round),
+    a particle leaving a length bound is put back on it with that velocity zeroed.
+    ``swarm_size`` evaluations per iteration (the initial swarm is iteration 0);
+    ``stop`` is ``"evaluation"`` (default, first particle within tolerance) or
+    ``"never"`` (all ``max_iterations``). Other parameters as :func:`bfgs`.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> r = pso(cases.two_dof(3), swarm_size=10, seed=0)
+    >>> r.success, r.evaluations == 10 * len(r.history)
+    (True, True)
+    """
+    case, tol, objective = _check_common(case, tolerance, objective)
+    swarm_size = integer(swarm_size, "swarm_size", low=2, high=100_000)
+    max_iterations = integer(max_iterations, "max_iterations", low=1, high=1 << 62)
+    budget.require_time(
+        max_iterations * (1 + swarm_size / 50) * _SECONDS_PER_CALL,
+        f"pso with max_iterations={max_iterations} and swarm_size={swarm_size}",
+        force=False,
+    )
+    inertia = real(inertia, "inertia", low=0.0, high=1.0, high_open=True)
+    cognitive = real(cognitive, "cognitive", low=0.0, high=4.0)
+    social = real(social, "social", low=0.0, high=4.0)
+    velocity_clamp = real(velocity_clamp, "velocity_clamp", low=0.0, high=1.0, low_open=True)
+    stop = choice(stop, "stop", ("evaluation", "never"))
+    space = box(case, bounds)
+    tracker = _Tracker(objective, space, tol**2 if stop == "evaluation" else None)
+    rng = generator(seed)
+    v_max, bounded = velocity_clamp * space.span, ~space.periodic
+    t0 = time.perf_counter()
+    x = space.sample(rng, swarm_size)
+    v = rng.uniform(-v_max, v_max, size=x.shape)
+    try:
+        own_best, own_cost = x.copy(), tracker(x)
+        tracker.snapshot()
+        for _ in range(max_iterations):
+            best = own_best[np.argmin(own_cost)]
+            r1, r2 = rng.random((2, *x.shape))
+            v = (
+                inertia * v
+                + cognitive * r1 * space.difference(own_best, x)
+                + social * r2 * space.difference(best, x)
+            )
+            v = np.clip(v, -v_max, v_max)
+            x = x + v
+            v[bounded & ((x < space.low) | (x > space.high))] = 0.0
+            x = space.wrap(x)
+            c = tracker(x)
+            better = c < own_cost
+            own_best[better], own_cost[better] = x[better], c[better]
+            tracker.snapshot()
+    except _Reached:
+        tracker.snapshot()
+    return _finish(
+        "pso",
+        case,
+        space,
+        tracker.best_values,
+        tol,
+        tracker.evaluations,
+        time.perf_counter() - t0,
+        history=tracker.history(),
     )

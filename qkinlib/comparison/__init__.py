@@ -1,36 +1,25 @@
 """Fair comparisons of Grover search and classical methods, on the same work.
 
-* :mod:`~qkinlib.comparison.targets` -- one shared target set per case (fixed seed).
-* :mod:`~qkinlib.comparison.work` -- queries per solve: ``K`` per shot times the shots
-  for a stated success probability; BBHT when ``m`` is unknown; ``m = 0`` as failure.
-* :mod:`~qkinlib.comparison.summary` -- :func:`~qkinlib.comparison.summary.compare`: every
-  method on the targets.
-* :mod:`~qkinlib.comparison.separable` -- the dual arm searched per arm (two 18-qubit
-  searches joined by the pair condition) beside the joint 36-qubit search.
-* :mod:`~qkinlib.comparison.scaling` -- planar chains of N links at fixed relative reach.
-* :mod:`~qkinlib.comparison.sensitivity` -- targets, tolerances and devices varied.
-* :mod:`~qkinlib.comparison.device` -- the device numbers the book quotes (the emulated
-  instance, one minimal Grover iteration), computed once, the same way everywhere.
+Every method on one shared target set (:func:`compare`), work per solve counted one
+way (:func:`queries_per_solve`), the dual arm searched per arm
+(:func:`separable_search`), scaling with the number of links (:func:`chain_scaling`),
+sensitivity to targets and tolerances (:func:`search_spread`) and the device numbers
+the book quotes (:func:`minimal_iteration`, :func:`emulated_spread`).
 """
 
-from .methods import CLASSICAL, METHODS, QUANTUM
-from .summary import Comparison, MethodSummary, compare
-from .targets import TargetSet, shared_targets, target_case
-from .work import DEFAULT_PROBABILITY, GroverSolve, grover_solve, queries_per_solve, shots_for
+from .device import emulated_spread, minimal_iteration
+from .methods import compare
+from .scaling import chain_scaling
+from .sensitivity import search_spread
+from .separable import separable_search
+from .work import queries_per_solve
 
 __all__ = [
-    "CLASSICAL",
-    "QUANTUM",
-    "METHODS",
-    "DEFAULT_PROBABILITY",
-    "TargetSet",
-    "shared_targets",
-    "target_case",
-    "GroverSolve",
-    "grover_solve",
-    "queries_per_solve",
-    "shots_for",
-    "MethodSummary",
-    "Comparison",
     "compare",
+    "queries_per_solve",
+    "separable_search",
+    "chain_scaling",
+    "search_spread",
+    "minimal_iteration",
+    "emulated_spread",
 ]

@@ -1,17 +1,11 @@
 """The device numbers the book quotes, each computed by one function with one seed.
 
-* :func:`minimal_iteration` -- one Grover iteration at ``num_qubits`` with the
-  cheapest oracle there is (a multi-controlled Z marking one state), transpiled at
-  optimization level 3 for the device: a lower bound on any iteration's depth.
-* :func:`emulated_instance` -- the smallest Grover instance the book runs on the
-  emulated device: the 1-DoF arm at 2 qubits per parameter, oracle marking its
-  lowest-cost grid point, ``K`` iterations, transpiled, sampled with the device's
-  noise model, readout-mitigated. Chapter 8 runs the same instance the same way.
-* :func:`emulated_spread` -- that instance over several transpiler seeds and devices,
-  with a Wilson 95 % interval of each success probability over the shots.
-
-The seed :data:`HARDWARE_SEED` and the shots :data:`HARDWARE_SHOTS` are chapter 8's,
-so every page that quotes these numbers quotes the same ones.
+* :func:`minimal_iteration` -- one Grover iteration with the cheapest oracle (a
+  multi-controlled Z), transpiled at level 3: a lower bound on any iteration's depth.
+* :func:`emulated_spread` -- the smallest instance the book runs on an emulated device
+  (the 1-DoF arm at 2 qubits per parameter, oracle marking its lowest-cost point),
+  transpiled, sampled with the device's noise, readout-mitigated, per device and
+  transpiler seed, with a Wilson 95 % interval over the shots.
 """
 
 from __future__ import annotations
@@ -28,35 +22,12 @@ from ..cache import cached
 from ..hardware.records import versions
 from ..validation import boolean, instance, integer
 
-__all__ = [
-    "HARDWARE_SEED",
-    "HARDWARE_SHOTS",
-    "EmulatedInstance",
-    "minimal_iteration",
-    "emulated_instance",
-    "emulated_spread",
-    "wilson_interval",
-]
-
-#: Transpiler, simulator and calibration seed of chapter 8.
-HARDWARE_SEED = 7
-#: Shots per circuit in chapter 8.
-HARDWARE_SHOTS = 4000
+HARDWARE_SEED, HARDWARE_SHOTS = 7, 4000  # the transpiler seed and shots of the hardware runs
 _Z95 = 1.959963984540054
 
 
-def wilson_interval(successes: int, trials: int, z: float = _Z95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % by default).
-
-    Examples
-    --------
-    >>> [round(x, 3) for x in wilson_interval(40, 100)]
-    [0.309, 0.498]
-    """
-    k = integer(successes, "successes", low=0)
-    n = integer(trials, "trials", low=1)
-    if k > n:
-        raise ValueError(f"successes must be <= trials = {n}, got {k}")
+def _wilson_interval(k: int, n: int, z: float = _Z95) -> tuple[float, float]:
+    """Wilson score interval of ``k`` successes in ``n`` trials (95 % by default)."""
     p = k / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
@@ -66,26 +37,11 @@ def wilson_interval(successes: int, trials: int, z: float = _Z95) -> tuple[float
 def minimal_iteration(num_qubits: int, device, *, seed: int = HARDWARE_SEED, cache: bool = True):
     """Resources of one minimal Grover iteration on ``device`` (level-3 transpile).
 
-    Chapters 8 and 9 both quote the 36-qubit iteration, whose transpilation takes
-    seconds: on an emulated device the report is kept in :mod:`qkinlib.cache` (keyed by
-    the device, seed, library and the Qiskit versions), so a build transpiles it once.
-    A real backend's calibration changes daily: its reports are never cached.
-
-    Parameters
-    ----------
-    num_qubits : int
-        Register width (36 at the paper's scale).
-    device : qkinlib.hardware.Device
-        The device (or its emulation) to transpile for.
-    seed : int
-        Transpiler seed.
-    cache : bool
-        Use the on-disk cache for an emulated device (default ``True``).
-
-    Returns
-    -------
-    qkinlib.hardware.ResourceReport
-        ``depth``, ``two_qubit_gates``, ``log10_success``; ``repeated(K)`` for K of them.
+    The 36-qubit transpilation takes seconds: on an emulated device the report is kept
+    in :mod:`qkinlib.cache` (keyed by device, seed and library versions) unless
+    ``cache=False``; a real backend's reports are never cached. ``device`` is a
+    :class:`qkinlib.hardware.Device`. Returns a :class:`qkinlib.hardware.ResourceReport`
+    (``depth``, ``two_qubit_gates``, ``log10_success``; ``repeated(K)`` for K of them).
 
     Examples
     --------
@@ -142,20 +98,7 @@ def _instance_circuit():
     return mask, K, search.grover_circuit(mask, K)
 
 
-def emulated_instance(
-    device, *, seed: int = HARDWARE_SEED, shots: int = HARDWARE_SHOTS
-) -> EmulatedInstance:
-    """The 4-qubit 1-DoF Grover instance on ``device``, raw and readout-mitigated.
-
-    Examples
-    --------
-    >>> from qkinlib import hardware
-    >>> r = emulated_instance(hardware.emulated_device("ibm_manila"), shots=200)
-    >>> r.num_qubits, r.iterations, 0.0 <= r.raw_interval[0] <= r.raw <= r.raw_interval[1]
-    (4, 3, True)
-    """
-    instance(device, "device", hardware.Device)
-    shots = integer(shots, "shots", low=1, high=1 << 20)
+def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
     mask, K, circuit = _instance_circuit()
     report = hardware.resource_report(circuit, device, seed=seed, mode="level3")
     run = hardware.run_circuits(report.circuit, device, label="report", seed=seed, shots=shots)
@@ -178,31 +121,33 @@ def emulated_instance(
         ideal,
         raw,
         float(mitigated.probability(marked)),
-        wilson_interval(good, shots),
+        _wilson_interval(good, shots),
     )
 
 
 def emulated_spread(
-    devices, seeds, *, shots: int = HARDWARE_SHOTS, known=()
+    devices, seeds=(HARDWARE_SEED,), *, shots: int = HARDWARE_SHOTS, known=()
 ) -> list[EmulatedInstance]:
-    """:func:`emulated_instance` on every device for every transpiler seed.
+    """The 4-qubit 1-DoF Grover instance on every device for every transpiler seed.
 
-    ``known`` holds runs already made (e.g. chapter 8's instance); a (device, seed) pair
-    found there with the same shots is reused rather than run again.
+    ``known`` holds runs already made; a (device, seed, shots) found there is reused.
 
     Examples
     --------
     >>> from qkinlib import hardware
     >>> runs = emulated_spread([hardware.emulated_device("ibm_manila")], [1, 2], shots=100)
-    >>> [r.seed for r in runs]
-    [1, 2]
+    >>> [(r.seed, r.num_qubits, r.iterations) for r in runs]
+    [(1, 4, 3), (2, 4, 3)]
     """
     devices, seeds = list(devices), [integer(s, "seeds", low=0) for s in seeds]
     if not devices or not seeds:
         raise ValueError("devices and seeds must each hold at least one entry")
+    for d in devices:
+        instance(d, "devices", hardware.Device)
+    shots = integer(shots, "shots", low=1, high=1 << 20)
     done = {(r.device, r.seed, r.shots): r for r in known}
     return [
-        done.get((d.name, s, shots)) or emulated_instance(d, seed=s, shots=shots)
+        done.get((d.name, s, shots)) or _emulated_instance(d, s, shots)
         for d in devices
         for s in seeds
     ]

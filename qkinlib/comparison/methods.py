@@ -1,174 +1,323 @@
-"""The methods of the comparison, each run on one target: a uniform record per solve.
+"""Every method on one shared target set, its work per solve counted one way.
 
-Classical methods (:mod:`qkinlib.classical`), each at its documented best setting:
-
-* ``closed form`` -- analytic IK (0 cost evaluations);
-* ``convex relaxation`` -- the SOCP relaxation with 20 convex-concave refinement rounds
-  (0 cost evaluations; solver time only);
-* ``BFGS``, ``Nelder-Mead``, ``PSO`` -- multi-start local methods and a particle swarm,
-  stopping at the first evaluation within tolerance (the analogue of a Grover shot
-  that measures a solution);
-* ``exhaustive grid search`` -- the sweep of all ``M`` grid points (success when the
-  grid has a point within tolerance). It is run in full up to :data:`SWEEP_MAX_STATES`
-  points; above that its marked count is the oracle's (the counters agree with the
-  sweep, ``tests/test_search_oracle.py``) and its time ``M / rate`` at the rate of
-  :func:`qkinlib.classical.exhaustive_estimate`, measured once per case.
-
-Quantum methods (:mod:`qkinlib.comparison.work`): ``Grover (m known)`` -- ``K``
-queries per shot times the shots for 99 %; ``Grover, BBHT (m unknown)`` -- BBHT's
-expected total (its budget when ``m = 0``); for two arms on disjoint axes also
-``Grover per arm (m known)`` -- the split-tolerance search of
-:func:`qkinlib.comparison.separable.split_solve`, two searches on each arm's own
-register (its work is the sum of both; the simulation time includes its per-arm
-tables).
+A *solve* ends with one verified configuration within tolerance. Grover search counts
+oracle queries, ``K`` per shot times the shots for a stated probability ``p*`` that one
+shot measures a solution, ``shots = ceil(ln(1 - p*) / ln(1 - P_K))``; with ``m``
+unknown, BBHT's expected total (its whole budget ``64 sqrt(M) + 64`` when ``m = 0``;
+knowing ``m = 0`` fails at once). Classical methods count cost evaluations until the
+first configuration within tolerance. Neither counts building the oracle (counting
+``m``), timed separately. Targets are the end effectors of configurations drawn
+uniformly from the case's box (seeded), so every one is reachable; each method solves
+the case with that target and its position cost alone (for the dual arm two contact
+points, not a grasp).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
-from .. import classical
+import numpy as np
+
+from .. import classical, search
 from ..cases import Case
-from ..validation import choice, instance, integer
-from .work import GroverSolve
+from ..classical.box import box
+from ..cost import Cost, PositionTerm
+from ..report import timed
+from ..search.bbht import default_budget
+from ..validation import array, frozen, instance, integer, real
+from .separable import _split_solve
+from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 
-__all__ = [
-    "Solve",
-    "CLASSICAL",
-    "QUANTUM",
-    "METHODS",
-    "SWEEP_MAX_STATES",
-    "CLASSICAL_RUNS",
-    "run_classical",
-    "classical_run",
-    "from_grover",
-    "default_methods",
-    "KEYS",
-]
-
-#: Grids up to this many points are swept in full; larger ones use a measured rate.
-SWEEP_MAX_STATES = 1 << 16
-CONVEX_REFINE = 20
-
-#: The classical methods, in table order.
-CLASSICAL = (
-    "closed form",
-    "convex relaxation",
-    "BFGS",
-    "Nelder-Mead",
-    "PSO",
-    "exhaustive grid search",
-)
-#: Each classical method: its ``classical.METHODS`` name, whether it takes a seed, options.
-CLASSICAL_RUNS = {
-    "closed form": ("closed-form", False, {}),
-    "convex relaxation": ("convex-relaxation", False, {"refine": CONVEX_REFINE}),
-    "BFGS": ("bfgs", True, {}),
-    "Nelder-Mead": ("nelder-mead", True, {}),
-    "PSO": ("pso", True, {}),
-    "exhaustive grid search": ("exhaustive", False, {"progress": False}),
+DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the chapters' shared target set
+SWEEP_MAX_STATES = 1 << 16  # larger grids: the oracle's count and a measured sweep rate
+#: Each classical method: its function and options (``seed`` for the seeded ones).
+_CLASSICAL = {
+    "closed form": (classical.closed_form, False, {}),
+    "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
+    "BFGS": (classical.bfgs, True, {}),
+    "Nelder-Mead": (classical.nelder_mead, True, {}),
+    "PSO": (classical.pso, True, {}),
+    "exhaustive grid search": (classical.exhaustive, False, {}),
 }
-#: The quantum methods (the per-arm one for two-arm cases only).
 QUANTUM = ("Grover (m known)", "Grover, BBHT (m unknown)", "Grover per arm (m known)")
-#: Every method of the comparison.
-METHODS = CLASSICAL + QUANTUM
-#: A short identifier per method (for glue keys and file names).
+METHODS = tuple(_CLASSICAL) + QUANTUM
+#: A short identifier per method (glue keys, file names).
 KEYS = dict(
     zip(
         METHODS,
-        ("closed", "convex", "bfgs", "nelder_mead", "pso", "exhaustive")
-        + ("grover", "bbht", "per_arm"),
+        (
+            "closed",
+            "convex",
+            "bfgs",
+            "nelder_mead",
+            "pso",
+            "exhaustive",
+            "grover",
+            "bbht",
+            "per_arm",
+        ),
     )
 )
 
 
-def default_methods(case: Case) -> tuple[str, ...]:
-    """Every method that applies to ``case`` (the per-arm search needs two arms).
+def random_reachable_targets(case: Case, n: int, seed: int | None = 0) -> np.ndarray:
+    """``n`` target sets ``(n, arms, 2)`` (m), each the tips of a random configuration."""
+    rng = np.random.default_rng(seed)
+    return case.end_effectors(box(case).sample(rng, n))
 
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> default_methods(cases.one_dof(3))[-1], default_methods(cases.dual_arm(3))[-1]
-    ('Grover, BBHT (m unknown)', 'Grover per arm (m known)')
-    """
-    instance(case, "case", Case)
-    return METHODS if len(case.arms) == 2 else METHODS[:-1]
+
+def with_targets(case: Case, targets) -> Case:
+    """A copy of ``case`` with ``targets`` (m, ``(arms, 2)``) and its position term alone."""
+    t = frozen(array(targets, "targets", shape=case.targets.shape, unit="m"))
+    arms, grid = case.arms, case.grid
+
+    def position(values):
+        p = np.stack([arm.end_effector(grid, values) for arm in arms], axis=-2)
+        return np.sum(np.sum((p - t) ** 2, axis=-1), axis=-1)
+
+    term = PositionTerm("position", 1.0, position, targets=t)
+    return dataclasses.replace(case, targets=t, cost=Cost(grid, (term,)), grasp_object=None)
 
 
 @dataclass(frozen=True)
-class Solve:
-    """One method on one target: ``work`` (cost evaluations or oracle queries), s, m."""
+class GroverSolve:
+    """One target solved by Grover search with the analytic oracle (times in s).
+
+    ``marked`` ``m`` of ``num_states`` ``M``; ``iterations`` ``K``; ``shot_success``
+    ``P_K``; ``queries = K * shots``; ``bbht_queries`` with ``m`` unknown; ``success``
+    and ``error`` (m) from simulating the shots; ``count_time`` the count of ``m``.
+    """
+
+    marked: int
+    num_states: int
+    iterations: int
+    shot_success: float
+    shots: int
+    queries: int
+    bbht_queries: float
+    success: bool
+    error: float
+    wall_time: float
+    count_time: float
+
+
+def _grover_solve(case: Case, probability: float, rng) -> GroverSolve:
+    marked, count_time = timed(search.marked_set, case, case.epsilon)
+    M, m = marked.num_states, marked.count
+    K, shots, queries = queries_per_solve(M, m, probability)
+    bbht = search.bbht_expected_queries(M, m) if m else float(default_budget(M))
+    if m == 0:
+        return GroverSolve(0, M, 0, 0.0, 0, 0, bbht, False, math.nan, 0.0, count_time)
+    r = search.grover(marked, case.epsilon, method="exact", shots=shots, seed=rng)
+    error = r.verification_error if r.found and r.verification_error is not None else math.nan
+    return GroverSolve(
+        m,
+        M,
+        K,
+        float(r.success_probability),
+        shots,
+        queries,
+        float(bbht),
+        bool(r.found),
+        float(error),
+        float(r.wall_time - r.marking_time),
+        count_time,
+    )
+
+
+def _solve(method: str, case: Case, seed: int, g: GroverSolve, probability, rate) -> _Solve:
+    """One method on one target (the Grover rows read the solve ``g`` already made)."""
+    if method == QUANTUM[0]:
+        return _Solve(method, g.success, g.queries, g.wall_time, g.error)
+    if method == QUANTUM[1]:
+        return _Solve(method, g.marked > 0, g.bbht_queries, math.nan, math.nan)
+    if method == QUANTUM[2]:
+        return _split_solve(case, probability, np.random.default_rng(seed))
+    if method == "exhaustive grid search" and case.grid.size > SWEEP_MAX_STATES:
+        size = float(case.grid.size)
+        return _Solve(method, g.marked > 0, size, size / rate, math.nan)
+    function, seeded, options = _CLASSICAL[method]
+    r = function(case, **options, **({"seed": seed} if seeded else {}))
+    return _Solve(method, bool(r.success), float(r.evaluations), float(r.wall_time), r.error)
+
+
+def _quantile(values: np.ndarray, q: float) -> float:
+    finite = values[np.isfinite(values)]
+    return float(np.quantile(finite, q)) if finite.size else math.nan
+
+
+@dataclass(frozen=True)
+class MethodSummary:
+    """One method over the shared targets: per-target arrays ``(n,)``.
+
+    ``work`` (cost evaluations, or oracle queries), ``wall_times`` (s, NaN where not
+    measured), ``errors`` (m); quantiles are over the solved targets, ``failure_work``
+    the median over the others.
+    """
 
     method: str
-    success: bool
-    work: float
-    wall_time: float
-    error: float
+    unit: str
+    success: np.ndarray
+    work: np.ndarray
+    wall_times: np.ndarray
+    errors: np.ndarray
+
+    @property
+    def key(self) -> str:
+        """Short identifier of the method (for glue keys)."""
+        return KEYS[self.method]
+
+    @property
+    def success_rate(self) -> float:
+        """Fraction of targets solved within tolerance."""
+        return float(self.success.mean())
+
+    def work_quantile(self, q: float) -> float:
+        """Quantile ``q`` of the work over the solved targets (NaN if none)."""
+        return _quantile(self.work[self.success], q)
+
+    def time_quantile(self, q: float) -> float:
+        """Quantile ``q`` of the wall time (s) over the solved targets."""
+        return _quantile(self.wall_times[self.success], q)
+
+    median_work = property(lambda self: self.work_quantile(0.5), doc="Median work per solve.")
+    p90_work = property(lambda self: self.work_quantile(0.9), doc="90th percentile of the work.")
+    median_time = property(lambda self: self.time_quantile(0.5), doc="Median wall time (s).")
+    p90_time = property(lambda self: self.time_quantile(0.9), doc="90th pct. wall time (s).")
+    failure_work = property(
+        lambda self: _quantile(self.work[~self.success], 0.5),
+        doc="Median work on the targets not solved (NaN if none).",
+    )
+    median_error = property(
+        lambda self: _quantile(self.errors[self.success], 0.5),
+        doc="Median verified error (m) of the solved targets.",
+    )
 
 
-def run_classical(
-    method: str,
+@dataclass(frozen=True)
+class Comparison:
+    """All methods on one case's shared ``targets`` (m, ``(n, arms, 2)``).
+
+    ``marked`` is ``m`` per target, ``count_times`` the time to count each (s),
+    ``sweep_rate`` the measured exhaustive rate (points/s; NaN when every sweep ran).
+    """
+
+    case: str
+    num_qubits: int
+    tolerance: float
+    probability: float
+    targets: np.ndarray
+    marked: np.ndarray
+    count_times: np.ndarray
+    sweep_rate: float
+    methods: tuple[MethodSummary, ...]
+
+    def summary(self, method: str) -> MethodSummary:
+        """The :class:`MethodSummary` of ``method``."""
+        for s in self.methods:
+            if s.method == method:
+                return s
+        raise ValueError(f"method must be one of {[s.method for s in self.methods]}")
+
+    @property
+    def unmarked_targets(self) -> int:
+        """Targets with no grid point within tolerance (``m = 0``)."""
+        return int(np.sum(self.marked == 0))
+
+    def rows(self) -> list[dict]:
+        """One table row per method (times in ms)."""
+        return [
+            {
+                "method": s.method,
+                "counts": s.unit,
+                "success": s.success_rate,
+                "median work": s.median_work,
+                "90th pct. work": s.p90_work,
+                "median time [ms]": 1e3 * s.median_time,
+                "90th pct. time [ms]": 1e3 * s.p90_time,
+                "work on a failure": s.failure_work,
+            }
+            for s in self.methods
+        ]
+
+
+def compare(
     case: Case,
     *,
-    seed: int,
-    marked: int | None = None,
-    sweep_rate: float | None = None,
-) -> Solve:
-    """Run classical ``method`` (a name of :data:`CLASSICAL`) on ``case``.
+    n_targets: int = DEFAULT_TARGETS,
+    seed: int = DEFAULT_SEED,
+    probability: float = DEFAULT_PROBABILITY,
+    methods: tuple[str, ...] | None = None,
+) -> Comparison:
+    """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
-    ``seed`` seeds the starts and swarms. The exhaustive search of a grid above
-    :data:`SWEEP_MAX_STATES` points needs the oracle's count ``marked`` and the
-    measured ``sweep_rate`` (points/s) instead of a sweep.
+    Parameters
+    ----------
+    case : Case
+        The case (its grid sets ``M``; its tolerance is every method's).
+    n_targets : int
+        Targets in the shared set.
+    seed : int
+        Seed of the targets and of every method's random choices.
+    probability : float
+        Stated success probability of one Grover solve (sets its shots).
+    methods : tuple of str, optional
+        Names from ``METHODS`` (default: all that apply; the per-arm search needs two arms).
+
+    Returns
+    -------
+    Comparison
 
     Examples
     --------
     >>> from qkinlib import cases
-    >>> s = run_classical("closed form", cases.two_dof(3), seed=0)
-    >>> s.success, s.work
-    (True, 0.0)
+    >>> c = compare(cases.one_dof(9), n_targets=4, methods=("closed form", "Grover (m known)"))
+    >>> [s.success_rate for s in c.methods], c.summary("closed form").median_work, c.marked
+    ([1.0, 1.0], 0.0, array([4, 2, 2, 2]))
     """
-    method = choice(method, "method", CLASSICAL)
     instance(case, "case", Case)
+    n_targets = integer(n_targets, "n_targets", low=1, high=10_000)
     seed = integer(seed, "seed", low=0)
-    if method == "exhaustive grid search":
-        if case.grid.size > SWEEP_MAX_STATES:
-            if marked is None or sweep_rate is None:
-                raise ValueError(
-                    f"the grid of {case.name!r} has {case.grid.size:,} points, above "
-                    f"SWEEP_MAX_STATES = {SWEEP_MAX_STATES:,}: pass marked and sweep_rate"
-                )
-            size = float(case.grid.size)
-            return Solve(method, marked > 0, size, size / sweep_rate, math.nan)
-    r = classical_run(method, case, seed)
-    return Solve(method, bool(r.success), float(r.evaluations), float(r.wall_time), r.error)
-
-
-def classical_run(method: str, case: Case, seed: int):
-    """``classical.METHODS``' result of ``method`` (a name of :data:`CLASSICAL`) on ``case``.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> classical_run("BFGS", cases.two_dof(3), seed=0).success
-    True
-    """
-    key, seeded, options = CLASSICAL_RUNS[choice(method, "method", CLASSICAL)]
-    seeds = {"seed": integer(seed, "seed", low=0)} if seeded else {}
-    return classical.METHODS[key](case, **options, **seeds)
-
-
-def from_grover(solve: GroverSolve) -> tuple[Solve, Solve]:
-    """The two quantum records of one :class:`GroverSolve` (m known, BBHT).
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.comparison.work import grover_solve
-    >>> [s.method for s in from_grover(grover_solve(cases.one_dof(9), seed=0))]
-    ['Grover (m known)', 'Grover, BBHT (m unknown)']
-    """
-    instance(solve, "solve", GroverSolve)
-    known = Solve(QUANTUM[0], solve.success, float(solve.queries), solve.wall_time, solve.error)
-    bbht = Solve(QUANTUM[1], solve.marked > 0, solve.bbht_queries, math.nan, math.nan)
-    return known, bbht
+    probability = real(probability, "probability", low=0.0, high=1.0, low_open=True, high_open=True)
+    default = METHODS if len(case.arms) == 2 else METHODS[:-1]
+    methods = default if methods is None else tuple(methods)
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise ValueError(f"methods must be drawn from {METHODS}, got {unknown}")
+    targets = frozen(random_reachable_targets(case, n_targets, seed))
+    seeds = np.random.SeedSequence(seed).generate_state(n_targets)
+    big = case.grid.size > SWEEP_MAX_STATES
+    rate = classical.exhaustive_estimate(case).rate if big else math.nan
+    solves = {m: [] for m in methods}
+    marked, count_times = [], []
+    for i in range(n_targets):
+        c, s = with_targets(case, targets[i]), int(seeds[i])
+        g = _grover_solve(c, probability, np.random.default_rng(s))
+        marked.append(g.marked)
+        count_times.append(g.count_time)
+        for m in methods:
+            solves[m].append(_solve(m, c, s, g, probability, rate))
+    summaries = tuple(
+        MethodSummary(
+            m,
+            "oracle queries" if m in QUANTUM else "cost evaluations",
+            frozen([x.success for x in solves[m]], bool),
+            frozen([x.work for x in solves[m]]),
+            frozen([x.wall_time for x in solves[m]]),
+            frozen([x.error for x in solves[m]]),
+        )
+        for m in methods
+    )
+    return Comparison(
+        case.name,
+        case.num_qubits,
+        float(case.tolerance),
+        probability,
+        targets,
+        frozen(marked, np.int64),
+        frozen(count_times),
+        float(rate),
+        summaries,
+    )

@@ -1,16 +1,10 @@
-"""Scaling with the number of links N, with the target's relative position held fixed.
+"""Scaling with the number of links N, the target's position relative to the reach fixed.
 
-Planar chains of ``N`` links of ``1/N`` m (reach 1 m), ``qubits_per_joint`` qubits per
-joint angle (the same angular step for every ``N``) and one fixed tolerance. For each
-``N`` and each reach *fraction* ``f`` the target is the point at distance ``f`` m in
-direction ``direction`` rad: the same point for every ``N``, inside the workspace and
-away from its boundary (``f < 1``), where the inverse kinematics is singular
-(``f = 1`` has a single solution, the stretched chain). ``N = 1`` reaches only
-``f = 1``, so chains start at two links.
-
-For each point the oracle's ``m`` is counted (``search.marked_set``), giving ``m/M``,
-Grover's ``K`` and the queries per solve; the classical methods run from
-``classical_runs`` seeds and report the median cost evaluations to a solution.
+Chains of ``N`` links of ``1/N`` m (reach 1 m), ``qubits_per_joint`` per angle, one
+tolerance; for each reach fraction ``f < 1`` the target is the point ``f`` m from the
+base in direction ``direction`` rad, the same for every ``N`` (``f = 1`` is the
+singular stretched chain). Per point: the oracle's ``m``, Grover's ``K`` and queries,
+and the median cost evaluations of BFGS, Nelder-Mead and PSO over seeded runs.
 """
 
 from __future__ import annotations
@@ -19,14 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import cases, search
+from .. import cases, classical, search
 from ..validation import integer, real
-from .methods import classical_run
 from .work import DEFAULT_PROBABILITY, queries_per_solve
 
-__all__ = ["ChainPoint", "Scaling", "chain_scaling", "SCALING_METHODS"]
-
-SCALING_METHODS = ("BFGS", "Nelder-Mead", "PSO")
+_METHODS = {"BFGS": classical.bfgs, "Nelder-Mead": classical.nelder_mead, "PSO": classical.pso}
 
 
 @dataclass(frozen=True)
@@ -101,24 +92,10 @@ def chain_scaling(
 ) -> Scaling:
     """Count, query and evaluation scaling of planar chains (see the module docstring).
 
-    Parameters
-    ----------
-    links : sequence of int
-        Chain lengths N (each >= 2).
-    fractions : sequence of float
-        Target distance from the base, as a fraction of the 1 m reach, each in (0, 1).
-    qubits_per_joint : int
-        Qubits per joint angle (1 to 8).
-    direction : float
-        Direction of the targets (rad).
-    tolerance : float, optional
-        Position tolerance (m); default the chain's, a quarter angular step at 1 m.
-    classical_runs : int
-        Seeds per classical method.
-    probability : float
-        Stated success probability of a Grover solve.
-    seed : int
-        Seed of the classical runs.
+    ``links`` are chain lengths N (each >= 2), ``fractions`` target distances as
+    fractions of the reach (each in (0, 1)); ``tolerance`` (m) defaults to the chain's
+    (a quarter angular step at 1 m); ``classical_runs`` seeds (from ``seed``) per
+    classical method; ``probability`` the stated success probability of a Grover solve.
 
     Returns
     -------
@@ -155,8 +132,8 @@ def _point(case, n: int, fraction: float, seeds, probability) -> ChainPoint:
     M, m = marked.num_states, marked.count
     K, _, queries = queries_per_solve(M, m, probability)
     evaluations, success = {}, {}
-    for name in SCALING_METHODS:
-        runs = [classical_run(name, case, s) for s in seeds]
+    for name, method in _METHODS.items():
+        runs = [method(case, seed=s) for s in seeds]
         evaluations[name] = float(np.median([r.evaluations for r in runs]))
         success[name] = float(np.mean([r.success for r in runs]))
     return ChainPoint(n, fraction, case.num_qubits, m, K, queries, evaluations, success)

@@ -1,22 +1,11 @@
-"""The dual arm searched the way its structure allows: one arm at a time.
+"""The dual arm searched one arm at a time: two 18-qubit searches joined by a pair condition.
 
-The grasp cost is ``e_A(q_A) + e_B(q_B)``, each term a function of one arm's two
-angles. The joint search treats the ``M = 2^36`` configurations as one register; the
-separable search runs two 18-qubit searches and joins their answers by the *pair
-condition* ``e_A + e_B <= epsilon``: arm A for ``e_A <= t`` and arm B for
-``e_B <= epsilon - t``. Any two answers meet the pair condition, and every joint
-solution ``(a, b)`` is reachable (take ``t = e_A(a)``), so the split succeeds exactly
-when the joint search does. The threshold ``t`` is chosen from the two per-arm tables
-(which building the per-arm oracles needs anyway) to minimize
-``K_A s_A + K_B s_B``, where the shots give each search ``sqrt(p*)`` so that the pair
-succeeds with ``p*``. :func:`separable_search` reports it beside the joint search;
-:func:`split_solve` is the per-arm search alone, as :func:`~qkinlib.comparison.summary.compare`
-runs it.
-
-With ``contact=True`` each arm's oracle also requires that arm's links to stay
-outside the grasped object (the contact rule of :mod:`qkinlib.problem`), a per-arm
-property, so the separable search returns grasps that pass the contact check; the
-joint count of feasible grasps is given beside it.
+The grasp cost is ``e_A(q_A) + e_B(q_B)``. Arm A is searched for ``e_A <= t`` and arm
+B for ``e_B <= epsilon - t``: any two answers meet ``e_A + e_B <= epsilon``, and every
+joint solution ``(a, b)`` is reachable (``t = e_A(a)``), so the split succeeds exactly
+when the joint search does. ``t`` minimizes ``K_A s_A + K_B s_B`` over arm A's own
+errors, each search getting ``sqrt(p*)`` so the pair succeeds with ``p*``. With
+``contact=True`` each arm's oracle also keeps its links outside the grasped object.
 """
 
 from __future__ import annotations
@@ -32,27 +21,15 @@ from ..cases import Case
 from ..encoding import Grid
 from ..kinematics import point_segment_distance
 from ..problem import CONTACT_ROUNDING
-from ..validation import boolean, generator, instance, integer, real
-from .work import DEFAULT_PROBABILITY, queries_per_solve
+from ..validation import boolean, generator, instance, real
+from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 
-__all__ = [
-    "ArmSearch",
-    "SeparableSearch",
-    "ArmDescent",
-    "arm_errors",
-    "separable_search",
-    "arm_descents",
-    "SplitSolve",
-    "split_solve",
-    "best_split",
-]
-
-_EXCLUDED = 1e6  # m^2: the cost given to an arm configuration whose links enter the object
+_EXCLUDED = 1e6  # m^2: the cost of an arm configuration whose links enter the object
 
 
 @dataclass(frozen=True)
 class ArmSearch:
-    """One arm's search on its own ``num_qubits`` (threshold in m^2)."""
+    """One arm's search on its own ``num_qubits`` (``threshold`` in m^2)."""
 
     arm: int
     num_qubits: int
@@ -64,15 +41,23 @@ class ArmSearch:
 
 
 @dataclass(frozen=True)
+class ArmDescent:
+    """Durr-Hoyer minimum finding on one arm's register: the result and that register's grid."""
+
+    arm: int
+    grid: Grid
+    result: search.DescentResult
+
+
+@dataclass(frozen=True)
 class SeparableSearch:
     """Joint and separable searches of one grasp (queries per solve at ``probability``).
 
-    ``joint_*``: the 36-qubit search with the cost oracle; ``feasible_marked`` of its
-    ``joint_marked`` grasps pass the full check, and ``feasible_queries`` is the joint
-    search with an oracle that marks only those. ``split`` holds the two arm searches
-    at the chosen thresholds (``t`` and ``epsilon - t``); ``split_pairs = m_A m_B``.
-    ``values`` ``(4,)`` (rad) is the pair the simulated split search returned,
-    ``error`` (m) and ``feasible`` its check.
+    ``joint_*``: the joint search with the cost oracle; ``feasible_marked`` of its
+    grasps pass the full check (``feasible_queries`` for an oracle marking only those).
+    ``split``: the two arm searches at ``t`` and ``epsilon - t``, ``split_pairs = m_A m_B``;
+    ``values`` (rad, ``(4,)``) the pair the simulated split search returned, ``error`` (m)
+    and ``feasible`` its check; ``descents`` the per-arm minimum findings, if asked.
     """
 
     case: str
@@ -89,6 +74,7 @@ class SeparableSearch:
     values: np.ndarray
     error: float
     feasible: bool
+    descents: tuple[ArmDescent, ...] = ()
 
     @property
     def split_queries(self) -> int:
@@ -98,14 +84,15 @@ class SeparableSearch:
     def rows(self) -> list[dict]:
         """Table rows: joint (cost oracle), joint (feasible grasps only), per arm."""
         per_arm = "contact-aware" if self.contact else "cost oracle"
+        n = self.joint_qubits
         return [
             {
-                "search": f"joint, {self.joint_qubits} qubits, cost oracle",
+                "search": f"joint, {n} qubits, cost oracle",
                 "m": self.joint_marked,
                 "queries per solve": self.joint_queries,
             },
             {
-                "search": f"joint, {self.joint_qubits} qubits, feasible grasps only",
+                "search": f"joint, {n} qubits, feasible grasps only",
                 "m": self.feasible_marked,
                 "queries per solve": self.feasible_queries,
             },
@@ -121,40 +108,19 @@ def _arm_grid(case: Case, i: int) -> Grid:
     return Grid([case.grid.axis(a) for a in case.arms[i].angles])
 
 
-def _full_values(case: Case, i: int, arm_values: np.ndarray) -> np.ndarray:
-    z = np.zeros((arm_values.shape[0], len(case.grid.axes)))
-    for j, name in enumerate(case.arms[i].angles):
-        z[:, case.grid.column(name)] = arm_values[:, j]
-    return z
-
-
-def arm_errors(case: Case, i: int, *, contact: bool = False) -> np.ndarray:
-    """``e_i`` (m^2) of every configuration of arm ``i`` on its own grid, shape ``(2^n,)``.
-
-    With ``contact``, configurations whose links enter the grasped object get
-    ``1e6`` m^2 (never marked).
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> arm_errors(cases.dual_arm(4), 0).shape
-    (256,)
-    """
-    instance(case, "case", Case)
-    i = integer(i, "i", low=0, high=len(case.arms) - 1)
-    contact = boolean(contact, "contact")
-    if contact and case.grasp_object is None:
-        raise ValueError(f"contact=True needs a grasped object; case {case.name!r} has none")
-    grid = _arm_grid(case, i)
-    z = _full_values(case, i, grid.all_values())
-    arm = case.arms[i]
+def _arm_errors(case: Case, i: int, contact: bool = False) -> np.ndarray:
+    """``e_i`` (m^2) of every configuration of arm ``i`` on its own grid, ``(2^n,)``."""
+    arm, grid = case.arms[i], _arm_grid(case, i)
+    z, own = np.zeros((grid.size, len(case.grid.axes))), grid.all_values()
+    for j, name in enumerate(arm.angles):
+        z[:, case.grid.column(name)] = own[:, j]
     e = np.sum((arm.end_effector(case.grid, z) - case.targets[i]) ** 2, axis=-1)
     if contact:
         centre, radius = case.grasp_object
         j = arm.joints(case.grid, z)
         d = np.minimum.reduce(
             [
-                point_segment_distance(np.asarray(centre), j[:, k, :], j[:, k + 1, :])
+                point_segment_distance(np.asarray(centre), j[:, k], j[:, k + 1])
                 for k in range(j.shape[1] - 1)
             ]
         )
@@ -168,25 +134,12 @@ def _arm_search(i, grid, errors, threshold, probability) -> ArmSearch:
     return ArmSearch(i, grid.num_qubits, float(threshold), m, K, shots, queries)
 
 
-def best_split(grids, errors, epsilon: float, probability: float):
-    """The per-arm searches at the threshold ``t`` with the fewest total queries.
+def _best_split(grids, errors, epsilon: float, probability: float):
+    """The two :class:`ArmSearch` at the threshold ``t`` with the fewest total queries.
 
-    Returns the two :class:`ArmSearch` (empty ones, 0 marked, if no pair meets the
-    pair condition). Candidates for ``t`` are arm A's own errors up to ``epsilon``.
-    ``grids`` are the two arms' grids, ``errors`` their cost vectors (m^2, as from
-    :func:`arm_errors`), ``epsilon`` the joint threshold (m^2).
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> case = cases.dual_arm(9)
-    >>> grids = [Grid([case.grid.axis(a) for a in arm.angles]) for arm in case.arms]
-    >>> errors = [arm_errors(case, i) for i in (0, 1)]
-    >>> [a.marked for a in best_split(grids, errors, case.epsilon, 0.99)]
-    [3, 3]
+    Candidates for ``t`` are arm A's own errors up to ``epsilon`` (m^2); empty searches
+    (0 marked) if no pair meets the pair condition.
     """
-    epsilon = real(epsilon, "epsilon", low=0.0, unit="m^2")
-    probability = real(probability, "probability", low=0.0, high=1.0, low_open=True, high_open=True)
     e_a, e_b = (np.sort(e) for e in errors)
     per_arm = math.sqrt(probability)
     best, best_q = None, math.inf
@@ -200,15 +153,51 @@ def best_split(grids, errors, epsilon: float, probability: float):
     if best is None:
         return tuple(ArmSearch(i, grids[i].num_qubits, math.nan, 0, 0, 0, 0) for i in (0, 1))
     t = float(candidates[best])
-    a = _arm_search(0, grids[0], errors[0], t, per_arm)
-    b = _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm)
-    return a, b
+    return (
+        _arm_search(0, grids[0], errors[0], t, per_arm),
+        _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm),
+    )
+
+
+def _simulate(case, grids, errors, split, rng):
+    """Run the two split searches on the exact model and check the joined pair."""
+    nothing = np.full(len(case.grid.axes), np.nan), math.nan, False
+    if any(a.marked == 0 for a in split):
+        return nothing
+    z = np.zeros(len(case.grid.axes))
+    for i, a in enumerate(split):
+        r = search.grover(
+            errors[i], a.threshold, grid=grids[i], method="exact", shots=a.shots, seed=rng
+        )
+        if not r.found:
+            return nothing
+        for name in case.arms[i].angles:
+            z[case.grid.column(name)] = r.best.values[name]
+    check = case.verify(z[None, :])
+    return z, float(check.error[0]), bool(check.feasible[0])
+
+
+def _split_solve(case: Case, probability: float, rng) -> _Solve:
+    """The per-arm search alone, as one record of the comparison."""
+    t0 = time.perf_counter()
+    grids = [_arm_grid(case, i) for i in (0, 1)]
+    errors = [_arm_errors(case, i) for i in (0, 1)]
+    split = _best_split(grids, errors, case.epsilon, probability)
+    _, error, _ = _simulate(case, grids, errors, split, rng)
+    ok = bool(np.isfinite(error) and error <= case.tolerance)
+    queries = sum(a.queries for a in split)
+    return _Solve("Grover per arm (m known)", ok, queries, time.perf_counter() - t0, error)
 
 
 def separable_search(
-    case: Case, *, probability: float = DEFAULT_PROBABILITY, contact: bool = False, seed=None
+    case: Case,
+    *,
+    probability: float = DEFAULT_PROBABILITY,
+    contact: bool = False,
+    descents: bool = False,
+    seed=None,
 ) -> SeparableSearch:
-    """Joint 36-qubit search beside two per-arm searches of a two-arm ``case``.
+    """Joint search beside two per-arm searches of a two-arm ``case``.
 
     Parameters
     ----------
@@ -217,9 +206,12 @@ def separable_search(
     probability : float
         Stated success probability of a solve.
     contact : bool
-        Per-arm oracles that also exclude links entering the object.
+        Per-arm oracles that also exclude links entering the grasped object.
+    descents : bool
+        Also run threshold descent (Durr-Hoyer) on each arm's register (contact-aware
+        with ``contact``); the two minima together are the joint grid minimum.
     seed : int or numpy.random.Generator, optional
-        Seed of the simulated split search.
+        Seed of the simulated searches.
 
     Returns
     -------
@@ -233,24 +225,31 @@ def separable_search(
     (11, 62077, [3, 3], 464)
     """
     instance(case, "case", Case)
-    contact = boolean(contact, "contact")
+    probability = real(probability, "probability", low=0.0, high=1.0, low_open=True, high_open=True)
+    contact, descents = boolean(contact, "contact"), boolean(descents, "descents")
     if len(case.arms) != 2 or (contact and case.grasp_object is None):
         raise ValueError(f"case must be a two-arm grasp, got {case.name!r}")
     rng = generator(seed)
-    eps = case.epsilon
-    joint = search.marked_set(case, eps)
-    check = case.verify(case.grid.decode(joint.indices()))
-    feasible = int(check.feasible.sum())
+    joint = search.marked_set(case, case.epsilon)
+    feasible = int(case.verify(case.grid.decode(joint.indices())).feasible.sum())
     joint_k, _, joint_q = queries_per_solve(joint.num_states, joint.count, probability)
-    _, _, feasible_q = queries_per_solve(joint.num_states, feasible, probability)
+    feasible_q = queries_per_solve(joint.num_states, feasible, probability)[2]
     grids = [_arm_grid(case, i) for i in (0, 1)]
-    errors = [arm_errors(case, i, contact=contact) for i in (0, 1)]
-    split = best_split(grids, errors, eps, probability)
+    errors = [_arm_errors(case, i, contact) for i in (0, 1)]
+    split = _best_split(grids, errors, case.epsilon, probability)
     values, error, ok = _simulate(case, grids, errors, split, rng)
+    found = (
+        tuple(
+            ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i], seed=rng))
+            for i in (0, 1)
+        )
+        if descents
+        else ()
+    )
     return SeparableSearch(
         case.name,
         contact,
-        float(probability),
+        probability,
         case.num_qubits,
         joint.count,
         joint_k,
@@ -262,96 +261,5 @@ def separable_search(
         values,
         error,
         ok,
-    )
-
-
-def _simulate(case, grids, errors, split, rng):
-    """Run the two split searches on the exact model and check the joined pair."""
-    if any(a.marked == 0 for a in split):
-        return np.full(len(case.grid.axes), np.nan), math.nan, False
-    z = np.zeros(len(case.grid.axes))
-    for i, a in enumerate(split):
-        r = search.grover(
-            errors[i], a.threshold, grid=grids[i], method="exact", shots=a.shots, seed=rng
-        )
-        if not r.found:
-            return np.full(len(case.grid.axes), np.nan), math.nan, False
-        for name in case.arms[i].angles:
-            z[case.grid.column(name)] = r.best.values[name]
-    check = case.verify(z[None, :])
-    return z, float(check.error[0]), bool(check.feasible[0])
-
-
-@dataclass(frozen=True)
-class ArmDescent:
-    """Threshold descent on one arm's own register: the result and that register's grid."""
-
-    arm: int
-    grid: Grid
-    result: search.DescentResult
-
-
-def arm_descents(case: Case, *, contact: bool = False, seed=None) -> tuple[ArmDescent, ...]:
-    """Durr-Hoyer minimum finding on each arm's register (its cost vector :func:`arm_errors`).
-
-    The grid minimum of the joint cost is the sum of the two arm minima, so the two
-    descents together find it; each runs on ``2 * qubits`` qubits.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> d = arm_descents(cases.dual_arm(5), seed=0)
-    >>> [x.grid.num_qubits for x in d], all(x.result.reached_minimum for x in d)
-    ([10, 10], True)
-    """
-    instance(case, "case", Case)
-    contact = boolean(contact, "contact")
-    if len(case.arms) != 2:
-        raise ValueError(f"case must have two arms, got {case.name!r}")
-    rng = generator(seed)
-    out = []
-    for i in (0, 1):
-        grid = _arm_grid(case, i)
-        e = arm_errors(case, i, contact=contact)
-        out.append(ArmDescent(i, grid, search.threshold_descent(e, grid=grid, seed=rng)))
-    return tuple(out)
-
-
-@dataclass(frozen=True)
-class SplitSolve:
-    """One per-arm (split tolerance) Grover solve: work, verified outcome, simulation time."""
-
-    pairs: int
-    queries: int
-    success: bool
-    error: float
-    wall_time: float
-
-
-def split_solve(case: Case, *, probability: float = DEFAULT_PROBABILITY, seed=None) -> SplitSolve:
-    """The per-arm search of :func:`separable_search` alone (no joint count).
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> s = split_solve(cases.dual_arm(9), seed=0)
-    >>> s.pairs, s.queries
-    (9, 464)
-    """
-    instance(case, "case", Case)
-    if len(case.arms) != 2:
-        raise ValueError(f"case must have two arms, got {case.name!r}")
-    rng = generator(seed)
-    t0 = time.perf_counter()
-    grids = [_arm_grid(case, i) for i in (0, 1)]
-    errors = [arm_errors(case, i) for i in (0, 1)]
-    split = best_split(grids, errors, case.epsilon, probability)
-    _, error, _ = _simulate(case, grids, errors, split, rng)
-    ok = bool(np.isfinite(error) and error <= case.tolerance)
-    return SplitSolve(
-        split[0].marked * split[1].marked,
-        sum(a.queries for a in split),
-        ok,
-        error,
-        time.perf_counter() - t0,
+        found,
     )
