@@ -8,7 +8,7 @@ stay within its time budget):
   search and Grover (m known, BBHT, per arm for the dual arm) on ``--targets`` shared
   random reachable targets per case, at ``--qubits`` per parameter;
 * ``chain_scaling`` -- planar chains of 2..``--max-links`` links at fixed reach fractions;
-* ``search_spread`` / ``tolerance_sweep`` -- 10 targets per case and the tolerance from
+* ``search_spread`` -- 10 targets per case, and the tolerance from
   1 to 5 mm, at 9 qubits per parameter;
 * ``emulated_spread`` -- the emulated 4-qubit instance over ``--seeds`` transpiler seeds
   on four device models, with Wilson intervals.
@@ -35,11 +35,13 @@ import time
 
 from qkinlib import cases
 from qkinlib import hardware as hw
-from qkinlib.comparison import compare, device, scaling, sensitivity
+from qkinlib.comparison import chain_scaling, compare, emulated_spread, search_spread
 from qkinlib.report import markdown_table, timed
 
 PAGE_QUBITS = {"one_dof": 9, "two_dof": 5, "dual_arm": 8}  # what chapter 7 runs
 DEVICES = ("ibm_brisbane", "ibm_kyiv", "ibm_torino", "ibm_nairobi")
+TOLERANCES = (1e-3, 2e-3, 3e-3, 4e-3, 5e-3)  # m: the paper's 1-5 mm
+HARDWARE_SEED = 7  # chapter 8's transpiler seed
 PEERS = ("closed form", "convex relaxation", "BFGS", "Nelder-Mead", "PSO", "exhaustive grid search")
 
 
@@ -71,9 +73,7 @@ def comparisons(args) -> None:
 
 def chains(args) -> None:
     links = tuple(range(2, (5 if args.quick else args.max_links) + 1))
-    s, seconds = timed(
-        scaling.chain_scaling, links, (0.3, 0.6, 0.9), qubits_per_joint=4, seed=args.seed
-    )
+    s, seconds = timed(chain_scaling, links, (0.3, 0.6, 0.9), qubits_per_joint=4, seed=args.seed)
     section(f"planar chains, 4 qubits per joint ({seconds:.0f} s)")
     print(markdown_table(s.rows()).data)
 
@@ -84,20 +84,20 @@ def spreads(args) -> None:
         if kind == "two_dof" and args.skip_two_dof:
             continue
         t0 = time.perf_counter()
-        instances = sensitivity.random_instances(kind, 10, qubits=q, seed=args.seed)
-        s = sensitivity.search_spread(instances, seed=args.seed)
+        case = getattr(cases, kind)(q)
+        s = search_spread(case, instances=10, instance_seed=args.seed, seed=args.seed)
         section(
             f"{kind}: 10 targets at {q} qubits per parameter ({time.perf_counter() - t0:.0f} s)"
         )
         print(markdown_table(s.rows()).data)
-        sweep = sensitivity.tolerance_sweep(getattr(cases, kind)(q), seed=args.seed)
+        sweep = search_spread(case, tolerances=TOLERANCES, seed=args.seed)
         print("\n" + markdown_table(sweep.rows()).data)
 
 
 def emulation(args) -> None:
     names = DEVICES[:1] + DEVICES[-1:] if args.quick else DEVICES
-    seeds = range(device.HARDWARE_SEED, device.HARDWARE_SEED + (3 if args.quick else args.seeds))
-    runs, seconds = timed(device.emulated_spread, [hw.emulated_device(n) for n in names], seeds)
+    seeds = range(HARDWARE_SEED, HARDWARE_SEED + (3 if args.quick else args.seeds))
+    runs, seconds = timed(emulated_spread, [hw.emulated_device(n) for n in names], seeds)
     section(f"emulated 4-qubit instance, {len(runs)} runs ({seconds:.0f} s)")
     rows = [
         {
