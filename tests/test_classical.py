@@ -86,8 +86,9 @@ def test_analytic_gradient_matches_finite_differences(case):
         fd = approx_fprime(z, lambda x: case.position_cost(x[None])[0], 1e-7)
         np.testing.assert_allclose(g, fd, atol=2e-5)
     tracker = _Tracker(case.position_cost, box(case), None)  # central differences agree
-    np.testing.assert_allclose(local._central_gradient(tracker, box(case), points[0]), grad[0],
-                               atol=1e-5)
+    np.testing.assert_allclose(
+        local._central_gradient(tracker, box(case), points[0]), grad[0], atol=1e-5
+    )
 
 
 def test_central_gradient_is_one_sided_at_a_length_bound():

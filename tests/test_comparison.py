@@ -31,18 +31,16 @@ def test_queries_per_solve_is_k_times_shots_and_zero_without_marks():
 
 
 def test_grover_solve_counts_like_brute_force_and_fails_when_nothing_is_marked():
-    case = cases.two_dof(3)
     for target, expect_marks in (((0.9, 0.4), True), ((3.5, 3.5), False)):
         c = cases.two_dof(3, target=target, tolerance=0.05)
-        g = methods._grover_solve(c, 0.99, np.random.default_rng(0))
-        assert g.marked == int(np.sum(c.cost.diagonal() <= c.epsilon))
-        assert (g.marked > 0) == expect_marks
+        m, _, known, bbht = methods._grover_solve(c, 0.99, np.random.default_rng(0))
+        assert m == int(np.sum(c.cost.diagonal() <= c.epsilon))
+        assert (m > 0) == expect_marks == bbht.success
         if not expect_marks:
-            assert not g.success and g.queries == 0 and g.bbht_queries == 64 * 64 + 64
+            assert not known.success and known.work == 0 and bbht.work == 64 * 64 + 64
         else:
-            assert g.queries == g.iterations * g.shots and g.success
-            assert g.error <= c.tolerance
-    assert case.num_qubits == 12
+            assert known.work == cmp.queries_per_solve(c.grid.size, m)[2] and known.success
+            assert known.error <= c.tolerance
 
 
 def test_every_method_sees_the_same_targets_and_exhaustive_matches_the_oracle():
@@ -173,9 +171,8 @@ def test_wilson_interval_matches_scipy():
 
 def test_bbht_counts_its_budget_when_nothing_is_marked():
     case = cases.one_dof(4, target=(0.05, 0.0), tolerance=1e-4)
-    g = methods._grover_solve(case, 0.99, np.random.default_rng(0))
-    assert g.marked == 0 and g.bbht_queries == 64 * math.ceil(math.sqrt(256)) + 64
-    assert classical.closed_form(cases.one_dof(4)).evaluations == 0
+    m, _, _, bbht = methods._grover_solve(case, 0.99, np.random.default_rng(0))
+    assert m == 0 and bbht.work == 64 * math.ceil(math.sqrt(256)) + 64
 
 
 def test_the_emulated_spread_reuses_a_known_run():

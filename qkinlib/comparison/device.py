@@ -55,10 +55,8 @@ def minimal_iteration(num_qubits: int, device, *, seed: int = HARDWARE_SEED, cac
     if device.is_hardware or not boolean(cache, "cache"):
         return _minimal_iteration(n, device, seed)
     params = {"num_qubits": n, "device": device.name, "seed": seed} | versions()
-    stored = cached(
-        "minimal_iteration", params, lambda: _minimal_iteration(n, device, seed).to_arrays()
-    )
-    return hardware.ResourceReport.from_arrays(stored)
+    compute = lambda: _minimal_iteration(n, device, seed).to_arrays()  # noqa: E731
+    return hardware.ResourceReport.from_arrays(cached("minimal_iteration", params, compute))
 
 
 def _minimal_iteration(n: int, device, seed: int):
@@ -90,16 +88,11 @@ class EmulatedInstance:
     raw_interval: tuple[float, float]
 
 
-def _instance_circuit():
-    case = cases.one_dof(2)
-    diagonal = case.cost.diagonal()
-    mask = diagonal <= diagonal.min()
-    K = search.optimal_iterations(mask.size, int(mask.sum()))
-    return mask, K, search.grover_circuit(mask, K)
-
-
 def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
-    mask, K, circuit = _instance_circuit()
+    diagonal = cases.one_dof(2).cost.diagonal()
+    mask = diagonal <= diagonal.min()  # the lowest-cost grid point
+    K = search.optimal_iterations(mask.size, int(mask.sum()))
+    circuit = search.grover_circuit(mask, K)
     report = hardware.resource_report(circuit, device, seed=seed, mode="level3")
     run = hardware.run_circuits(report.circuit, device, label="report", seed=seed, shots=shots)
     counts = run.circuits[0]
@@ -109,20 +102,11 @@ def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
     raw = float(mitigated.probability(marked, mitigated=False))
     good = int(round(raw * shots))
     ideal = float(search.success_probability(marked.size / mask.size, K))
-    return EmulatedInstance(
-        device.name,
-        int(seed),
-        shots,
-        int(np.log2(mask.size)),
-        K,
-        int(report.two_qubit_gates),
-        int(report.depth),
-        float(report.estimated_success),
-        ideal,
-        raw,
-        float(mitigated.probability(marked)),
-        _wilson_interval(good, shots),
-    )
+    return EmulatedInstance(device.name, int(seed), shots, int(np.log2(mask.size)), K,
+                            int(report.two_qubit_gates), int(report.depth),
+                            float(report.estimated_success), ideal, raw,
+                            float(mitigated.probability(marked)),
+                            _wilson_interval(good, shots))  # fmt: skip
 
 
 def emulated_spread(

@@ -45,20 +45,7 @@ QUANTUM = ("Grover (m known)", "Grover, BBHT (m unknown)", "Grover per arm (m kn
 METHODS = tuple(_CLASSICAL) + QUANTUM
 #: A short identifier per method (glue keys, file names).
 KEYS = dict(
-    zip(
-        METHODS,
-        (
-            "closed",
-            "convex",
-            "bfgs",
-            "nelder_mead",
-            "pso",
-            "exhaustive",
-            "grover",
-            "bbht",
-            "per_arm",
-        ),
-    )
+    zip(METHODS, "closed convex bfgs nelder_mead pso exhaustive grover bbht per_arm".split())
 )
 
 
@@ -81,63 +68,24 @@ def with_targets(case: Case, targets) -> Case:
     return dataclasses.replace(case, targets=t, cost=Cost(grid, (term,)), grasp_object=None)
 
 
-@dataclass(frozen=True)
-class GroverSolve:
-    """One target solved by Grover search with the analytic oracle (times in s).
-
-    ``marked`` ``m`` of ``num_states`` ``M``; ``iterations`` ``K``; ``shot_success``
-    ``P_K``; ``queries = K * shots``; ``bbht_queries`` with ``m`` unknown; ``success``
-    and ``error`` (m) from simulating the shots; ``count_time`` the count of ``m``.
-    """
-
-    marked: int
-    num_states: int
-    iterations: int
-    shot_success: float
-    shots: int
-    queries: int
-    bbht_queries: float
-    success: bool
-    error: float
-    wall_time: float
-    count_time: float
-
-
-def _grover_solve(case: Case, probability: float, rng) -> GroverSolve:
+def _grover_solve(case: Case, probability: float, rng):
+    """``(m, count time in s, m-known solve, BBHT solve)``: count ``m``, simulate the shots."""
     marked, count_time = timed(search.marked_set, case, case.epsilon)
     M, m = marked.num_states, marked.count
-    K, shots, queries = queries_per_solve(M, m, probability)
-    bbht = search.bbht_expected_queries(M, m) if m else float(default_budget(M))
+    _, shots, queries = queries_per_solve(M, m, probability)
+    bbht = _Solve(QUANTUM[1], m > 0, float(default_budget(M)), math.nan, math.nan)
     if m == 0:
-        return GroverSolve(0, M, 0, 0.0, 0, 0, bbht, False, math.nan, 0.0, count_time)
+        return 0, count_time, _Solve(QUANTUM[0], False, 0, 0.0, math.nan), bbht
     r = search.grover(marked, case.epsilon, method="exact", shots=shots, seed=rng)
     error = r.verification_error if r.found and r.verification_error is not None else math.nan
-    return GroverSolve(
-        m,
-        M,
-        K,
-        float(r.success_probability),
-        shots,
-        queries,
-        float(bbht),
-        bool(r.found),
-        float(error),
-        float(r.wall_time - r.marking_time),
-        count_time,
-    )
+    known = _Solve(QUANTUM[0], bool(r.found), queries, r.wall_time - r.marking_time, error)
+    return m, count_time, known, bbht._replace(work=float(search.bbht_expected_queries(M, m)))
 
 
-def _solve(method: str, case: Case, seed: int, g: GroverSolve, probability, rate) -> _Solve:
-    """One method on one target (the Grover rows read the solve ``g`` already made)."""
-    if method == QUANTUM[0]:
-        return _Solve(method, g.success, g.queries, g.wall_time, g.error)
-    if method == QUANTUM[1]:
-        return _Solve(method, g.marked > 0, g.bbht_queries, math.nan, math.nan)
-    if method == QUANTUM[2]:
-        return _split_solve(case, probability, np.random.default_rng(seed))
+def _classical(method: str, case: Case, seed: int, marked: int, rate: float) -> _Solve:
     if method == "exhaustive grid search" and case.grid.size > SWEEP_MAX_STATES:
-        size = float(case.grid.size)
-        return _Solve(method, g.marked > 0, size, size / rate, math.nan)
+        size = float(case.grid.size)  # the oracle's count, the time at the measured rate
+        return _Solve(method, marked > 0, size, size / rate, math.nan)
     function, seeded, options = _CLASSICAL[method]
     r = function(case, **options, **({"seed": seed} if seeded else {}))
     return _Solve(method, bool(r.success), float(r.evaluations), float(r.wall_time), r.error)
@@ -253,22 +201,10 @@ def compare(
 ) -> Comparison:
     """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
-    Parameters
-    ----------
-    case : Case
-        The case (its grid sets ``M``; its tolerance is every method's).
-    n_targets : int
-        Targets in the shared set.
-    seed : int
-        Seed of the targets and of every method's random choices.
-    probability : float
-        Stated success probability of one Grover solve (sets its shots).
-    methods : tuple of str, optional
-        Names from ``METHODS`` (default: all that apply; the per-arm search needs two arms).
-
-    Returns
-    -------
-    Comparison
+    The case's grid sets ``M`` and its tolerance is every method's; ``seed`` seeds the
+    targets and every method's random choices; ``probability`` is the stated success
+    probability of one Grover solve. ``methods`` are names from ``METHODS`` (default:
+    all that apply; the per-arm search needs two arms). Returns a :class:`Comparison`.
 
     Examples
     --------
@@ -294,30 +230,24 @@ def compare(
     marked, count_times = [], []
     for i in range(n_targets):
         c, s = with_targets(case, targets[i]), int(seeds[i])
-        g = _grover_solve(c, probability, np.random.default_rng(s))
-        marked.append(g.marked)
-        count_times.append(g.count_time)
+        m_i, count_time, *grover = _grover_solve(c, probability, np.random.default_rng(s))
+        marked.append(m_i)
+        count_times.append(count_time)
         for m in methods:
-            solves[m].append(_solve(m, c, s, g, probability, rate))
-    summaries = tuple(
-        MethodSummary(
-            m,
-            "oracle queries" if m in QUANTUM else "cost evaluations",
-            frozen([x.success for x in solves[m]], bool),
-            frozen([x.work for x in solves[m]]),
-            frozen([x.wall_time for x in solves[m]]),
-            frozen([x.error for x in solves[m]]),
+            if m == QUANTUM[2]:
+                solves[m].append(_split_solve(c, probability, np.random.default_rng(s)))
+            else:
+                quantum = m in QUANTUM
+                solves[m].append(
+                    grover[QUANTUM.index(m)] if quantum else _classical(m, c, s, m_i, rate)
+                )
+    summaries = []
+    for m in methods:
+        _, ok, work, wall, error = zip(*solves[m])  # the columns of the _Solve records
+        unit = "oracle queries" if m in QUANTUM else "cost evaluations"
+        summaries.append(
+            MethodSummary(m, unit, frozen(ok, bool), *map(frozen, (work, wall, error)))
         )
-        for m in methods
-    )
-    return Comparison(
-        case.name,
-        case.num_qubits,
-        float(case.tolerance),
-        probability,
-        targets,
-        frozen(marked, np.int64),
-        frozen(count_times),
-        float(rate),
-        summaries,
-    )
+    marked, times = frozen(marked, np.int64), frozen(count_times)
+    return Comparison(case.name, case.num_qubits, case.tolerance, probability, targets, marked,
+                      times, float(rate), tuple(summaries))  # fmt: skip

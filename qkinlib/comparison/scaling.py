@@ -64,19 +64,11 @@ class Scaling:
 
     def rows(self) -> list[dict]:
         """One table row per point."""
-        return [
-            {
-                "N": p.links,
-                "reach fraction": p.fraction,
-                "qubits": p.num_qubits,
-                "m": p.marked,
-                "m/M": p.marked_fraction,
-                "K": p.iterations,
-                "queries / solve": p.queries,
-                **{f"{k} evals": v for k, v in p.evaluations.items()},
-            }
-            for p in self.points
-        ]
+        return [{"N": p.links, "reach fraction": p.fraction, "qubits": p.num_qubits,
+                 "m": p.marked, "m/M": p.marked_fraction, "K": p.iterations,
+                 "queries / solve": p.queries,
+                 **{f"{k} evals": v for k, v in p.evaluations.items()}}
+                for p in self.points]  # fmt: skip
 
 
 def chain_scaling(
@@ -97,9 +89,7 @@ def chain_scaling(
     (a quarter angular step at 1 m); ``classical_runs`` seeds (from ``seed``) per
     classical method; ``probability`` the stated success probability of a Grover solve.
 
-    Returns
-    -------
-    Scaling
+    Returns a :class:`Scaling`.
 
     Examples
     --------

@@ -48,9 +48,13 @@ class Spread:
     stats: tuple[SearchStats, ...]
     instances: tuple[Case, ...]
 
+    def values(self, field: str) -> np.ndarray:
+        """One field of every instance, ``(n,)``."""
+        return np.array([getattr(s, field) for s in self.stats], dtype=float)
+
     def summary(self, field: str) -> dict:
         """Median, 10th and 90th percentile, minimum and maximum of ``field`` (NaN-aware)."""
-        v = np.array([getattr(s, field) for s in self.stats], dtype=float)
+        v = self.values(field)
         v = v[np.isfinite(v)]
         if not v.size:
             return dict.fromkeys(("median", "p10", "p90", "min", "max"), math.nan)
@@ -59,19 +63,10 @@ class Spread:
 
     def rows(self) -> list[dict]:
         """One table row per instance (errors in mm)."""
-        return [
-            {
-                "instance": s.label,
-                "tolerance [mm]": 1e3 * s.tolerance,
-                "m": s.marked,
-                "feasible": s.feasible,
-                "K": s.iterations,
-                "P_K": s.shot_success,
-                "best error [mm]": 1e3 * s.best_error,
-                "median error [mm]": 1e3 * s.median_error,
-            }
-            for s in self.stats
-        ]
+        return [{"instance": s.label, "tolerance [mm]": 1e3 * s.tolerance, "m": s.marked,
+                 "feasible": s.feasible, "K": s.iterations, "P_K": s.shot_success,
+                 "best error [mm]": 1e3 * s.best_error,
+                 "median error [mm]": 1e3 * s.median_error} for s in self.stats]  # fmt: skip
 
 
 def _instances(case: Case, n: int, seed: int) -> list[Case]:
@@ -118,17 +113,8 @@ def _stats(case: Case, shots: int, rng) -> SearchStats:
     errors = np.repeat(check.error[check.feasible], hits[check.feasible])
     best = float(errors.min()) if errors.size else math.nan
     median = float(np.median(errors)) if errors.size else math.nan
-    return SearchStats(
-        _label(case),
-        case.tolerance,
-        marked.count,
-        feasible,
-        r.iterations,
-        r.success_probability,
-        best,
-        median,
-        int(errors.size),
-    )
+    return SearchStats(_label(case), case.tolerance, marked.count, feasible, r.iterations,
+                       r.success_probability, best, median, int(errors.size))  # fmt: skip
 
 
 def search_spread(
@@ -142,25 +128,11 @@ def search_spread(
 ) -> Spread:
     """Grover search (exact simulator, ``shots`` each) on variants of ``case``.
 
-    Parameters
-    ----------
-    case : Case
-        The case.
-    instances : int, optional
-        That many random instances: reachable targets drawn from ``instance_seed``, or
-        for a grasp random positions of the object (each a grasp with its contact rule).
-    tolerances : sequence of float, optional
-        Instead, the case at each tolerance (m; the paper's 1-5 mm).
-    instance_seed : int
-        Seed of the random instances.
-    shots : int
-        Shots per instance.
-    seed : int or numpy.random.Generator, optional
-        Seed of the simulated measurements.
-
-    Returns
-    -------
-    Spread
+    ``instances=n``: ``n`` random instances drawn from ``instance_seed``, reachable
+    targets or, for a grasp, random positions of the object (each a grasp with its
+    contact rule); ``tolerances``: instead the case at each tolerance (m; the paper's
+    1-5 mm); neither: the case itself. ``seed`` seeds the simulated measurements.
+    Returns a :class:`Spread`.
 
     Examples
     --------

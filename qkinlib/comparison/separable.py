@@ -83,25 +83,17 @@ class SeparableSearch:
 
     def rows(self) -> list[dict]:
         """Table rows: joint (cost oracle), joint (feasible grasps only), per arm."""
-        per_arm = "contact-aware" if self.contact else "cost oracle"
-        n = self.joint_qubits
+        n, arm = self.joint_qubits, self.split[0].num_qubits
+        oracle = "contact-aware" if self.contact else "cost oracle"
         return [
-            {
-                "search": f"joint, {n} qubits, cost oracle",
-                "m": self.joint_marked,
-                "queries per solve": self.joint_queries,
-            },
-            {
-                "search": f"joint, {n} qubits, feasible grasps only",
-                "m": self.feasible_marked,
-                "queries per solve": self.feasible_queries,
-            },
-            {
-                "search": f"per arm, 2 x {self.split[0].num_qubits} qubits, {per_arm}",
-                "m": self.split_pairs,
-                "queries per solve": self.split_queries,
-            },
-        ]
+            {"search": search, "m": m, "queries per solve": q}
+            for search, m, q in (
+                (f"joint, {n} qubits, cost oracle", self.joint_marked, self.joint_queries),
+                (f"joint, {n} qubits, feasible grasps only", self.feasible_marked,
+                 self.feasible_queries),
+                (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
+            )
+        ]  # fmt: skip
 
 
 def _arm_grid(case: Case, i: int) -> Grid:
@@ -199,23 +191,11 @@ def separable_search(
 ) -> SeparableSearch:
     """Joint search beside two per-arm searches of a two-arm ``case``.
 
-    Parameters
-    ----------
-    case : Case
-        A case with two arms on disjoint axes (the dual arm).
-    probability : float
-        Stated success probability of a solve.
-    contact : bool
-        Per-arm oracles that also exclude links entering the grasped object.
-    descents : bool
-        Also run threshold descent (Durr-Hoyer) on each arm's register (contact-aware
-        with ``contact``); the two minima together are the joint grid minimum.
-    seed : int or numpy.random.Generator, optional
-        Seed of the simulated searches.
-
-    Returns
-    -------
-    SeparableSearch
+    ``case`` has two arms on disjoint axes (the dual arm); ``probability`` is the stated
+    success probability of a solve; ``contact`` makes each arm's oracle also exclude
+    links entering the grasped object; ``descents`` also runs threshold descent
+    (Durr-Hoyer) on each arm's register, whose two minima are the joint grid minimum;
+    ``seed`` seeds the simulated searches. Returns a :class:`SeparableSearch`.
 
     Examples
     --------
@@ -238,28 +218,11 @@ def separable_search(
     errors = [_arm_errors(case, i, contact) for i in (0, 1)]
     split = _best_split(grids, errors, case.epsilon, probability)
     values, error, ok = _simulate(case, grids, errors, split, rng)
-    found = (
-        tuple(
-            ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i], seed=rng))
-            for i in (0, 1)
-        )
-        if descents
-        else ()
-    )
-    return SeparableSearch(
-        case.name,
-        contact,
-        probability,
-        case.num_qubits,
-        joint.count,
-        joint_k,
-        joint_q,
-        feasible,
-        feasible_q,
-        split,
-        split[0].marked * split[1].marked,
-        values,
-        error,
-        ok,
-        found,
-    )
+    found = []
+    for i in (0, 1) if descents else ():
+        found.append(ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i],
+                                                                      seed=rng)))  # fmt: skip
+    pairs = split[0].marked * split[1].marked
+    return SeparableSearch(case.name, contact, probability, case.num_qubits, joint.count,
+                           joint_k, joint_q, feasible, feasible_q, split, pairs, values, error,
+                           ok, found)  # fmt: skip

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 from .. import search
 from ..validation import integer, real
@@ -40,8 +40,7 @@ def queries_per_solve(
     return K, shots, K * shots
 
 
-@dataclass(frozen=True)
-class _Solve:
+class _Solve(NamedTuple):
     """One method on one target: ``work`` (evaluations or queries), s, verified error (m)."""
 
     method: str
