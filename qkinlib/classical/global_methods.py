@@ -46,9 +46,8 @@ class ExhaustiveEstimate:
     seconds: float
 
 
-def exhaustive_estimate(
-    case: Case, *, sample: int = 1 << 18, objective: Callable | None = None
-) -> ExhaustiveEstimate:
+def exhaustive_estimate(case: Case, *, sample: int = 1 << 18,
+                        objective: Callable | None = None) -> ExhaustiveEstimate:  # fmt: skip
     """Time the cost on ``sample`` grid points spread over the grid, extrapolate to all M.
 
     Examples
@@ -86,14 +85,9 @@ class _Block:
         return float(c[i]), start + i, int(np.count_nonzero(c <= self.threshold))
 
 
-def exhaustive(
-    case: Case,
-    *,
-    chunk_size: int = 1 << 20,
-    tolerance: float | None = None,
-    objective: Callable | None = None,
-    executor: Executor | None = None,
-) -> ClassicalResult:
+def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None = None,
+               objective: Callable | None = None,
+               executor: Executor | None = None) -> ClassicalResult:  # fmt: skip
     """Evaluate the case's cost at every grid point; ``values`` is the grid minimum.
 
     ``grid_index`` is its flat index (first on ties, like ``np.argmin``), ``marked`` the
@@ -112,11 +106,9 @@ def exhaustive(
     chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 26)
     pool = check_executor(executor)
     grid = case.grid
-    budget.require_time(
-        grid.size * _SECONDS_PER_POINT,
-        f"exhaustive search over M = 2**{grid.num_qubits} points",
-        force=False,
-    )
+    budget.require_time(grid.size * _SECONDS_PER_POINT,
+                        f"exhaustive search over M = 2**{grid.num_qubits} points",
+                        force=False)  # fmt: skip
     best_cost, best_index, marked = math.inf, 0, 0
     t0 = time.perf_counter()
     for cost, index, count in imap_blocks(
@@ -129,27 +121,13 @@ def exhaustive(
         if cost < best_cost:  # strict: the first minimum over the grid
             best_cost, best_index = cost, index
         marked += count
-    return _finish(
-        "exhaustive",
-        case,
-        box(case),
-        grid.decode(best_index),
-        tol,
-        grid.size,
-        time.perf_counter() - t0,
-        grid_index=int(best_index),
-        marked=marked,
-    )
+    return _finish("exhaustive", case, box(case), grid.decode(best_index), tol, grid.size,
+                   time.perf_counter() - t0, grid_index=int(best_index), marked=marked)  # fmt: skip
 
 
-def closed_form(
-    case: Case,
-    *,
-    lengths: Mapping[str, float] | None = None,
-    elbow: str = "down",
-    tolerance: float | None = None,
-    bounds: Mapping[str, tuple[float, float]] | None = None,
-) -> ClassicalResult:
+def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow: str = "down",
+                tolerance: float | None = None,
+                bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
     """Analytic IK of every arm of ``case`` (1R directly, 2R by the law of cosines).
 
     ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link
@@ -199,7 +177,8 @@ def closed_form(
         for x, length in zip(arm.lengths, l):
             if isinstance(x, str):
                 values[case.grid.column(x)] = length
-    return _finish("closed-form", case, space, values, tol, 0, time.perf_counter() - t0)
+    return _finish("closed-form", case, space, values, tol, 0,
+                   time.perf_counter() - t0)  # fmt: skip
 
 
 def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.ndarray:
@@ -229,13 +208,8 @@ def _solve(problem: cp.Problem, case: Case) -> None:
         )
 
 
-def convex_relaxation(
-    case: Case,
-    *,
-    refine: int = 0,
-    tolerance: float | None = None,
-    bounds: Mapping[str, tuple[float, float]] | None = None,
-) -> ClassicalResult:
+def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = None,
+                      bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
     """Solve the SOCP relaxation, refine it ``refine`` rounds, project to joints, verify.
 
     Each link keeps the direction of ``v_kj`` and gets an admissible length;
@@ -296,13 +270,5 @@ def convex_relaxation(
         for x, n, a, b in zip(arm.lengths, norms, lo, hi):
             if isinstance(x, str):
                 values[case.grid.column(x)] = np.clip(n, a, b)
-    return _finish(
-        "convex-relaxation",
-        case,
-        space,
-        values,
-        tol,
-        0,
-        time.perf_counter() - t0,
-        relaxation_gap=gap,
-    )
+    return _finish("convex-relaxation", case, space, values, tol, 0, time.perf_counter() - t0,
+                   relaxation_gap=gap)  # fmt: skip

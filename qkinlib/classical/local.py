@@ -69,31 +69,15 @@ def _central_gradient(tracker: _Tracker, space, x: np.ndarray) -> np.ndarray:
     return (f[: space.dim] - f[space.dim :]) / (np.diag(plus) - np.diag(minus))
 
 
-def _multistart(
-    name,
-    case,
-    run_one,
-    *,
-    n_starts,
-    seed,
-    x0,
-    stop,
-    tolerance,
-    bounds,
-    objective,
-    calls_per_start,
-    gradient,
-):
+def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bounds, objective,
+                calls_per_start, gradient):  # fmt: skip
     case, tol, objective = _check_common(case, tolerance, objective)
     n_starts = integer(n_starts, "n_starts", low=1, high=100_000)
     stop = choice(stop, "stop", STOP_RULES)
     space = box(case, bounds)
     rng = generator(seed)
-    budget.require_time(
-        n_starts * calls_per_start * _SECONDS_PER_CALL,
-        f"{name} with n_starts={n_starts} (at most)",
-        force=False,
-    )
+    budget.require_time(n_starts * calls_per_start * _SECONDS_PER_CALL,
+                        f"{name} with n_starts={n_starts} (at most)", force=False)  # fmt: skip
     starts = space.sample(rng, n_starts)
     if x0 is not None:
         starts[0] = space.check_point(x0)
@@ -108,33 +92,15 @@ def _multistart(
             break
         if stop == "start" and tracker.best_cost <= tol**2:
             break
-    return _finish(
-        name,
-        case,
-        space,
-        tracker.best_values,
-        tol,
-        tracker.evaluations,
-        time.perf_counter() - t0,
-        tracker.gradient_evaluations if gradient else None,
-        history=tracker.history(),
-        starts=ran,
-    )
+    return _finish(name, case, space, tracker.best_values, tol, tracker.evaluations,
+                   time.perf_counter() - t0, tracker.gradient_evaluations if gradient else None,
+                   history=tracker.history(), starts=ran)  # fmt: skip
 
 
-def bfgs(
-    case: Case,
-    *,
-    n_starts: int = 10,
-    seed: int | None = 0,
-    x0=None,
-    stop: str = "evaluation",
-    gradient: str | None = None,
-    max_iterations: int = 1000,
-    tolerance: float | None = None,
-    bounds: Mapping[str, tuple[float, float]] | None = None,
-    objective: Callable[[np.ndarray], np.ndarray] | None = None,
-) -> ClassicalResult:
+def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop: str = "evaluation",
+         gradient: str | None = None, max_iterations: int = 1000, tolerance: float | None = None,
+         bounds: Mapping | None = None,
+         objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
     """Multi-start BFGS (L-BFGS-B when the box has bounded axes) on the case's cost.
 
     Parameters
@@ -198,46 +164,20 @@ def bfgs(
         options = {"maxiter": max_iterations, "gtol": 1e-10}
         if not periodic:
             options["ftol"] = 1e-15  # the default relative ftol stops long before 5 mm on m^2
-        minimize(
-            fun,
-            start,
-            jac=True,
-            method="BFGS" if periodic else "L-BFGS-B",
-            callback=lambda xk: tracker.snapshot(),
-            bounds=None if periodic else space.scipy_bounds(),
-            options=options,
-        )
+        minimize(fun, start, jac=True, method="BFGS" if periodic else "L-BFGS-B",
+                 callback=lambda xk: tracker.snapshot(),
+                 bounds=None if periodic else space.scipy_bounds(), options=options)  # fmt: skip
         tracker.snapshot()
 
-    return _multistart(
-        "bfgs",
-        case,
-        run_one,
-        n_starts=n_starts,
-        seed=seed,
-        x0=x0,
-        stop=stop,
-        tolerance=tolerance,
-        bounds=bounds,
-        objective=objective,
-        calls_per_start=2 * max_iterations,
-        gradient=True,
-    )
+    return _multistart("bfgs", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
+                       tolerance=tolerance, bounds=bounds, objective=objective,
+                       calls_per_start=2 * max_iterations, gradient=True)  # fmt: skip
 
 
-def nelder_mead(
-    case: Case,
-    *,
-    n_starts: int = 10,
-    seed: int | None = 0,
-    x0=None,
-    stop: str = "evaluation",
-    simplex_scale: float = 0.05,
-    max_iterations: int = 2000,
-    tolerance: float | None = None,
-    bounds: Mapping[str, tuple[float, float]] | None = None,
-    objective: Callable[[np.ndarray], np.ndarray] | None = None,
-) -> ClassicalResult:
+def nelder_mead(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None,
+                stop: str = "evaluation", simplex_scale: float = 0.05, max_iterations: int = 2000,
+                tolerance: float | None = None, bounds: Mapping | None = None,
+                objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
     """Multi-start Nelder-Mead on the case's cost (bounded variant on length axes).
 
     Parameters as :func:`bfgs` (the same ``stop`` rule: by default the first point
@@ -279,37 +219,16 @@ def nelder_mead(
         )
         tracker.snapshot()
 
-    return _multistart(
-        "nelder-mead",
-        case,
-        run_one,
-        n_starts=n_starts,
-        seed=seed,
-        x0=x0,
-        stop=stop,
-        tolerance=tolerance,
-        bounds=bounds,
-        objective=objective,
-        calls_per_start=2 * max_iterations,
-        gradient=False,
-    )
+    return _multistart("nelder-mead", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
+                       tolerance=tolerance, bounds=bounds, objective=objective,
+                       calls_per_start=2 * max_iterations, gradient=False)  # fmt: skip
 
 
-def pso(
-    case: Case,
-    *,
-    swarm_size: int = 30,
-    max_iterations: int = 300,
-    inertia: float = INERTIA,
-    cognitive: float = ACCELERATION,
-    social: float = ACCELERATION,
-    velocity_clamp: float = 0.2,
-    seed: int | None = 0,
-    stop: str = "evaluation",
-    tolerance: float | None = None,
-    bounds: Mapping[str, tuple[float, float]] | None = None,
-    objective: Callable[[np.ndarray], np.ndarray] | None = None,
-) -> ClassicalResult:
+def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia: float = INERTIA,
+        cognitive: float = ACCELERATION, social: float = ACCELERATION, velocity_clamp: float = 0.2,
+        seed: int | None = 0, stop: str = "evaluation", tolerance: float | None = None,
+        bounds: Mapping | None = None,
+        objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
     """Global-best particle swarm (Kennedy and Eberhart 1995) on the case's cost.
 
     Constriction defaults (Clerc and Kennedy 2002); velocities clamped to
@@ -329,11 +248,9 @@ def pso(
     case, tol, objective = _check_common(case, tolerance, objective)
     swarm_size = integer(swarm_size, "swarm_size", low=2, high=100_000)
     max_iterations = integer(max_iterations, "max_iterations", low=1, high=1 << 62)
-    budget.require_time(
-        max_iterations * (1 + swarm_size / 50) * _SECONDS_PER_CALL,
-        f"pso with max_iterations={max_iterations} and swarm_size={swarm_size}",
-        force=False,
-    )
+    budget.require_time(max_iterations * (1 + swarm_size / 50) * _SECONDS_PER_CALL,
+                        f"pso with max_iterations={max_iterations} and swarm_size={swarm_size}",
+                        force=False)  # fmt: skip
     inertia = real(inertia, "inertia", low=0.0, high=1.0, high_open=True)
     cognitive = real(cognitive, "cognitive", low=0.0, high=4.0)
     social = real(social, "social", low=0.0, high=4.0)
@@ -367,13 +284,5 @@ def pso(
             tracker.snapshot()
     except _Reached:
         tracker.snapshot()
-    return _finish(
-        "pso",
-        case,
-        space,
-        tracker.best_values,
-        tol,
-        tracker.evaluations,
-        time.perf_counter() - t0,
-        history=tracker.history(),
-    )
+    return _finish("pso", case, space, tracker.best_values, tol, tracker.evaluations,
+                   time.perf_counter() - t0, history=tracker.history())  # fmt: skip
