@@ -9,9 +9,8 @@ the book quotes (:func:`minimal_iteration`, :func:`emulated_spread`).
 
 from .device import emulated_spread, minimal_iteration
 from .methods import compare
-from .scaling import chain_scaling
-from .sensitivity import search_spread
 from .separable import separable_search
+from .studies import chain_scaling, search_spread
 from .work import queries_per_solve
 
 __all__ = [

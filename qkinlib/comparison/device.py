@@ -109,9 +109,8 @@ def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
                             _wilson_interval(good, shots))  # fmt: skip
 
 
-def emulated_spread(
-    devices, seeds=(HARDWARE_SEED,), *, shots: int = HARDWARE_SHOTS, known=()
-) -> list[EmulatedInstance]:
+def emulated_spread(devices, seeds=(HARDWARE_SEED,), *, shots: int = HARDWARE_SHOTS,
+                    known=()) -> list[EmulatedInstance]:  # fmt: skip
     """The 4-qubit 1-DoF Grover instance on every device for every transpiler seed.
 
     ``known`` holds runs already made; a (device, seed, shots) found there is reused.

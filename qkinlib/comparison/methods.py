@@ -1,15 +1,10 @@
 """Every method on one shared target set, its work per solve counted one way.
 
-A *solve* ends with one verified configuration within tolerance. Grover search counts
-oracle queries, ``K`` per shot times the shots for a stated probability ``p*`` that one
-shot measures a solution, ``shots = ceil(ln(1 - p*) / ln(1 - P_K))``; with ``m``
-unknown, BBHT's expected total (its whole budget ``64 sqrt(M) + 64`` when ``m = 0``;
-knowing ``m = 0`` fails at once). Classical methods count cost evaluations until the
-first configuration within tolerance. Neither counts building the oracle (counting
-``m``), timed separately. Targets are the end effectors of configurations drawn
-uniformly from the case's box (seeded), so every one is reachable; each method solves
-the case with that target and its position cost alone (for the dual arm two contact
-points, not a grasp).
+A solve ends with one verified configuration within tolerance: Grover counts oracle
+queries (:func:`~qkinlib.comparison.queries_per_solve`; with ``m`` unknown BBHT's
+expected total, its whole budget when ``m = 0``), classical methods cost evaluations.
+Counting ``m`` is timed apart. Targets are the tips of configurations drawn from the
+case's box (so reachable), each solved with its position cost alone.
 """
 
 from __future__ import annotations
@@ -33,14 +28,11 @@ from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the chapters' shared target set
 SWEEP_MAX_STATES = 1 << 16  # larger grids: the oracle's count and a measured sweep rate
 #: Each classical method: its function and options (``seed`` for the seeded ones).
-_CLASSICAL = {
-    "closed form": (classical.closed_form, False, {}),
-    "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
-    "BFGS": (classical.bfgs, True, {}),
-    "Nelder-Mead": (classical.nelder_mead, True, {}),
-    "PSO": (classical.pso, True, {}),
-    "exhaustive grid search": (classical.exhaustive, False, {}),
-}
+_CLASSICAL = {"closed form": (classical.closed_form, False, {}),
+              "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
+              "BFGS": (classical.bfgs, True, {}), "Nelder-Mead": (classical.nelder_mead, True, {}),
+              "PSO": (classical.pso, True, {}),
+              "exhaustive grid search": (classical.exhaustive, False, {})}  # fmt: skip
 QUANTUM = ("Grover (m known)", "Grover, BBHT (m unknown)", "Grover per arm (m known)")
 METHODS = tuple(_CLASSICAL) + QUANTUM
 #: A short identifier per method (glue keys, file names).
@@ -134,14 +126,10 @@ class MethodSummary:
     p90_work = property(lambda self: self.work_quantile(0.9), doc="90th percentile of the work.")
     median_time = property(lambda self: self.time_quantile(0.5), doc="Median wall time (s).")
     p90_time = property(lambda self: self.time_quantile(0.9), doc="90th pct. wall time (s).")
-    failure_work = property(
-        lambda self: _quantile(self.work[~self.success], 0.5),
-        doc="Median work on the targets not solved (NaN if none).",
-    )
-    median_error = property(
-        lambda self: _quantile(self.errors[self.success], 0.5),
-        doc="Median verified error (m) of the solved targets.",
-    )
+    failure_work = property(lambda self: _quantile(self.work[~self.success], 0.5),
+                            doc="Median work on the targets not solved (NaN if none).")  # fmt: skip
+    median_error = property(lambda self: _quantile(self.errors[self.success], 0.5),
+                            doc="Median verified error (m) of the solved targets.")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -176,29 +164,15 @@ class Comparison:
 
     def rows(self) -> list[dict]:
         """One table row per method (times in ms)."""
-        return [
-            {
-                "method": s.method,
-                "counts": s.unit,
-                "success": s.success_rate,
-                "median work": s.median_work,
-                "90th pct. work": s.p90_work,
-                "median time [ms]": 1e3 * s.median_time,
-                "90th pct. time [ms]": 1e3 * s.p90_time,
-                "work on a failure": s.failure_work,
-            }
-            for s in self.methods
-        ]
+        return [{"method": s.method, "counts": s.unit, "success": s.success_rate,
+                 "median work": s.median_work, "90th pct. work": s.p90_work,
+                 "median time [ms]": 1e3 * s.median_time, "90th pct. time [ms]": 1e3 * s.p90_time,
+                 "work on a failure": s.failure_work} for s in self.methods]  # fmt: skip
 
 
-def compare(
-    case: Case,
-    *,
-    n_targets: int = DEFAULT_TARGETS,
-    seed: int = DEFAULT_SEED,
-    probability: float = DEFAULT_PROBABILITY,
-    methods: tuple[str, ...] | None = None,
-) -> Comparison:
+def compare(case: Case, *, n_targets: int = DEFAULT_TARGETS, seed: int = DEFAULT_SEED,
+            probability: float = DEFAULT_PROBABILITY,
+            methods: tuple[str, ...] | None = None) -> Comparison:  # fmt: skip
     """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
     The case's grid sets ``M`` and its tolerance is every method's; ``seed`` seeds the

@@ -145,10 +145,8 @@ def _best_split(grids, errors, epsilon: float, probability: float):
     if best is None:
         return tuple(ArmSearch(i, grids[i].num_qubits, math.nan, 0, 0, 0, 0) for i in (0, 1))
     t = float(candidates[best])
-    return (
-        _arm_search(0, grids[0], errors[0], t, per_arm),
-        _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm),
-    )
+    return (_arm_search(0, grids[0], errors[0], t, per_arm),
+            _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm))  # fmt: skip
 
 
 def _simulate(case, grids, errors, split, rng):
@@ -181,14 +179,8 @@ def _split_solve(case: Case, probability: float, rng) -> _Solve:
     return _Solve("Grover per arm (m known)", ok, queries, time.perf_counter() - t0, error)
 
 
-def separable_search(
-    case: Case,
-    *,
-    probability: float = DEFAULT_PROBABILITY,
-    contact: bool = False,
-    descents: bool = False,
-    seed=None,
-) -> SeparableSearch:
+def separable_search(case: Case, *, probability: float = DEFAULT_PROBABILITY, contact: bool = False,
+                     descents: bool = False, seed=None) -> SeparableSearch:  # fmt: skip
     """Joint search beside two per-arm searches of a two-arm ``case``.
 
     ``case`` has two arms on disjoint axes (the dual arm); ``probability`` is the stated
