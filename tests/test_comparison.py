@@ -135,12 +135,8 @@ def test_contact_aware_arm_oracles_return_grasps_that_pass_the_check():
 def test_scaling_targets_sit_at_the_stated_fraction_and_counts_are_exact():
     s = cmp.chain_scaling((2, 3), (0.4, 0.8), qubits_per_joint=3, classical_runs=2)
     for p in s.points:
-        chain = cases.planar_chain(
-            p.links,
-            3,
-            target=p.fraction * np.array([np.cos(0.5), np.sin(0.5)]),
-            tolerance=s.tolerance,
-        )
+        target = p.fraction * np.array([np.cos(0.5), np.sin(0.5)])
+        chain = cases.planar_chain(p.links, 3, target=target, tolerance=s.tolerance)
         assert np.hypot(*chain.targets[0]) == pytest.approx(p.fraction)
         assert p.marked == int(np.sum(chain.cost.diagonal() <= chain.epsilon))
     assert len(s.at(0.4)) == 2
