@@ -141,25 +141,31 @@ class History:
     def __len__(self) -> int:
         return len(self.cost)
 
+    def axis(self, case: Case, name: str) -> np.ndarray:
+        """Best-so-far values of axis ``name`` per iteration, e.g. a length's convergence."""
+        return self.values[:, instance(case, "case", Case).grid.column(name)]
+
 
 @dataclass(frozen=True)
 class ClassicalResult:
     """One run of a classical method on a case.
 
-    ``values`` (``(d,)``, grid axis order, angles wrapped) is the answer; ``error`` (m)
-    its verified position error, ``success`` ``error <= tolerance`` (m), ``feasible``
-    also the case's hard constraints. ``evaluations`` counts cost evaluations
-    (configurations), ``gradient_evaluations`` gradients (``None`` without), ``wall_time``
-    in s; ``workspace_distance`` (m) the least error any configuration can reach, so an
-    unreachable target reads as such. ``starts`` (multi-start), ``grid_index`` and
-    ``marked`` (exhaustive: the minimum's flat index, the points with cost
-    ``<= tolerance**2``) and ``relaxation_gap`` (convex, m) are ``None`` elsewhere.
+    ``values`` (``(d,)``, grid axis order, angles wrapped) is the answer; ``cost`` and
+    ``error`` (m) its verified cost and position error (``case.verify``); ``success`` is
+    ``error <= tolerance`` (m), ``feasible`` also the case's hard constraints.
+    ``evaluations`` counts cost evaluations (configurations), ``gradient_evaluations``
+    gradients (``None`` without), ``wall_time`` in s; ``workspace_distance`` (m) is the
+    least error any configuration can reach, so an unreachable target reads as such.
+    ``starts`` (multi-start), ``grid_index`` and ``marked`` (exhaustive: the minimum's
+    flat index, the points with cost ``<= tolerance**2``) and ``relaxation_gap``
+    (convex, m) are ``None`` elsewhere.
     """
 
     method: str
     case: str
     axes: tuple[str, ...]
     values: np.ndarray
+    cost: float
     error: float
     success: bool
     feasible: bool
@@ -246,7 +252,8 @@ def _finish(method: str, case: Case, space: Box, values, tol: float, evaluations
     z = space.wrap(np.asarray(values, dtype=float).reshape(space.dim))
     check = case.verify(z[None, :])
     error = float(check.error[0])
-    return ClassicalResult(method, case.name, case.grid.names, frozen(z), error, error <= tol,
-                           bool(error <= tol and check.constraints_hold[0]), tol, int(evaluations),
+    ok, cost = error <= tol, float(check.cost[0])
+    return ClassicalResult(method, case.name, case.grid.names, frozen(z), cost, error, ok,
+                           bool(ok and check.constraints_hold[0]), tol, int(evaluations),
                            gradient_evaluations, float(wall), _reach_gap(case, space),
                            **extra)  # fmt: skip
