@@ -1,55 +1,259 @@
-"""Which device runs the circuits: an IBM backend, or a noisy emulation of one.
+"""The device and its runs: IBM Quantum behind a token gate, else a noisy emulation on Aer.
 
-* With a :class:`~qkinlib.hardware.account.Connection` that is available:
-  the named backend (default ``ibm_brisbane``) if the account has it, otherwise
-  the least busy operational backend with enough qubits.
-* Without one: the fake backend of the same name from
-  ``qiskit_ibm_runtime.fake_provider`` (``FakeBrisbane`` for ``ibm_brisbane``),
-  whose calibration snapshot (coupling map, gate and readout errors, T1/T2) is
-  simulated on Aer with ``AerSimulator.from_backend``.
-
-Either way the result is a :class:`Device` with the ``backend`` to transpile for.
+A token comes only from ``QISKIT_IBM_TOKEN`` (with ``QISKIT_IBM_INSTANCE`` and
+``QISKIT_IBM_CHANNEL``) or the account saved with ``QiskitRuntimeService.save_account``;
+it goes straight to ``QiskitRuntimeService`` and no qkinlib object holds it. Every message,
+error, log record and file of this package passes one redaction step, :func:`_redact`.
+Without a usable account the device is the fake-provider snapshot of the same backend
+(``FakeBrisbane`` for ``ibm_brisbane``) simulated with its noise model. Runs are
+:class:`SampleRun` records, saved as JSON under ``data/hardware/`` for hardware jobs.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+import functools
+import json
+import logging
+import os
+import re
+import socket
+import warnings
+from dataclasses import asdict, dataclass, field, replace
+from datetime import UTC, datetime
+from pathlib import Path
 
+import numpy as np
+import qiskit
+import qiskit_aer
+import qiskit_ibm_runtime
 from qiskit import QuantumCircuit
 from qiskit.providers import BackendV2
+from qiskit.transpiler import generate_preset_pass_manager
 from qiskit_aer import AerSimulator
 from qiskit_aer.noise import NoiseModel
-from qiskit_ibm_runtime import fake_provider
+from qiskit_aer.primitives import SamplerV2 as AerSampler
+from qiskit_ibm_runtime import QiskitRuntimeService, fake_provider
+from qiskit_ibm_runtime import SamplerV2 as RuntimeSampler
 
 from ..validation import boolean, instance, integer, text
-from .account import Connection, _one_line
-from .secrets import RedactedRepr, emit, redact, redacting
+from ..validation import path as check_path
 
-__all__ = [
-    "DEFAULT_BACKEND",
-    "Device",
-    "fake_backend",
-    "emulated_device",
-    "choose_device",
-    "compact_simulation",
-]
-
+TOKEN_ENV = "QISKIT_IBM_TOKEN"
+INSTANCE_ENV = "QISKIT_IBM_INSTANCE"
+CHANNEL_ENV = "QISKIT_IBM_CHANNEL"
+CHANNELS = ("ibm_quantum_platform", "ibm_cloud")  # "ibm_cloud": the legacy alias
+DATA_DIR_ENV = "QKINLIB_DATA_DIR"
 DEFAULT_BACKEND = "ibm_brisbane"
+MAX_SHOTS = 10**6
+HOW_TO_ENABLE = (
+    f"set {TOKEN_ENV} and {INSTANCE_ENV}, or save an account with "
+    "QiskitRuntimeService.save_account()"
+)
+_LABEL = r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}"
+_MALFORMED = re.compile(r"[\s\x00-\x1f\x7f]")
+_LOGGERS = ("qiskit_ibm_runtime", "urllib3", "requests", "ibm_cloud_sdk_core", "qkinlib")
 
 
-@dataclass(frozen=True, repr=False)
-class Device(RedactedRepr):
+# ---------------------------------------------------------------- the one redaction step
+
+
+def _saved_entries() -> dict:
+    """The saved-account file as a dict (read directly: the library's reader creates it)."""
+    try:
+        from qiskit_ibm_runtime.accounts import management
+
+        file = Path(os.path.expanduser(management._DEFAULT_ACCOUNT_CONFIG_JSON_FILE))
+        data = json.loads(file.read_text(encoding="utf-8"))
+    except (ImportError, AttributeError, OSError, ValueError):
+        return {}
+    return {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
+
+
+def _secrets() -> list[str]:
+    """What :func:`_redact` masks, longest first.
+
+    The token variable's value (from 8 characters), any other ``QISKIT_IBM*`` value from 20
+    (a token in the wrong variable; a channel name stays readable), every saved token; each
+    also stripped and split at whitespace (copy-paste damage).
+    """
+    found = [
+        (v, 8 if k == TOKEN_ENV else 20) for k, v in os.environ.items() if k[:10] == "QISKIT_IBM"
+    ]
+    found += [(e["token"], 8) for e in _saved_entries().values() if isinstance(e.get("token"), str)]
+    out = set()
+    for value, shortest in found:
+        if value.strip() not in CHANNELS:
+            out |= {f for f in (value, value.strip(), *value.split()) if len(f) >= shortest}
+    return sorted(out, key=len, reverse=True)
+
+
+def _redact(message: str) -> str:
+    """``message`` with every credential replaced by ``***``."""
+    for secret in _secrets():
+        message = message.replace(secret, "***")
+    return message
+
+
+def _chain(exc: BaseException):
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        yield exc
+        exc = exc.__cause__ or exc.__context__
+
+
+def _redacting(func):
+    """Re-raise an exception whose chain holds a credential redacted, without its chain."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        try:
+            return func(*args, **kwargs)
+        except Exception as exc:
+            if all(_redact(str(e)) == str(e) for e in _chain(exc)):
+                raise
+            clean = _redact(str(exc))
+            try:
+                replacement = type(exc)(clean)
+            except Exception:  # an exception class with another constructor
+                replacement = RuntimeError(clean)
+            raise replacement from None
+
+    return wrapper
+
+
+def _refuse_secret(value: str, name: str) -> str:
+    if _redact(value) != value:
+        raise ValueError(f"{name} contains an IBM Quantum credential (value not shown)")
+    return value
+
+
+class _RedactFilter(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        try:
+            message = record.getMessage()
+        except Exception:  # arguments that do not format: left to logging
+            return True
+        clean = _redact(message)
+        if clean != message:
+            record.msg, record.args = clean, None
+        return True
+
+
+_FILTER = _RedactFilter()
+
+
+def _say(line: str, verbose: bool) -> None:
+    if verbose:
+        print(_redact(line))
+
+
+# ---------------------------------------------------------------- the token gate
+
+
+def _credential_source() -> str | None:
+    """``"environment"``, ``"saved account"`` or ``None``; no network, no file written."""
+    if os.environ.get(TOKEN_ENV):
+        return "environment"
+    for e in _saved_entries().values():
+        if (
+            isinstance(e.get("token"), str)
+            and e["token"]
+            and e.get("channel", CHANNELS[0]) in CHANNELS
+        ):
+            return "saved account"
+    return None
+
+
+def _one_line(exc: BaseException) -> str:
+    line = _redact(" ".join(str(exc).split()) or "no details")
+    return f"{type(exc).__name__}: {line if len(line) <= 240 else line[:237] + '...'}"
+
+
+_NETWORK = (
+    ("NameResolutionError", "name resolution failed"),
+    ("gaierror", "name resolution failed"),
+    ("ConnectionRefusedError", "connection refused"),
+    ("NewConnectionError", "the connection failed"),
+    ("ConnectTimeout", "connection timed out"),
+    ("ReadTimeout", "the service timed out"),
+    ("TimeoutError", "connection timed out"),
+    ("ConnectTimeoutError", "connection timed out"),
+    ("ReadTimeoutError", "the service timed out"),
+    ("timeout", "connection timed out"),
+    ("ConnectionError", "the connection failed"),
+    ("MaxRetryError", "the connection failed"),
+)
+
+
+def _failure(exc: BaseException) -> str:
+    """Why the service could not be built: network (read off the chain), token, or service."""
+    chain = list(_chain(exc))
+    kinds = [{c.__name__ for c in type(e).__mro__} for e in chain]
+    for marker, kind in _NETWORK:
+        if any(marker in k for k in kinds) or (
+            marker == "gaierror" and any(isinstance(e, socket.gaierror) for e in chain)
+        ):
+            host = re.search(r"host='([^']+)'", " ".join(str(e) for e in chain))
+            kind = f"{kind} for {host.group(1)}" if host else kind
+            return (
+                f"could not connect: {kind}, a network failure (the token was not checked; "
+                f"{type(exc).__name__} <- {_one_line(chain[-1])})"
+            )
+    if re.search(r"401|403|[Uu]nauthori[sz]ed|[Ff]orbidden|token", str(exc)):
+        return f"could not connect: the service rejected the token ({_one_line(exc)})"
+    return f"could not connect ({_one_line(exc)})"
+
+
+def _service_or_reason():
+    """``(QiskitRuntimeService, source)`` or ``(None, why not)``; never raises."""
+    source = _credential_source()
+    if source is None:
+        return None, f"no account configured; to use it, {HOW_TO_ENABLE}"
+    kwargs = {}
+    channel = os.environ.get(CHANNEL_ENV) or None
+    if channel is not None and channel not in CHANNELS:
+        return None, (
+            f"{CHANNEL_ENV} is not one of {', '.join(CHANNELS)} (its value is not shown: "
+            "it may be a credential)"
+        )
+    instance_name = os.environ.get(INSTANCE_ENV) or None
+    if instance_name is not None and _MALFORMED.search(instance_name):
+        return None, f"{INSTANCE_ENV} is malformed (whitespace or control characters)"
+    kwargs |= {"channel": channel} if channel else {}
+    kwargs |= {"instance": instance_name} if instance_name else {}
+    if source == "environment":
+        token = os.environ[TOKEN_ENV]  # caught before anything is sent anywhere
+        if not token.strip() or _MALFORMED.search(token):
+            return None, f"{TOKEN_ENV} is malformed (it contains whitespace or control characters)"
+        kwargs = {"token": token} | kwargs
+        kwargs.setdefault("channel", CHANNELS[0])
+    for name in [n for n in logging.Logger.manager.loggerDict if n.startswith(_LOGGERS)]:
+        if _FILTER not in logging.getLogger(name).filters:
+            logging.getLogger(name).addFilter(_FILTER)
+    try:
+        return QiskitRuntimeService(**kwargs), source
+    except Exception as exc:  # the library raises many types; all mean "not usable"
+        return None, _failure(exc)
+
+
+# ---------------------------------------------------------------- devices
+
+
+@dataclass(frozen=True)
+class Device:
     """A backend to transpile for and run on.
 
-    Attributes
-    ----------
-        name: backend name, e.g. ``"ibm_brisbane"`` or ``"fake_brisbane"``.
-        is_hardware: True for a real IBM Quantum backend.
-        num_qubits: qubits of the device.
-        reason: one line on how this device was chosen.
-        backend: the ``BackendV2`` (its ``target`` holds gate/readout errors).
-        simulator: the noisy ``AerSimulator`` for an emulation, ``None`` on hardware.
+    ``name`` (e.g. ``"fake_brisbane"``), ``is_hardware``, ``num_qubits``, ``reason`` (one
+    line on how it was chosen), ``backend`` (the ``BackendV2``; its ``target`` holds the
+    gate and readout errors) and ``simulator`` (the noisy ``AerSimulator`` of an
+    emulation, ``None`` on hardware).
+
+    Examples
+    --------
+    >>> device = emulated_device("ibm_manila")
+    >>> device.skipped("the hardware run").split(";")[0]
+    'Skipped the hardware run: needs IBM Quantum hardware, not the fake_manila emulation'
     """
 
     name: str
@@ -59,237 +263,206 @@ class Device(RedactedRepr):
     backend: BackendV2 = field(repr=False, compare=False)
     simulator: AerSimulator | None = field(default=None, repr=False, compare=False)
 
+    def skipped(self, what: str) -> str:
+        """The line a hardware-only step prints when it runs on an emulation instead."""
+        what = text(what, "what")
+        return _redact(
+            f"Skipped {what}: needs IBM Quantum hardware, not the {self.name} emulation; "
+            f"to run it, {HOW_TO_ENABLE}."
+        )
 
-def _fake_class(name: str):
-    """The fake-provider class for a device name, or ``None`` if there is none.
 
-    ``"ibm_brisbane"`` / ``"fake_brisbane"`` / ``"brisbane"`` -> ``FakeBrisbane``
-    (older devices carry a ``V2`` suffix: ``"ibm_manila"`` -> ``FakeManilaV2``).
-    """
+def _fake_backend(name: str) -> BackendV2:
+    """``"ibm_brisbane"``, ``"fake_brisbane"`` -> ``FakeBrisbane()``; ``FakeManilaV2``..."""
     short = name.lower().removeprefix("ibm_").removeprefix("fake_").capitalize()
+    known = {}
+    for n in dir(fake_provider):
+        cls = getattr(fake_provider, n)
+        if n.startswith("Fake") and isinstance(cls, type) and issubclass(cls, BackendV2):
+            known[n] = cls
     for candidate in (f"Fake{short}", f"Fake{short}V2"):
-        cls = getattr(fake_provider, candidate, None)
-        if isinstance(cls, type) and issubclass(cls, BackendV2):
-            return cls
-    return None
+        if candidate in known:
+            return known[candidate]()
+    names = sorted(
+        n.removeprefix("Fake").removesuffix("V2").lower()
+        for n in known
+        if not n.startswith(("FakeProvider", "FakeFractional"))
+    )
+    raise ValueError(
+        f"name={name!r} has no fake backend in qiskit_ibm_runtime.fake_provider; "
+        f"known devices: {', '.join(names)}"
+    )
 
 
-@redacting
-def fake_backend(name: str = DEFAULT_BACKEND) -> BackendV2:
-    """The ``qiskit_ibm_runtime.fake_provider`` snapshot of backend ``name``.
-
-    Raises
-    ------
-        TypeError: ``name`` is not a string.
-        ValueError: no fake backend of that name ships with qiskit-ibm-runtime.
-
-    Examples
-    --------
-    >>> backend = fake_backend("ibm_manila")
-    >>> backend.name, backend.num_qubits
-    ('fake_manila', 5)
-    >>> fake_backend("nowhere")  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: name='nowhere' has no fake backend in ... known devices: ...
-    """
-    cls = _fake_class(text(name, "name"))
-    if cls is None:
-        known = sorted(
-            n.removeprefix("Fake").removesuffix("V2").lower()
-            for n in dir(fake_provider)
-            if n.startswith("Fake")
-            and not n.startswith(("FakeProvider", "FakeFractional"))
-            and isinstance(getattr(fake_provider, n), type)
-            and issubclass(getattr(fake_provider, n), BackendV2)
-        )
-        raise ValueError(
-            f"name={name!r} has no fake backend in qiskit_ibm_runtime.fake_provider; "
-            f"known devices: {', '.join(known)}"
-        )
-    return cls()
+def _emulation(backend: BackendV2, simulator: AerSimulator | None, reason: str) -> Device:
+    # The noise model of a 127-qubit device takes ~2 s to build: once per Device.
+    sim = simulator if simulator is not None else AerSimulator.from_backend(backend)
+    return Device(backend.name, False, backend.num_qubits, _redact(reason), backend, sim)
 
 
-@redacting
+@_redacting
 def emulated_device(
-    backend: BackendV2 | str = DEFAULT_BACKEND,
-    *,
-    simulator: AerSimulator | None = None,
-    reason: str | None = None,
+    backend: BackendV2 | str = DEFAULT_BACKEND, *, simulator: AerSimulator | None = None
 ) -> Device:
     """A :class:`Device` that simulates ``backend`` with its own noise model on Aer.
 
     Parameters
     ----------
-    backend
-        a ``BackendV2`` or a device name (see :func:`fake_backend`).
-    simulator
-        a ready ``AerSimulator`` to use instead of
-        ``AerSimulator.from_backend(backend)`` (e.g. a synthetic noise model).
-    reason
-        text for ``Device.reason``.
+    backend : BackendV2 or str
+        A backend, or a device name with a fake-provider snapshot (``"ibm_brisbane"``).
+    simulator : AerSimulator, optional
+        Used instead of ``AerSimulator.from_backend(backend)`` (e.g. synthetic noise).
 
     Examples
     --------
     >>> device = emulated_device("fake_manila")
-    >>> device.name, device.is_hardware, device.num_qubits
-    ('fake_manila', False, 5)
-    >>> device.reason
-    'noise model of fake_manila on Aer'
+    >>> device.name, device.is_hardware, device.num_qubits, device.reason
+    ('fake_manila', False, 5, 'noise model of fake_manila on Aer')
     """
     if isinstance(backend, str):
-        backend = fake_backend(backend)
+        backend = _fake_backend(backend)
     instance(backend, "backend", BackendV2, "qiskit BackendV2 or a device name")
     if simulator is not None:
         instance(simulator, "simulator", AerSimulator, "qiskit_aer AerSimulator")
-    if reason is not None:
-        text(reason, "reason")
-    # Building the noise model of a 127-qubit device takes ~2 s: do it once per Device.
-    sim = simulator if simulator is not None else AerSimulator.from_backend(backend)
-    return Device(
-        name=backend.name,
-        is_hardware=False,
-        num_qubits=backend.num_qubits,
-        reason=redact(reason or f"noise model of {backend.name} on Aer"),
-        backend=backend,
-        simulator=sim,
-    )
+    return _emulation(backend, simulator, f"noise model of {backend.name} on Aer")
 
 
-def _hardware_backend(service: Any, name: str | None, min_qubits: int):
-    """``(backend, how)`` from the account, or ``(None, names)`` if ``name`` is missing."""
-    wanted = name or DEFAULT_BACKEND
-    available = sorted(
-        b.name for b in service.backends(min_num_qubits=min_qubits, operational=True)
-    )
-    if wanted in available:
-        return service.backend(wanted), f"{wanted} on the account"
-    if name is not None:
-        return None, available
-    backend = service.least_busy(min_num_qubits=min_qubits, operational=True, simulator=False)
-    return backend, f"{DEFAULT_BACKEND} not on the account; least busy with >= {min_qubits} qubits"
+@_redacting
+def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool = True) -> Device:
+    """IBM Quantum hardware when an account is configured and usable, else its emulation.
 
-
-@redacting
-def choose_device(
-    connection: Connection | None = None,
-    *,
-    name: str | None = None,
-    min_qubits: int = 1,
-    verbose: bool = True,
-) -> Device:
-    """The device to use: hardware when ``connection`` is available, else the emulation.
+    With a token (environment or saved account) the service is built; the backend is
+    ``name`` (default ``ibm_brisbane``; if the account lacks it, the least busy one with
+    ``min_qubits``). A missing, malformed or rejected token, or an unreachable service,
+    gives the emulation of the same backend, and one printed line says why.
 
     Parameters
     ----------
-    connection
-        from :func:`~qkinlib.hardware.account.connect`; ``None`` means emulate.
-    name
-        backend name; default ``ibm_brisbane`` (if absent on the account, the least
-        busy backend with ``min_qubits``). The emulation uses the fake backend of
-        the same name (``FakeBrisbane`` by default).
-    min_qubits
-        qubits the circuits need (>= 1).
-    verbose
-        print one line naming the device.
+    name : str, optional
+        Backend name; the emulation uses its fake-provider snapshot.
+    min_qubits : int
+        Qubits the circuits need (>= 1).
+    verbose : bool
+        Print the outcome of the connection (if a token is set) and the device.
 
     Raises
     ------
-        ValueError: bad ``min_qubits``, or a ``name`` the account / fake provider lacks.
+    ValueError
+        A ``name`` unknown to the account or the fake provider, or too few qubits.
 
     Examples
     --------
-    Without a connection the fake backend of the same name is emulated:
-
-    >>> device = choose_device(None, name="ibm_manila", min_qubits=2)
+    >>> from unittest import mock
+    >>> with mock.patch.dict(os.environ, {TOKEN_ENV: "pasted with spaces"}):
+    ...     device = choose_device("ibm_manila", min_qubits=2)  # refused before any network use
+    ... # doctest: +ELLIPSIS
+    IBM Quantum hardware not used: QISKIT_IBM_TOKEN is malformed ... on the emulation instead.
     Device: fake_manila (emulation: noise model of fake_manila on Aer)
     >>> device.is_hardware, device.num_qubits
     (False, 5)
     """
-    if connection is not None:
-        instance(connection, "connection", Connection, "qkinlib.hardware.Connection")
     if name is not None:
         text(name, "name")
     min_qubits = integer(min_qubits, "min_qubits", low=1, high=1 << 20)
     verbose = boolean(verbose, "verbose")
+    wanted = name or DEFAULT_BACKEND
+    service, source = _service_or_reason()
     device = None
-    if connection is not None and connection.available:
+    if service is None:
+        _say(f"IBM Quantum hardware not used: {source}. Running on the emulation instead.", verbose)
+    else:
+        _say(f"IBM Quantum: connected with the {source} credentials.", verbose)
         try:
-            backend, how = _hardware_backend(connection.service, name, min_qubits)
-        except Exception as exc:  # service unreachable or refusing mid-session
-            fallback = f"could not get a backend ({_one_line(exc)}); using the emulation"
-            device = emulated_device(name or DEFAULT_BACKEND, reason=fallback)
+            names = sorted(
+                b.name for b in service.backends(min_num_qubits=min_qubits, operational=True)
+            )
+            if wanted in names:
+                backend, how = service.backend(wanted), f"{wanted} on the account"
+            elif name is None:
+                backend = service.least_busy(
+                    min_num_qubits=min_qubits, operational=True, simulator=False
+                )
+                how = f"{wanted} not on the account; least busy with >= {min_qubits} qubits"
+            else:
+                backend = how = None
+        except Exception as exc:  # the service unreachable or refusing mid-session
+            reason = f"could not get a backend ({_one_line(exc)}); using the emulation"
+            device = _emulation(_fake_backend(wanted), None, reason)
         else:
             if backend is None:
                 raise ValueError(
                     f"name={name!r} is not an operational backend with >= {min_qubits} "
-                    f"qubits on this account; available: {', '.join(how) or 'none'}"
+                    f"qubits on this account; available: {', '.join(names) or 'none'}"
                 )
-            device = Device(
-                name=backend.name,
-                is_hardware=True,
-                num_qubits=backend.num_qubits,
-                reason=how,
-                backend=backend,
-            )
+            device = Device(backend.name, True, backend.num_qubits, how, backend)
     if device is None:
-        device = emulated_device(name or DEFAULT_BACKEND)
+        fake = _fake_backend(wanted)
+        device = _emulation(fake, None, f"noise model of {fake.name} on Aer")
     if device.num_qubits < min_qubits:
         raise ValueError(
             f"min_qubits={min_qubits} exceeds the {device.num_qubits} qubits of {device.name}"
         )
-    if verbose:
-        kind = "hardware" if device.is_hardware else "emulation"
-        emit(f"Device: {device.name} ({kind}: {device.reason})")
+    kind = "hardware" if device.is_hardware else "emulation"
+    _say(f"Device: {device.name} ({kind}: {device.reason})", verbose)
     return device
+
+
+# ---------------------------------------------------------------- circuits and counts
+
+
+def _measured_qubits(circuit: QuantumCircuit) -> tuple[int, ...]:
+    """Qubit read into each classical bit, bit 0 first (physical, once transpiled)."""
+    if len(circuit.cregs) != 1:
+        raise ValueError(
+            f"circuit {circuit.name!r} must have exactly one classical register, "
+            f"it has {len(circuit.cregs)}"
+        )
+    qubit_of: dict[int, int] = {}
+    for i in circuit.data:
+        if i.operation.name == "measure":
+            c = circuit.find_bit(i.clbits[0]).index
+            if c in qubit_of:
+                raise ValueError(f"circuit {circuit.name!r} measures classical bit {c} twice")
+            qubit_of[c] = circuit.find_bit(i.qubits[0]).index
+    if sorted(qubit_of) != list(range(circuit.num_clbits)):
+        raise ValueError(f"circuit {circuit.name!r} must measure every bit of its register once")
+    return tuple(qubit_of[c] for c in range(circuit.num_clbits))
+
+
+def _transpile(circuits: list, device: Device, seed: int, level: int = 3) -> list[QuantumCircuit]:
+    """The device's preset pass manager, seeded: ISA circuits with ``.layout`` set."""
+    widest = max(c.num_qubits for c in circuits)
+    if widest > device.num_qubits:
+        raise ValueError(
+            f"a circuit has {widest} qubits, more than the {device.num_qubits} of {device.name}"
+        )
+    pm = generate_preset_pass_manager(
+        optimization_level=level, backend=device.backend, seed_transpiler=seed
+    )
+    return [c if c.layout is not None else pm.run(c) for c in circuits]
 
 
 _NOT_COMPACTABLE = {"delay", "if_else", "for_loop", "while_loop", "switch_case", "box"}
 
 
-@redacting
-def compact_simulation(
-    device: Device, circuits: list[QuantumCircuit]
-) -> tuple[list[QuantumCircuit], AerSimulator]:
-    """The same experiment on only the qubits the circuits touch.
+def _compact_simulation(device: Device, circuits: list) -> tuple[list, AerSimulator]:
+    """The circuits on only the qubits they touch, with those qubits' noise: same counts.
 
-    Converting a 127-qubit noise model for Aer costs ~1 s on every run, whatever the
-    circuit; here the circuits are renumbered onto their active physical qubits
-    (in ascending order) and paired with a simulator carrying only those qubits' gate
-    and readout errors. Noise is local, so the counts are the ones the full device
-    simulation gives with the same seed. Falls back to ``(circuits, device.simulator)``
-    for delays (their relaxation noise is a per-device pass) and control flow.
-
-    Examples
-    --------
-    A circuit on physical qubits 3 and 4 of a 5-qubit device runs on 2 simulated qubits:
-
-    >>> from qiskit import QuantumCircuit
-    >>> qc = QuantumCircuit(5, 2)
-    >>> _ = qc.x(3)
-    >>> _ = qc.measure([3, 4], [0, 1])
-    >>> small, simulator = compact_simulation(emulated_device("fake_manila"), [qc])
-    >>> small[0].num_qubits, sorted(simulator.options.noise_model.noise_qubits)
-    (2, [0, 1])
+    Converting a 127-qubit noise model costs ~1 s per run; noise is local, so the trimmed
+    model gives the full-device counts. Delays and control flow keep the full simulator.
     """
-    instance(device, "device", Device, "qkinlib.hardware.Device")
-    if device.simulator is None:
-        raise ValueError(
-            f"device {device.name!r} is hardware; compact_simulation needs an emulation"
-        )
-    if isinstance(circuits, (QuantumCircuit, str, bytes)) or not isinstance(circuits, list | tuple):
-        raise TypeError(f"circuits must be a list of QuantumCircuit, got {type(circuits).__name__}")
-    for i, c in enumerate(circuits):
-        instance(c, f"circuits[{i}]", QuantumCircuit, "qiskit QuantumCircuit")
     sim = device.simulator
     noise = sim.options.noise_model
-    unsafe = any(i.operation.name in _NOT_COMPACTABLE for c in circuits for i in c.data)
-    local_gates = getattr(noise, "_local_quantum_errors", None)
-    local_readout = getattr(noise, "_local_readout_errors", None)
-    if unsafe or noise is None or local_gates is None or local_readout is None:
+    gates = getattr(noise, "_local_quantum_errors", None)
+    readout = getattr(noise, "_local_readout_errors", None)
+    if (
+        any(i.operation.name in _NOT_COMPACTABLE for c in circuits for i in c.data)
+        or gates is None
+        or readout is None
+        or noise._default_quantum_errors
+        or noise._default_readout_error is not None
+    ):
         return circuits, sim
-    if noise._default_quantum_errors or noise._default_readout_error is not None:
-        return circuits, sim  # all-qubit errors: nothing to trim
     active = sorted({c.find_bit(q).index for c in circuits for i in c.data for q in i.qubits})
     position = {q: k for k, q in enumerate(active)}
     compact = []
@@ -298,18 +471,303 @@ def compact_simulation(
         for creg in c.cregs:
             new.add_register(creg)
         for i in c.data:
-            new.append(
-                i.operation,
-                [new.qubits[position[c.find_bit(q).index]] for q in i.qubits],
-                [new.clbits[c.find_bit(b).index] for b in i.clbits],
-            )
+            qubits = [new.qubits[position[c.find_bit(q).index]] for q in i.qubits]
+            new.append(i.operation, qubits, [new.clbits[c.find_bit(b).index] for b in i.clbits])
         compact.append(new)
     trimmed = NoiseModel(basis_gates=noise.basis_gates)
-    for name, by_qubits in local_gates.items():
+    for name, by_qubits in gates.items():
         for qubits, error in by_qubits.items():
             if all(q in position for q in qubits):
                 trimmed.add_quantum_error(error, name, [position[q] for q in qubits])
-    for qubits, error in local_readout.items():
+    for qubits, error in readout.items():
         if all(q in position for q in qubits):
             trimmed.add_readout_error(error, [position[q] for q in qubits])
     return compact, AerSimulator(noise_model=trimmed, method=sim.options.method)
+
+
+@dataclass(frozen=True)
+class CircuitCounts:
+    """Counts of one circuit, ``{bitstring: shots}`` (bit ``n-1`` first, Qiskit order).
+
+    ``measured_qubits``: the physical qubit read into each classical bit, bit 0 first.
+    """
+
+    name: str
+    measured_qubits: tuple[int, ...]
+    counts: dict[str, int]
+
+    @property
+    def shots(self) -> int:
+        """Total shots in ``counts`` (0 while the job is not done)."""
+        return int(sum(self.counts.values()))
+
+    def probabilities(self) -> np.ndarray:
+        """Empirical distribution ``(2**n,)``, index ``int(bitstring, 2)``."""
+        p = np.zeros(2 ** len(self.measured_qubits))
+        for key, n in self.counts.items():
+            p[int(key, 2)] += n
+        if not p.sum() > 0:
+            raise ValueError(f"circuit {self.name!r} has no counts yet (the job is not done)")
+        return p / p.sum()
+
+
+# ---------------------------------------------------------------- records
+
+
+def versions() -> dict:
+    """Versions of qiskit, qiskit-aer and qiskit-ibm-runtime, for a record or a cache key.
+
+    Examples
+    --------
+    >>> sorted(versions())
+    ['qiskit', 'qiskit-aer', 'qiskit-ibm-runtime']
+    """
+    return {
+        "qiskit": qiskit.__version__,
+        "qiskit-aer": qiskit_aer.__version__,
+        "qiskit-ibm-runtime": qiskit_ibm_runtime.__version__,
+    }
+
+
+@dataclass(frozen=True)
+class SampleRun:
+    """One sampler job and its record (never an account, instance or token).
+
+    ``job_id`` is ``None`` on an emulation; ``status`` is ``"done"``, or ``"submitted"``
+    while a hardware job waits; ``created`` is UTC, ISO 8601; ``path`` is the JSON record.
+    """
+
+    label: str
+    backend: str
+    is_hardware: bool
+    job_id: str | None
+    status: str
+    shots: int
+    seed: int
+    options: dict
+    created: str
+    versions: dict
+    circuits: tuple[CircuitCounts, ...]
+    path: str | None = field(default=None, compare=False)
+
+    def counts(self, index: int = 0) -> dict[str, int]:
+        """``{bitstring: shots}`` of circuit ``index``."""
+        return self.circuits[index].counts
+
+
+def _default_data_dir() -> Path:
+    root = os.environ.get(DATA_DIR_ENV)
+    return (Path(root) if root else Path(__file__).resolve().parents[2] / "data") / "hardware"
+
+
+def _save(run: SampleRun, directory: Path | None, path: str | None = None) -> SampleRun:
+    """Write ``run`` as redacted JSON: to ``path``, else a new file in ``directory``."""
+    if path is None:
+        directory = _default_data_dir() if directory is None else directory
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(
+                f"directory {str(directory)!r} cannot be created: {exc.strerror or exc}"
+            ) from None
+        kind = "hardware" if run.is_hardware else "emulation"
+        stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
+        path = str(directory / f"{run.label}__{kind}__{stamp}.json")
+    record = asdict(run)
+    record.pop("path")
+    try:
+        Path(path).write_text(_redact(json.dumps(record, indent=1, sort_keys=True)) + "\n")
+    except OSError as exc:
+        raise ValueError(f"path {path!r} cannot be written: {exc.strerror or exc}") from None
+    return replace(run, path=path)
+
+
+def _load(path: Path) -> SampleRun | None:
+    """The record at ``path``, or ``None`` if it is not one of ours."""
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+        record["circuits"] = tuple(
+            CircuitCounts(c["name"], tuple(c["measured_qubits"]), dict(c["counts"]))
+            for c in record["circuits"]
+        )
+        return SampleRun(**record, path=str(path))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+
+
+@_redacting
+def load_runs(
+    directory: str | Path | None = None,
+    *,
+    label: str | None = None,
+    hardware: bool | None = None,
+    done: bool = False,
+) -> list[SampleRun]:
+    """The saved records in ``directory`` (oldest first), filtered.
+
+    Parameters
+    ----------
+    directory : path, optional
+        Default ``$QKINLIB_DATA_DIR/hardware``, else ``<repository>/data/hardware``.
+    label : str, optional
+        Only runs of this label.
+    hardware : bool, optional
+        Only hardware (``True``) or emulation (``False``) runs.
+    done : bool
+        Only finished runs (not a job still ``"submitted"``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> bell = QuantumCircuit(2, 2, name="bell")
+    >>> _ = bell.measure([0, 1], [0, 1])
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     run = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7,
+    ...                        shots=100, save=True, directory=d)
+    ...     print([r.label for r in load_runs(d)], load_runs(d, hardware=True))
+    ['bell'] []
+    """
+    directory = _default_data_dir() if directory is None else check_path(directory, "directory")
+    label = None if label is None else text(label, "label")
+    hardware = None if hardware is None else boolean(hardware, "hardware")
+    done = boolean(done, "done")
+    runs = [_load(p) for p in directory.glob("*.json")] if directory.is_dir() else []
+    runs = [
+        r
+        for r in runs
+        if r is not None
+        and label in (None, r.label)
+        and hardware in (None, r.is_hardware)
+        and (not done or r.status == "done")
+    ]
+    return sorted(runs, key=lambda r: (r.created, r.path))
+
+
+# ---------------------------------------------------------------- sampling
+
+
+def _counts_of(pub_result, circuit: QuantumCircuit) -> dict[str, int]:
+    bits = getattr(pub_result.data, circuit.cregs[0].name)
+    return {k: int(v) for k, v in sorted(bits.get_counts().items())}
+
+
+def _sample(isa, device, label, seed, shots, save, directory, hardware_options=True):
+    """Sample transpiled circuits; a hardware job's id is saved before waiting for it."""
+    options = {"dynamical_decoupling": None, "twirling_gates": False}
+    if device.is_hardware and hardware_options:
+        options = {"dynamical_decoupling": "XpXm", "twirling_gates": True}
+    record = SampleRun(
+        label, device.name, device.is_hardware, None, "submitted", shots, seed, options,
+        datetime.now(UTC).isoformat(timespec="seconds"), versions(),
+        tuple(CircuitCounts(c.name, _measured_qubits(c), {}) for c in isa),
+    )  # fmt: skip
+    if device.is_hardware:
+        # SamplerV2 is deprecated since qiskit-ibm-runtime 0.50 for a client-side sampler
+        # with the same options; it is still the server-side primitive, so it is used.
+        with warnings.catch_warnings():
+            warnings.filterwarnings(
+                "ignore", "The SamplerV2 class is deprecated", DeprecationWarning
+            )
+            sampler = RuntimeSampler(mode=device.backend)
+        sampler.options.default_shots = shots
+        if options["twirling_gates"]:
+            sampler.options.dynamical_decoupling.enable = True
+            sampler.options.dynamical_decoupling.sequence_type = "XpXm"
+            sampler.options.twirling.enable_gates = True
+        try:
+            job = sampler.run(isa)
+        except Exception as exc:  # refused, offline, quota...: one line
+            raise RuntimeError(f"submitting to {device.name} failed ({_one_line(exc)})") from None
+        record = replace(record, job_id=job.job_id())
+        if save:  # on disk before waiting, so a dead kernel loses nothing
+            record = _save(record, directory)
+        try:
+            result = job.result()
+        except Exception as exc:
+            raise RuntimeError(f"job {record.job_id} failed ({_one_line(exc)})") from None
+    else:
+        circuits, simulator = _compact_simulation(device, isa)
+        sampler = AerSampler.from_backend(simulator, seed=seed, default_shots=shots)
+        result = sampler.run(circuits).result()
+    done = tuple(
+        replace(c, counts=_counts_of(r, qc)) for qc, c, r in zip(isa, record.circuits, result)
+    )
+    record = replace(record, status="done", circuits=done)
+    return _save(record, directory, record.path) if save else record
+
+
+def _check_run(label, seed, shots, save, directory):
+    text(label, "label", pattern=_LABEL, what=f"a match of {_LABEL}")
+    _refuse_secret(label, "label")
+    seed = integer(seed, "seed", low=0, high=2**63 - 1)
+    shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
+    save = None if save is None else boolean(save, "save")
+    if directory is not None:
+        directory = check_path(directory, "directory")
+        _refuse_secret(str(directory), "directory")
+    return seed, shots, save, directory
+
+
+@_redacting
+def run_circuits(
+    circuits: QuantumCircuit | list[QuantumCircuit],
+    device: Device,
+    *,
+    label: str,
+    seed: int,
+    shots: int = 4000,
+    save: bool | None = None,
+    directory: str | Path | None = None,
+) -> SampleRun:
+    """Sample circuits on ``device``, with a record of the run.
+
+    On hardware: the IBM Runtime sampler with dynamical decoupling (``XpXm``) and gate
+    twirling. On an emulation: Aer's seeded sampler with the device's noise model.
+
+    Parameters
+    ----------
+    circuits : QuantumCircuit or list of QuantumCircuit
+        Each measured into one classical register; those without a ``layout`` are
+        transpiled first (preset pass manager, optimization level 3, ``seed``).
+    device : Device
+        From :func:`choose_device` or :func:`emulated_device`.
+    label : str
+        Record name (letters, digits, ``_.-``; at most 64 characters).
+    seed : int
+        Transpiler and simulator seed.
+    shots : int
+        Shots per circuit (1..10**6).
+    save : bool, optional
+        Write ``<directory>/<label>__<kind>__<time>.json``; by default hardware runs only.
+    directory : path, optional
+        Default: see :func:`load_runs`.
+
+    Examples
+    --------
+    >>> bell = QuantumCircuit(2, 2, name="bell")
+    >>> _ = bell.h(0)
+    >>> _ = bell.cx(0, 1)
+    >>> _ = bell.measure([0, 1], [0, 1])
+    >>> run = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7, shots=1000)
+    >>> run.status, run.is_hardware, run.path, run.circuits[0].shots
+    ('done', False, None, 1000)
+    >>> run.counts().get("00", 0) + run.counts().get("11", 0) > 900
+    True
+    """
+    circuits = [circuits] if isinstance(circuits, QuantumCircuit) else circuits
+    instance(circuits, "circuits", (list, tuple), "QuantumCircuit or a list of them")
+    if not circuits:
+        raise ValueError("circuits must hold at least one QuantumCircuit, got none")
+    for i, c in enumerate(circuits):
+        instance(c, f"circuits[{i}]", QuantumCircuit, "qiskit QuantumCircuit")
+    instance(device, "device", Device, "qkinlib.hardware.Device")
+    seed, shots, save, directory = _check_run(label, seed, shots, save, directory)
+    isa = _transpile(list(circuits), device, seed)
+    for c in isa:
+        if c.num_qubits != device.num_qubits:
+            raise ValueError(
+                f"circuit {c.name!r} was transpiled for a {c.num_qubits}-qubit device, "
+                f"not {device.name} ({device.num_qubits} qubits); pass the logical circuit"
+            )
+    save = device.is_hardware if save is None else save
+    return _sample(isa, device, label, seed, shots, save, directory)

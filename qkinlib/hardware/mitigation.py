@@ -1,69 +1,60 @@
-"""Readout-error mitigation: calibrate the assignment matrix, then constrained least squares.
+"""What the device does to a circuit: readout mitigation, Z-type observables, resources.
 
-The assignment matrix ``A`` (shape ``(2**n, 2**n)``) holds
-``A[i, j] = P(read i | prepared j)`` for the ``n`` measured physical qubits (index bit
-``b`` = classical bit ``b``), so measured probabilities are ``q = A p``. Two ways to
-calibrate it, both run through :func:`~qkinlib.hardware.run.run_circuits` on the same
-device (fake backend or hardware) and the same physical qubits as the experiment:
-
-* ``"full"``: prepare each of the ``2**n`` basis states; captures correlated readout
-  errors (one qubit's result depending on another's state). ``2**n`` circuits, so
-  used for few qubits (``n <= 4`` with ``method="auto"``).
-* ``"tensored"``: prepare all-0 and all-1 (2 circuits), one ``2 x 2`` matrix per
-  qubit, ``A = A_{n-1} (x) ... (x) A_0``; assumes independent readout errors, which
-  is the usual approximation on IBM devices and the only affordable one for many qubits.
-
-:func:`mitigate` solves ``min ||A p - q||_2^2`` subject to ``p >= 0``, ``sum(p) = 1``
-with cvxpy (so the result is a probability distribution, unlike ``A^{-1} q``) for up
-to ``MAX_MITIGATION_BITS`` measured bits (dense ``A``: ~0.1 s at 8 bits, ~15 s at 10).
+The assignment matrix ``A[i, j] = P(read i | prepared j)`` of ``n`` measured qubits (index
+bit ``b`` = classical bit ``b``) is calibrated on the device itself, ``"full"`` (``2**n``
+basis states: correlated errors) or ``"tensored"`` (all-0 and all-1: one ``2 x 2`` matrix
+per qubit). :func:`mitigate` solves ``min ||A p - q||_2`` on the probability simplex.
+:func:`resource_report` transpiles and counts; its success estimate ``prod (1 - e_g)``
+over the reported errors of the transpiled instructions is optimistic (no idle
+decoherence, no crosstalk).
 """
 
 from __future__ import annotations
 
+import io
+import json
+import math
+import time
+from collections import Counter
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 from functools import reduce
+from pathlib import Path
 
 import cvxpy as cp
 import numpy as np
-from qiskit import QuantumCircuit
+from qiskit import QuantumCircuit, qpy
+from qiskit.quantum_info import SparsePauliOp
+from qiskit.transpiler import generate_preset_pass_manager
 
 from ..memory import require_memory
-from ..validation import array, boolean, choice, instance, integer, text
-from .backend import Device
-from .counts import CircuitCounts, measured_qubits
-from .records import SampleRun
-from .run import _check_run_options, _check_seed, run_circuits, transpile_for
-from .secrets import RedactedRepr, redacting
+from ..validation import array, boolean, choice, instance, integer
+from .backend import (
+    CircuitCounts,
+    Device,
+    SampleRun,
+    _check_run,
+    _measured_qubits,
+    _redacting,
+    _sample,
+    _transpile,
+)
 
-__all__ = [
-    "MAX_FULL_AUTO_BITS",
-    "MAX_MITIGATION_BITS",
-    "AssignmentCalibration",
-    "MitigatedDistribution",
-    "calibration_circuits",
-    "calibration_from_run",
-    "calibrate",
-    "mitigate",
-]
-
+MAX_MITIGATION_BITS = 10  # dense A: ~0.1 s at 8 bits, ~15 s at 10
 MAX_FULL_AUTO_BITS = 4
-MAX_MITIGATION_BITS = 10
-METHODS = ("auto", "full", "tensored")
+AUTO_LEVEL3_MAX_QUBITS = 16
+_NOT_GATES = {"barrier", "delay"}
 
 
-@dataclass(frozen=True, repr=False)
-class AssignmentCalibration(RedactedRepr):
-    """A calibrated readout model of some physical qubits.
+# ---------------------------------------------------------------- readout calibration
 
-    Attributes
-    ----------
-        backend: device name.
-        qubits: physical qubit of each classical bit (bit 0 first).
-        method: ``"full"`` or ``"tensored"``.
-        matrices: ``full``: one ``(2**n, 2**n)`` matrix; ``tensored``: ``n`` matrices
-            ``(2, 2)``, entry ``b`` for bit ``b``. Columns sum to 1.
-        shots: shots per calibration circuit.
+
+@dataclass(frozen=True)
+class AssignmentCalibration:
+    """A calibrated readout model of physical ``qubits`` (classical bit order).
+
+    ``matrices``: one ``(2**n, 2**n)`` matrix (``"full"``) or ``n`` matrices ``(2, 2)``,
+    entry ``b`` for bit ``b`` (``"tensored"``); columns sum to 1.
     """
 
     backend: str
@@ -72,157 +63,70 @@ class AssignmentCalibration(RedactedRepr):
     matrices: tuple[np.ndarray, ...]
     shots: int
 
-    def __post_init__(self) -> None:
-        text(self.backend, "backend")
-        qubits = _check_qubits(self.qubits, 1 << 20)
-        choice(self.method, "method", ("full", "tensored"))
-        integer(self.shots, "shots", low=1, high=10**15)
-        if isinstance(self.matrices, np.ndarray) or not isinstance(self.matrices, (tuple, list)):
-            raise TypeError(
-                f"matrices must be a tuple of arrays, got {type(self.matrices).__name__}"
-            )
-        n = len(qubits)
-        want = [(1 << n, 1 << n)] if self.method == "full" else [(2, 2)] * n
-        if len(self.matrices) != len(want):
-            raise ValueError(
-                f"matrices: a {self.method} calibration of {n} bits needs {len(want)} "
-                f"matrix(es), got {len(self.matrices)}"
-            )
-        mats = []
-        for i, (m, shape) in enumerate(zip(self.matrices, want)):
-            m = array(m, f"matrices[{i}]", shape=shape, low=0.0, high=1.0)
-            if not np.allclose(m.sum(axis=0), 1.0, atol=1e-6):
-                raise ValueError(f"matrices[{i}] must have columns summing to 1 (probabilities)")
-            mats.append(m)
-        object.__setattr__(self, "qubits", qubits)
-        object.__setattr__(self, "matrices", tuple(mats))
-
-    @property
-    def num_bits(self) -> int:
-        """Number n of calibrated classical bits."""
-        return len(self.qubits)
-
     def matrix(self) -> np.ndarray:
         """The full assignment matrix ``(2**n, 2**n)``, ``A[read, prepared]``."""
         if self.method == "full":
             return self.matrices[0]
-        require_memory(8 * 4**self.num_bits, "the assignment matrix")
-        # Bit b is the 2**b place of the index, so bit 0 is the rightmost Kronecker factor.
-        return reduce(np.kron, reversed(self.matrices))
+        require_memory(8 * 4 ** len(self.qubits), "the assignment matrix")
+        return reduce(np.kron, reversed(self.matrices))  # bit 0: the rightmost factor
 
     def readout_errors(self) -> np.ndarray:
-        """Per-bit ``(P(1|0), P(0|1))``, shape ``(n, 2)`` (marginals of the full matrix)."""
+        """Per-bit ``(P(1|0), P(0|1))``, shape ``(n, 2)``, averaged over the other bits."""
         if self.method == "tensored":
             return np.array([[m[1, 0], m[0, 1]] for m in self.matrices])
-        A, n = self.matrices[0], self.num_bits
-        idx = np.arange(2**n)
-        out = np.empty((n, 2))
-        for b in range(n):
-            read1 = ((idx >> b) & 1).astype(bool)
-            prep1 = read1
-            # Average over the other bits' prepared states (uniform prior).
-            out[b, 0] = A[np.ix_(read1, ~prep1)].sum(axis=0).mean()
-            out[b, 1] = A[np.ix_(~read1, prep1)].sum(axis=0).mean()
-        return out
-
-
-def _check_qubits(qubits, num_qubits: int) -> tuple[int, ...]:
-    if isinstance(qubits, (str, bytes)) or not isinstance(qubits, Iterable):
-        raise TypeError(f"qubits must be a sequence of qubit indices, got {type(qubits).__name__}")
-    qubits = tuple(integer(q, f"qubits[{i}]") for i, q in enumerate(qubits))
-    if (
-        not qubits
-        or len(set(qubits)) != len(qubits)
-        or not all(0 <= q < num_qubits for q in qubits)
-    ):
-        raise ValueError(
-            f"qubits must be distinct physical qubits in [0, {num_qubits}), got {qubits!r}"
+        A, n = self.matrices[0], len(self.qubits)
+        one = [((np.arange(2**n) >> b) & 1).astype(bool) for b in range(n)]
+        return np.array(
+            [
+                [A[np.ix_(o, ~o)].sum(axis=0).mean(), A[np.ix_(~o, o)].sum(axis=0).mean()]
+                for o in one
+            ]
         )
-    if len(qubits) > MAX_MITIGATION_BITS:
-        raise ValueError(
-            f"qubits: at most {MAX_MITIGATION_BITS} measured bits can be mitigated, "
-            f"got {len(qubits)}"
-        )
-    return qubits
 
 
-def _resolve_method(method: str, n: int) -> str:
-    if choice(method, "method", METHODS) == "auto":
-        return "full" if n <= MAX_FULL_AUTO_BITS else "tensored"
-    return method
+def _states(method: str, n: int):
+    return range(2**n) if method == "full" else (0, 2**n - 1)
 
 
-@redacting
-def calibration_circuits(num_qubits: int, qubits, method: str = "auto") -> list[QuantumCircuit]:
-    """Basis-state preparation circuits on a ``num_qubits``-wide device.
-
-    Circuit ``j`` (``full``) prepares basis state ``j`` on ``qubits`` (bit ``b`` of ``j``
-    -> X on ``qubits[b]``) and reads ``qubits[b]`` into bit ``b``; ``tensored`` uses
-    ``j = 0`` and ``j = 2**n - 1`` only. Qubit indices are physical.
-
-    Examples
-    --------
-    >>> [c.name for c in calibration_circuits(5, [3, 4])]
-    ['cal_full_0', 'cal_full_1', 'cal_full_2', 'cal_full_3']
-    """
-    num_qubits = integer(num_qubits, "num_qubits", low=1, high=1 << 20)
-    qubits = _check_qubits(qubits, num_qubits)
-    n = len(qubits)
-    method = _resolve_method(method, n)
-    states = range(2**n) if method == "full" else (0, 2**n - 1)
+def _calibration_circuits(num_qubits: int, qubits: tuple, method: str) -> list[QuantumCircuit]:
+    """Circuit ``j`` prepares basis state ``j`` (X on ``qubits[b]`` for bit ``b``), reads it."""
     circuits = []
-    for j in states:
-        qc = QuantumCircuit(num_qubits, n, name=f"cal_{method}_{j}")
+    for j in _states(method, len(qubits)):
+        qc = QuantumCircuit(num_qubits, len(qubits), name=f"cal_{method}_{j}")
         for b, q in enumerate(qubits):
             if (j >> b) & 1:
                 qc.x(q)
-        qc.barrier([qubits[b] for b in range(n)])
+        qc.barrier(qubits)
         for b, q in enumerate(qubits):
             qc.measure(q, b)
         circuits.append(qc)
     return circuits
 
 
-@redacting
-def calibration_from_run(run: SampleRun) -> AssignmentCalibration:
-    """Assignment matrices from a finished run of :func:`calibration_circuits`.
-
-    Examples
-    --------
-    >>> all_0 = CircuitCounts("cal_tensored_0", (3, 4), {"00": 95, "01": 5})  # bit 0 misreads
-    >>> all_1 = CircuitCounts("cal_tensored_3", (3, 4), {"11": 90, "10": 10})
-    >>> run = SampleRun("cal", "fake", False, None, "done", 100, 7, {}, "", {}, (all_0, all_1))
-    >>> calibration_from_run(run).readout_errors().round(3).tolist()  # (P(1|0), P(0|1)) per bit
-    [[0.05, 0.1], [0.0, 0.0]]
-    """
-    instance(run, "run", SampleRun, "qkinlib.hardware.SampleRun")
-    if run.status != "done" or not run.circuits:
-        raise ValueError("run must be a finished calibration run")
+def _from_run(run: SampleRun) -> AssignmentCalibration:
+    """The assignment matrices of a finished run of :func:`_calibration_circuits`."""
     names = [c.name for c in run.circuits]
-    method = names[0].split("_")[1] if names[0].startswith("cal_") else ""
-    qubits = run.circuits[0].measured_qubits
-    n = len(qubits)
-    expected = [f"cal_{method}_{j}" for j in (range(2**n) if method == "full" else (0, 2**n - 1))]
-    if method not in ("full", "tensored") or names != expected:
-        raise ValueError("run must hold the circuits of calibration_circuits(), in order")
+    method = names[0].split("_")[1] if names and names[0].startswith("cal_") else ""
+    qubits = run.circuits[0].measured_qubits if names else ()
+    expected = [f"cal_{method}_{j}" for j in _states(method, len(qubits))]
+    if run.status != "done" or method not in ("full", "tensored") or names != expected:
+        raise ValueError("calibration must be a finished run of calibration circuits, in order")
     if any(c.measured_qubits != qubits for c in run.circuits):
         raise ValueError("calibration circuits must all read the same physical qubits")
     probs = [c.probabilities() for c in run.circuits]
     if method == "full":
-        matrices = (np.column_stack(probs),)
-    else:
-        idx = np.arange(2**n)
-        mats = []
-        for b in range(n):
-            one = ((idx >> b) & 1).astype(bool)
-            p10 = probs[0][one].sum()  # read 1, prepared 0
-            p01 = probs[1][~one].sum()  # read 0, prepared 1
-            mats.append(np.array([[1 - p10, p01], [p10, 1 - p01]]))
-        matrices = tuple(mats)
-    return AssignmentCalibration(run.backend, qubits, method, matrices, run.shots)
+        return AssignmentCalibration(
+            run.backend, qubits, method, (np.column_stack(probs),), run.shots
+        )
+    mats = []
+    for b in range(len(qubits)):
+        one = ((np.arange(2 ** len(qubits)) >> b) & 1).astype(bool)
+        p10, p01 = probs[0][one].sum(), probs[1][~one].sum()  # read 1 | prep 0, read 0 | prep 1
+        mats.append(np.array([[1 - p10, p01], [p10, 1 - p01]]))
+    return AssignmentCalibration(run.backend, qubits, method, tuple(mats), run.shots)
 
 
-@redacting
+@_redacting
 def calibrate(
     device: Device,
     qubits: Iterable[int],
@@ -232,26 +136,26 @@ def calibrate(
     method: str = "auto",
     label: str = "calibration",
     save: bool | None = None,
-    directory=None,
+    directory: str | Path | None = None,
 ) -> AssignmentCalibration:
     """Measure the assignment matrix of physical ``qubits`` on ``device``.
 
     Parameters
     ----------
-    device
-        the device the experiment runs on (its emulation or hardware).
-    qubits
-        physical qubits in classical-bit order, e.g.
-        :func:`~qkinlib.hardware.counts.measured_qubits` of the transpiled experiment.
-    seed
-        simulator seed.
-    shots
-        shots per calibration circuit.
-    method
-        ``"full"``, ``"tensored"`` or ``"auto"`` (full for <= 4 bits).
-        label, save, directory: as for :func:`~qkinlib.hardware.run.run_circuits` (by
-        default saved for hardware only), so the calibration of a real run can be
-        reloaded with ``calibration_from_run(last_run(label=...))``.
+    device : Device
+        The device the experiment runs on (emulation or hardware).
+    qubits : sequence of int
+        Distinct physical qubits in classical-bit order (at most 10), e.g.
+        ``run.circuits[0].measured_qubits``.
+    seed : int
+        Simulator seed.
+    shots : int
+        Shots per calibration circuit.
+    method : {"auto", "full", "tensored"}
+        ``"auto"``: full up to 4 bits, else tensored.
+    label, save, directory
+        As for :func:`~qkinlib.hardware.run_circuits`; the saved record of a hardware
+        calibration is accepted by :func:`mitigate` in place of the calibration.
 
     Examples
     --------
@@ -261,41 +165,30 @@ def calibrate(
     ('full', (3, 4), (4, 4), True)
     """
     instance(device, "device", Device, "qkinlib.hardware.Device")
-    qubits = _check_qubits(qubits, device.num_qubits)
-    method = _resolve_method(method, len(qubits))
-    seed = _check_seed(seed)
-    shots = _check_run_options(label, shots, False, False, save, directory, None)
-    circuits = calibration_circuits(device.num_qubits, qubits, method)
+    if isinstance(qubits, (str, bytes)) or not isinstance(qubits, Iterable):
+        raise TypeError(f"qubits must be a sequence of qubit indices, got {type(qubits).__name__}")
+    qubits = tuple(integer(q, f"qubits[{i}]") for i, q in enumerate(qubits))
+    n = device.num_qubits
+    if not qubits or len(set(qubits)) != len(qubits) or not all(0 <= q < n for q in qubits):
+        raise ValueError(f"qubits must be distinct physical qubits in [0, {n}), got {qubits!r}")
+    if len(qubits) > MAX_MITIGATION_BITS:
+        raise ValueError(f"qubits: at most {MAX_MITIGATION_BITS} bits can be mitigated")
+    if choice(method, "method", ("auto", "full", "tensored")) == "auto":
+        method = "full" if len(qubits) <= MAX_FULL_AUTO_BITS else "tensored"
+    seed, shots, save, directory = _check_run(label, seed, shots, save, directory)
     # Level 0 keeps the trivial layout: virtual qubit k is physical qubit k.
-    isa = transpile_for(circuits, device, seed=seed, optimization_level=0)
-    if any(measured_qubits(c) != qubits for c in isa):
-        raise RuntimeError("the transpiler moved the calibration qubits")  # would be a bug
-    run = run_circuits(
-        isa,
-        device,
-        label=label,
-        seed=seed,
-        shots=shots,
-        dynamical_decoupling=False,
-        twirling=False,
-        save=save,
-        directory=directory,
-    )
-    return calibration_from_run(run)
+    isa = _transpile(_calibration_circuits(n, qubits, method), device, seed, level=0)
+    save = device.is_hardware if save is None else save
+    run = _sample(isa, device, label, seed, shots, save, directory, hardware_options=False)
+    return _from_run(run)
 
 
-@dataclass(frozen=True, repr=False)
-class MitigatedDistribution(RedactedRepr):
-    """Measured and readout-mitigated distributions over ``2**n`` outcomes.
+# ---------------------------------------------------------------- mitigation
 
-    Attributes
-    ----------
-        qubits: physical qubit of each bit.
-        method: calibration method used.
-        raw: measured distribution ``(2**n,)``.
-        mitigated: the constrained least-squares estimate ``(2**n,)`` (on the simplex).
-        residual: ``||A mitigated - raw||_2``.
-    """
+
+@dataclass(frozen=True)
+class MitigatedDistribution:
+    """Measured (``raw``) and mitigated distributions ``(2**n,)``; ``residual = ||A p - q||``."""
 
     qubits: tuple[int, ...]
     method: str
@@ -307,10 +200,7 @@ class MitigatedDistribution(RedactedRepr):
         """Total probability of ``outcomes`` (bitstrings or integer indices)."""
         p = self.mitigated if boolean(mitigated, "mitigated") else self.raw
         if isinstance(outcomes, (str, bytes)) or not isinstance(outcomes, Iterable):
-            raise TypeError(
-                f"outcomes must be a collection of bitstrings or indices, got "
-                f"{type(outcomes).__name__}"
-            )
+            raise TypeError(f"outcomes must be a collection, got {type(outcomes).__name__}")
         idx = set()
         for o in outcomes:
             if isinstance(o, str):
@@ -320,6 +210,12 @@ class MitigatedDistribution(RedactedRepr):
             else:
                 idx.add(integer(o, "outcomes", low=0, high=p.size - 1))
         return float(sum(p[i] for i in idx))
+
+    def distance(self, ideal, *, mitigated: bool = True) -> float:
+        """Total variation distance ``0.5 sum |p - ideal|`` to a distribution ``(2**n,)``."""
+        p = self.mitigated if boolean(mitigated, "mitigated") else self.raw
+        ideal = array(ideal, "ideal", shape=p.shape, low=0.0)
+        return float(0.5 * np.abs(p - ideal).sum())
 
 
 def _distribution(counts, n: int) -> np.ndarray:
@@ -332,61 +228,300 @@ def _distribution(counts, n: int) -> np.ndarray:
             if not bits or set(bits) - {"0", "1"} or not 0 <= int(bits, 2) < 2**n:
                 raise ValueError(f"counts key {key!r} is not a bitstring of {n} bits")
             q[int(bits, 2)] += integer(value, f"counts[{key!r}]", low=0)
+    elif isinstance(counts, (str, bytes)) or counts is None:
+        raise TypeError(f"counts must be CircuitCounts, a dict or a vector, got {counts!r}")
     else:
-        if isinstance(counts, (str, bytes)) or counts is None:
-            raise TypeError(
-                f"counts must be CircuitCounts, a dict or a vector, got {type(counts).__name__}"
-            )
-        q = array(counts, "counts", shape=(2**n,))
-    if np.any(q < 0) or q.sum() <= 0:
-        raise ValueError("counts must be non-negative with a positive total")
+        q = array(counts, "counts", shape=(2**n,), low=0.0)
+    if q.sum() <= 0:
+        raise ValueError("counts must have a positive total")
     return q / q.sum()
 
 
-@redacting
-def mitigate(counts, calibration: AssignmentCalibration) -> MitigatedDistribution:
-    """Readout-mitigated distribution by least squares on the probability simplex.
+@_redacting
+def mitigate(counts, calibration) -> MitigatedDistribution:
+    """Readout-mitigated distribution: least squares on the probability simplex (cvxpy).
 
     Parameters
     ----------
-    counts
-        a :class:`~qkinlib.hardware.counts.CircuitCounts` (its measured qubits must
-        equal ``calibration.qubits``), a ``{bitstring: count}`` dict, or a vector
-        ``(2**n,)`` of counts or probabilities.
-    calibration
-        from :func:`calibrate` on the same device and qubits.
+    counts : CircuitCounts, dict or array_like
+        A circuit's counts (read from the calibrated qubits), ``{bitstring: count}``, or
+        counts / probabilities ``(2**n,)``.
+    calibration : AssignmentCalibration or SampleRun
+        From :func:`calibrate`, or the saved record of a calibration run.
 
     Examples
     --------
+    >>> from qkinlib.hardware.mitigation import AssignmentCalibration
     >>> misread = np.array([[0.95, 0.1], [0.05, 0.9]])  # bit 0: 1 read as 0 one time in ten
     >>> cal = AssignmentCalibration("fake", (3, 4), "tensored", (misread, np.eye(2)), 100)
     >>> result = mitigate({"11": 90, "10": 10}, cal)
     >>> result.raw.round(3).tolist(), result.mitigated.round(3).tolist()
     ([0.0, 0.0, 0.1, 0.9], [0.0, 0.0, 0.0, 1.0])
     """
-    instance(calibration, "calibration", AssignmentCalibration, "AssignmentCalibration")
+    types = (AssignmentCalibration, SampleRun)
+    instance(calibration, "calibration", types, "AssignmentCalibration or calibration SampleRun")
+    if isinstance(calibration, SampleRun):
+        calibration = _from_run(calibration)
+    choice(calibration.method, "calibration.method", ("full", "tensored"))
     if isinstance(counts, CircuitCounts) and counts.measured_qubits != calibration.qubits:
         raise ValueError(
             f"counts read physical qubits {counts.measured_qubits}, the calibration "
             f"{calibration.qubits}; calibrate the qubits the circuit measures"
         )
-    n = calibration.num_bits
+    n = len(calibration.qubits)
     q = _distribution(counts, n)
     A = calibration.matrix()
     p = cp.Variable(2**n, nonneg=True)
-    # ||.||_2 has the same minimizer as ||.||_2^2 and keeps Clarabel accurate to ~1e-10
-    # when the residual is tiny (the squared form stalls near 1e-5).
+    # The norm (not its square) keeps Clarabel accurate to ~1e-10 when the residual is tiny.
     problem = cp.Problem(cp.Minimize(cp.norm2(A @ p - q)), [cp.sum(p) == 1])
     problem.solve(solver=cp.CLARABEL)
     if p.value is None or problem.status not in ("optimal", "optimal_inaccurate"):
         raise RuntimeError(f"readout mitigation did not converge (cvxpy status {problem.status})")
-    # The interior-point solution can sit 1e-10 outside the simplex: project back.
-    x = np.clip(p.value, 0.0, None)
+    x = np.clip(p.value, 0.0, None)  # the interior point can sit 1e-10 outside the simplex
     x /= x.sum()
-    return MitigatedDistribution(
-        qubits=calibration.qubits,
-        method=calibration.method,
-        raw=q,
-        mitigated=x,
-        residual=float(np.linalg.norm(A @ x - q)),
+    residual = float(np.linalg.norm(A @ x - q))
+    return MitigatedDistribution(calibration.qubits, calibration.method, q, x, residual)
+
+
+# ---------------------------------------------------------------- observables
+
+
+@_redacting
+def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and single-shot variance of Z-type observables under an outcome distribution.
+
+    A ``SparsePauliOp`` of ``I``/``Z`` strings has eigenvalue ``sum_j c_j (-1)^{|k & z_j|}``
+    on basis state ``k``, so one distribution of shots gives all of them. The mean over
+    ``s`` shots has standard error ``sqrt(variance / s)``.
+
+    Parameters
+    ----------
+    distribution : array_like, shape (2**n,)
+        Probabilities or counts (normalized here); outcome bit ``b`` = qubit ``b``.
+    observables : SparsePauliOp or sequence of SparsePauliOp
+        Each on ``n`` qubits (at most 20), ``I`` and ``Z`` only, real coefficients.
+
+    Returns
+    -------
+    mean, variance : numpy.ndarray, shape (len(observables),)
+        In the observables' units (m and m^2 for the surrogate's position readout).
+
+    Examples
+    --------
+    A Bell pair: the two qubits always agree, each alone is unbiased:
+
+    >>> ops = [SparsePauliOp("ZZ"), SparsePauliOp("IZ")]
+    >>> mean, variance = diagonal_moments([0.5, 0, 0, 0.5], ops)
+    >>> mean.tolist(), variance.tolist()
+    ([1.0, 0.0], [0.0, 1.0])
+    """
+    ops = [observables] if isinstance(observables, SparsePauliOp) else observables
+    instance(ops, "observables", (list, tuple), "SparsePauliOp or a sequence of them")
+    if not ops:
+        raise ValueError("observables must hold at least one SparsePauliOp, got none")
+    for i, op in enumerate(ops):
+        instance(op, f"observables[{i}]", SparsePauliOp, "SparsePauliOp")
+    p = array(distribution, "distribution", ndim=1, low=0.0)
+    if p.size < 2 or p.size & (p.size - 1) or p.size > 2**20 or p.sum() <= 0:
+        raise ValueError(
+            f"distribution must be a vector of length 2**n (n <= 20) with a positive total, "
+            f"got shape {p.shape}"
+        )
+    n = p.size.bit_length() - 1
+    if any(op.num_qubits != n for op in ops):
+        raise ValueError(f"observables must act on {n} qubits (the distribution has 2**{n})")
+    bits = (np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1  # (2**n, n)
+    p = p / p.sum()
+    means, variances = [], []
+    for op in ops:
+        if op.paulis.x.any():
+            raise ValueError(f"observables must hold only I and Z Pauli terms, got {op.paulis[0]}")
+        coeffs = np.asarray(op.coeffs)
+        if np.any(np.abs(coeffs.imag) > 1e-12 * max(1.0, np.abs(coeffs).max())):
+            raise ValueError("observable coefficients must be real (a Hermitian observable)")
+        coeffs = (coeffs * (-1j) ** op.paulis.phase).real
+        values = (1 - 2 * ((bits @ op.paulis.z.T.astype(int)) & 1)) @ coeffs
+        means.append(p @ values)
+        variances.append(p @ (values - means[-1]) ** 2)
+    return np.array(means), np.array(variances)
+
+
+# ---------------------------------------------------------------- resources
+
+
+@dataclass(frozen=True)
+class ResourceReport:
+    """Resources of one circuit after transpiling to a device.
+
+    ``qubits`` are the qubits the transpiled circuit acts on; ``depth`` and
+    ``two_qubit_depth`` are critical paths (barriers excluded); ``operations`` counts
+    gates by name; ``estimated_success`` is ``prod (1 - error)`` (``log10_success`` stays
+    finite when it underflows); ``error_source`` is ``"per-qubit"`` or ``"median"``
+    (per gate type, unrouted mode); ``transpile_seconds`` is wall time (s).
+    """
+
+    name: str
+    device: str
+    method: str
+    logical_qubits: int
+    qubits: int
+    two_qubit_gates: int
+    depth: int
+    two_qubit_depth: int
+    operations: dict
+    estimated_success: float
+    log10_success: float
+    error_source: str
+    transpile_seconds: float = field(compare=False)
+    circuit: QuantumCircuit = field(repr=False, compare=False)
+
+    @property
+    def measured_qubits(self) -> tuple[int, ...]:
+        """Physical qubit read into each classical bit of the transpiled circuit."""
+        return _measured_qubits(self.circuit)
+
+    def repeated(self, times: int) -> ResourceReport:
+        """``times`` copies in sequence (e.g. ``K`` Grover iterations), extrapolated.
+
+        Counts, depth (an upper bound) and ``log10_success`` scale by ``times``.
+        """
+        times = integer(times, "times", low=1, high=10**12)
+        log10_p = self.log10_success * times
+        return ResourceReport(
+            f"{self.name} x{times}",
+            self.device,
+            f"{self.method}; one copy counted, x{times} extrapolated",
+            self.logical_qubits,
+            self.qubits,
+            self.two_qubit_gates * times,
+            self.depth * times,
+            self.two_qubit_depth * times,
+            {k: v * times for k, v in self.operations.items()},
+            10.0**log10_p,
+            log10_p,
+            self.error_source,
+            self.transpile_seconds,
+            self.circuit,
+        )
+
+    def to_arrays(self) -> dict:
+        """The report as numpy arrays (the circuit as QPY bytes), for :mod:`qkinlib.cache`."""
+        buffer = io.BytesIO()
+        qpy.dump(self.circuit, buffer)
+        skip = ("operations", "circuit")
+        out = {f.name: np.array(getattr(self, f.name)) for f in fields(self) if f.name not in skip}
+        out["operations"] = np.array(json.dumps(self.operations, sort_keys=True))
+        out["circuit"] = np.frombuffer(buffer.getvalue(), dtype=np.uint8)
+        return out
+
+    @classmethod
+    def from_arrays(cls, arrays) -> ResourceReport:
+        """Inverse of :meth:`to_arrays`."""
+        values = {k: arrays[k].item() for k in arrays if k not in ("operations", "circuit")}
+        (circuit,) = qpy.load(io.BytesIO(arrays["circuit"].tobytes()))
+        return cls(**values, operations=json.loads(str(arrays["operations"])), circuit=circuit)
+
+
+@_redacting
+def resource_report(
+    circuit: QuantumCircuit, device: Device, *, seed: int, mode: str = "auto"
+) -> ResourceReport:
+    """Transpile ``circuit`` for ``device`` and count its resources.
+
+    Parameters
+    ----------
+    circuit : QuantumCircuit
+        A logical circuit (with its measurements, if it will be measured).
+    device : Device
+        Its ``backend.target`` gives the errors.
+    seed : int
+        Transpiler seed.
+    mode : {"auto", "level3", "level1", "unrouted"}
+        ``"level3"``/``"level1"``: the device's preset pass manager at that optimization
+        level, per-qubit errors; ``"unrouted"``: native gates with all-to-all connectivity
+        and the median error per gate type, a lower bound for circuits too large to route;
+        ``"auto"``: level 3 up to 16 qubits, else level 1.
+
+    Examples
+    --------
+    >>> from qkinlib.hardware import emulated_device
+    >>> bell = QuantumCircuit(2, 2, name="bell")
+    >>> _ = bell.h(0)
+    >>> _ = bell.cx(0, 1)
+    >>> _ = bell.measure([0, 1], [0, 1])
+    >>> report = resource_report(bell, emulated_device("fake_manila"), seed=7)
+    >>> report.qubits, report.two_qubit_gates, 0.5 < report.estimated_success < 1.0
+    (2, 1, True)
+    >>> ResourceReport.from_arrays(report.to_arrays()) == report
+    True
+    """
+    instance(circuit, "circuit", QuantumCircuit, "qiskit QuantumCircuit")
+    instance(device, "device", Device, "qkinlib.hardware.Device")
+    seed = integer(seed, "seed", low=0, high=2**63 - 1)
+    mode = choice(mode, "mode", ("auto", "level3", "level1", "unrouted"))
+    if mode == "auto":
+        mode = "level3" if circuit.num_qubits <= AUTO_LEVEL3_MAX_QUBITS else "level1"
+    if mode != "unrouted" and circuit.num_qubits > device.num_qubits:
+        raise ValueError(
+            f"circuit has {circuit.num_qubits} qubits, more than the {device.num_qubits} "
+            f"of {device.name}; use mode='unrouted' for a connectivity-free estimate"
+        )
+    target = device.backend.target
+    start = time.perf_counter()
+    medians = None
+    if mode == "unrouted":
+        control = ("if_else", "for_loop", "switch_case", "while_loop")
+        native = [n for n in target.operation_names if n not in control]
+        pm = generate_preset_pass_manager(1, basis_gates=native, seed_transpiler=seed)
+        method = "unrouted: native gates, all-to-all connectivity (lower bound)"
+        medians = {}
+        for name in target.operation_names:
+            errors = [
+                p.error for p in target[name].values() if p is not None and p.error is not None
+            ]
+            if errors:
+                medians[name] = float(np.median(errors))
+    else:
+        level = 3 if mode == "level3" else 1
+        pm = generate_preset_pass_manager(level, backend=device.backend, seed_transpiler=seed)
+        method = f"transpiled to the device, optimization_level={level}"
+    transpiled = pm.run(circuit)
+    seconds = time.perf_counter() - start
+    log_p = 0.0
+    gates = [i for i in transpiled.data if i.operation.name != "barrier"]
+    for i in gates:
+        name = i.operation.name
+        if name in _NOT_GATES:
+            continue
+        if medians is not None:
+            error = medians.get(name)
+        else:
+            qargs = tuple(transpiled.find_bit(q).index for q in i.qubits)
+            props = target[name].get(qargs) if name in target.operation_names else None
+            error = None if props is None else props.error
+        if error:
+            log_p += math.log1p(-min(error, 1.0 - 1e-300))
+    active = {
+        transpiled.find_bit(q).index
+        for i in gates
+        if i.operation.name not in _NOT_GATES
+        for q in i.qubits
+    }
+    return ResourceReport(
+        name=circuit.name,
+        device=device.name,
+        method=method,
+        logical_qubits=circuit.num_qubits,
+        qubits=len(active),
+        two_qubit_gates=sum(1 for i in gates if len(i.qubits) == 2),
+        depth=transpiled.depth(lambda i: i.operation.name != "barrier"),
+        two_qubit_depth=transpiled.depth(
+            lambda i: len(i.qubits) == 2 and i.operation.name != "barrier"
+        ),
+        operations=dict(Counter(i.operation.name for i in gates)),
+        estimated_success=math.exp(log_p),
+        log10_success=log_p / math.log(10),
+        error_source="median" if medians is not None else "per-qubit",
+        transpile_seconds=seconds,
+        circuit=transpiled,
     )
