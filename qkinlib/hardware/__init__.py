@@ -2,13 +2,6 @@
 
 ``backend``: the token (environment or saved Qiskit account), the device, sampling runs and
 their records; ``mitigation``: readout mitigation, Z-type observables, resource counts.
-
-Examples
---------
->>> from qkinlib import hardware as hw
->>> device = hw.emulated_device("ibm_manila")  # or hw.choose_device(): hardware if a token is set
->>> device.name, device.num_qubits
-('fake_manila', 5)
 """
 
 from .backend import Device, choose_device, emulated_device, load_runs, run_circuits

@@ -1,12 +1,9 @@
 """The device and its runs: IBM Quantum behind a token gate, else a noisy emulation on Aer.
 
-A token comes only from ``QISKIT_IBM_TOKEN`` (with ``QISKIT_IBM_INSTANCE`` and
-``QISKIT_IBM_CHANNEL``) or the account saved with ``QiskitRuntimeService.save_account``;
-it goes straight to ``QiskitRuntimeService`` and no qkinlib object holds it. Every message,
-error, log record and file of this package passes one redaction step, :func:`_redact`.
-Without a usable account the device is the fake-provider snapshot of the same backend
-(``FakeBrisbane`` for ``ibm_brisbane``) simulated with its noise model. Runs are
-:class:`SampleRun` records, saved as JSON under ``data/hardware/`` for hardware jobs.
+The token comes only from ``QISKIT_IBM_TOKEN`` or the saved Qiskit account and goes straight
+to ``QiskitRuntimeService``; every message, error, log record and file passes one
+redaction step, :func:`_redact`. Without a usable account: the fake-provider snapshot of the
+same backend (``FakeBrisbane``) on Aer. Runs are :class:`SampleRun` records (JSON files).
 """
 
 from __future__ import annotations
@@ -16,7 +13,6 @@ import json
 import logging
 import os
 import re
-import socket
 import warnings
 from dataclasses import asdict, dataclass, field, replace
 from datetime import UTC, datetime
@@ -36,7 +32,6 @@ from qiskit_ibm_runtime import QiskitRuntimeService, fake_provider
 from qiskit_ibm_runtime import SamplerV2 as RuntimeSampler
 
 from ..validation import boolean, instance, integer, text
-from ..validation import path as check_path
 
 TOKEN_ENV = "QISKIT_IBM_TOKEN"
 INSTANCE_ENV = "QISKIT_IBM_INSTANCE"
@@ -44,52 +39,51 @@ CHANNEL_ENV = "QISKIT_IBM_CHANNEL"
 CHANNELS = ("ibm_quantum_platform", "ibm_cloud")  # "ibm_cloud": the legacy alias
 DATA_DIR_ENV = "QKINLIB_DATA_DIR"
 DEFAULT_BACKEND = "ibm_brisbane"
-MAX_SHOTS = 10**6
-HOW_TO_ENABLE = (
-    f"set {TOKEN_ENV} and {INSTANCE_ENV}, or save an account with "
-    "QiskitRuntimeService.save_account()"
-)
+HOW_TO_ENABLE = f"set {TOKEN_ENV} and {INSTANCE_ENV}, or save an account with "
+HOW_TO_ENABLE += "QiskitRuntimeService.save_account()"
 _LABEL = r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}"
 _MALFORMED = re.compile(r"[\s\x00-\x1f\x7f]")
 _LOGGERS = ("qiskit_ibm_runtime", "urllib3", "requests", "ibm_cloud_sdk_core", "qkinlib")
+# fmt: off
+_NETWORK = {  # exception type (along the chain) -> what failed on the network
+    "NameResolutionError": "name resolution failed", "gaierror": "name resolution failed",
+    "ConnectionRefusedError": "connection refused", "NewConnectionError": "the connection failed",
+    "ConnectTimeout": "connection timed out", "ReadTimeout": "the service timed out",
+    "TimeoutError": "connection timed out", "ConnectTimeoutError": "connection timed out",
+    "ReadTimeoutError": "the service timed out", "timeout": "connection timed out",
+    "ConnectionError": "the connection failed", "MaxRetryError": "the connection failed",
+}
+# fmt: on
 
 
-# ---------------------------------------------------------------- the one redaction step
-
-
-def _saved_entries() -> dict:
-    """The saved-account file as a dict (read directly: the library's reader creates it)."""
+def _saved_accounts() -> list[dict]:
+    """Entries of the saved-account file, read directly (the library's reader creates it)."""
     try:
         from qiskit_ibm_runtime.accounts import management
 
         file = Path(os.path.expanduser(management._DEFAULT_ACCOUNT_CONFIG_JSON_FILE))
         data = json.loads(file.read_text(encoding="utf-8"))
     except (ImportError, AttributeError, OSError, ValueError):
-        return {}
-    return {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
+        return []
+    return [e for e in data.values() if isinstance(e, dict)] if isinstance(data, dict) else []
 
 
-def _secrets() -> list[str]:
-    """What :func:`_redact` masks, longest first.
+def _redact(message: str) -> str:
+    """``message`` with every credential replaced by ``***``: the one redaction step.
 
-    The token variable's value (from 8 characters), any other ``QISKIT_IBM*`` value from 20
-    (a token in the wrong variable; a channel name stays readable), every saved token; each
+    Masked: the token variable (from 8 characters), any other ``QISKIT_IBM*`` value from 20
+    (a token in the wrong variable; a channel name stays readable), every saved token, each
     also stripped and split at whitespace (copy-paste damage).
     """
     found = [
         (v, 8 if k == TOKEN_ENV else 20) for k, v in os.environ.items() if k[:10] == "QISKIT_IBM"
     ]
-    found += [(e["token"], 8) for e in _saved_entries().values() if isinstance(e.get("token"), str)]
-    out = set()
+    found += [(e["token"], 8) for e in _saved_accounts() if isinstance(e.get("token"), str)]
+    secrets = set()
     for value, shortest in found:
         if value.strip() not in CHANNELS:
-            out |= {f for f in (value, value.strip(), *value.split()) if len(f) >= shortest}
-    return sorted(out, key=len, reverse=True)
-
-
-def _redact(message: str) -> str:
-    """``message`` with every credential replaced by ``***``."""
-    for secret in _secrets():
+            secrets |= {f for f in (value, value.strip(), *value.split()) if len(f) >= shortest}
+    for secret in sorted(secrets, key=len, reverse=True):
         message = message.replace(secret, "***")
     return message
 
@@ -112,11 +106,10 @@ def _redacting(func):
         except Exception as exc:
             if all(_redact(str(e)) == str(e) for e in _chain(exc)):
                 raise
-            clean = _redact(str(exc))
             try:
-                replacement = type(exc)(clean)
+                replacement = type(exc)(_redact(str(exc)))
             except Exception:  # an exception class with another constructor
-                replacement = RuntimeError(clean)
+                replacement = RuntimeError(_redact(str(exc)))
             raise replacement from None
 
     return wrapper
@@ -128,41 +121,15 @@ def _refuse_secret(value: str, name: str) -> str:
     return value
 
 
-class _RedactFilter(logging.Filter):
-    def filter(self, record: logging.LogRecord) -> bool:
-        try:
-            message = record.getMessage()
-        except Exception:  # arguments that do not format: left to logging
-            return True
-        clean = _redact(message)
-        if clean != message:
-            record.msg, record.args = clean, None
+def _log_filter(record: logging.LogRecord) -> bool:
+    """Logging filter: the record's message, redacted (records that do not format pass)."""
+    try:
+        message = record.getMessage()
+    except Exception:
         return True
-
-
-_FILTER = _RedactFilter()
-
-
-def _say(line: str, verbose: bool) -> None:
-    if verbose:
-        print(_redact(line))
-
-
-# ---------------------------------------------------------------- the token gate
-
-
-def _credential_source() -> str | None:
-    """``"environment"``, ``"saved account"`` or ``None``; no network, no file written."""
-    if os.environ.get(TOKEN_ENV):
-        return "environment"
-    for e in _saved_entries().values():
-        if (
-            isinstance(e.get("token"), str)
-            and e["token"]
-            and e.get("channel", CHANNELS[0]) in CHANNELS
-        ):
-            return "saved account"
-    return None
+    if _redact(message) != message:
+        record.msg, record.args = _redact(message), None
+    return True
 
 
 def _one_line(exc: BaseException) -> str:
@@ -170,30 +137,12 @@ def _one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {line if len(line) <= 240 else line[:237] + '...'}"
 
 
-_NETWORK = (
-    ("NameResolutionError", "name resolution failed"),
-    ("gaierror", "name resolution failed"),
-    ("ConnectionRefusedError", "connection refused"),
-    ("NewConnectionError", "the connection failed"),
-    ("ConnectTimeout", "connection timed out"),
-    ("ReadTimeout", "the service timed out"),
-    ("TimeoutError", "connection timed out"),
-    ("ConnectTimeoutError", "connection timed out"),
-    ("ReadTimeoutError", "the service timed out"),
-    ("timeout", "connection timed out"),
-    ("ConnectionError", "the connection failed"),
-    ("MaxRetryError", "the connection failed"),
-)
-
-
 def _failure(exc: BaseException) -> str:
     """Why the service could not be built: network (read off the chain), token, or service."""
     chain = list(_chain(exc))
     kinds = [{c.__name__ for c in type(e).__mro__} for e in chain]
-    for marker, kind in _NETWORK:
-        if any(marker in k for k in kinds) or (
-            marker == "gaierror" and any(isinstance(e, socket.gaierror) for e in chain)
-        ):
+    for marker, kind in _NETWORK.items():
+        if any(marker in k for k in kinds):
             host = re.search(r"host='([^']+)'", " ".join(str(e) for e in chain))
             kind = f"{kind} for {host.group(1)}" if host else kind
             return (
@@ -205,49 +154,51 @@ def _failure(exc: BaseException) -> str:
     return f"could not connect ({_one_line(exc)})"
 
 
-def _service_or_reason():
-    """``(QiskitRuntimeService, source)`` or ``(None, why not)``; never raises."""
-    source = _credential_source()
-    if source is None:
+def _service():
+    """``(QiskitRuntimeService, how)`` or ``(None, why not)``; never raises, sends nothing bad."""
+    if os.environ.get(TOKEN_ENV):
+        source = "environment"
+    elif any(
+        isinstance(e.get("token"), str) and e["token"] and e.get("channel", CHANNELS[0]) in CHANNELS
+        for e in _saved_accounts()
+    ):
+        source = "saved account"
+    else:
         return None, f"no account configured; to use it, {HOW_TO_ENABLE}"
-    kwargs = {}
     channel = os.environ.get(CHANNEL_ENV) or None
-    if channel is not None and channel not in CHANNELS:
-        return None, (
-            f"{CHANNEL_ENV} is not one of {', '.join(CHANNELS)} (its value is not shown: "
-            "it may be a credential)"
-        )
     instance_name = os.environ.get(INSTANCE_ENV) or None
+    if channel is not None and channel not in CHANNELS:
+        why = f"{CHANNEL_ENV} is not one of {', '.join(CHANNELS)} (its value is not shown)"
+        return None, why
     if instance_name is not None and _MALFORMED.search(instance_name):
         return None, f"{INSTANCE_ENV} is malformed (whitespace or control characters)"
-    kwargs |= {"channel": channel} if channel else {}
+    kwargs = {"channel": channel} if channel else {}
     kwargs |= {"instance": instance_name} if instance_name else {}
     if source == "environment":
-        token = os.environ[TOKEN_ENV]  # caught before anything is sent anywhere
+        token = os.environ[TOKEN_ENV]
         if not token.strip() or _MALFORMED.search(token):
             return None, f"{TOKEN_ENV} is malformed (it contains whitespace or control characters)"
         kwargs = {"token": token} | kwargs
         kwargs.setdefault("channel", CHANNELS[0])
-    for name in [n for n in logging.Logger.manager.loggerDict if n.startswith(_LOGGERS)]:
-        if _FILTER not in logging.getLogger(name).filters:
-            logging.getLogger(name).addFilter(_FILTER)
+    for name in {
+        *_LOGGERS,
+        *(n for n in logging.Logger.manager.loggerDict if n.startswith(_LOGGERS)),
+    }:
+        if _log_filter not in logging.getLogger(name).filters:
+            logging.getLogger(name).addFilter(_log_filter)
     try:
-        return QiskitRuntimeService(**kwargs), source
+        return QiskitRuntimeService(**kwargs), f"connected with the {source} credentials"
     except Exception as exc:  # the library raises many types; all mean "not usable"
         return None, _failure(exc)
-
-
-# ---------------------------------------------------------------- devices
 
 
 @dataclass(frozen=True)
 class Device:
     """A backend to transpile for and run on.
 
-    ``name`` (e.g. ``"fake_brisbane"``), ``is_hardware``, ``num_qubits``, ``reason`` (one
-    line on how it was chosen), ``backend`` (the ``BackendV2``; its ``target`` holds the
-    gate and readout errors) and ``simulator`` (the noisy ``AerSimulator`` of an
-    emulation, ``None`` on hardware).
+    ``reason`` says how it was chosen; ``backend`` is the ``BackendV2`` (its ``target``
+    holds the gate and readout errors); ``simulator`` is the noisy ``AerSimulator`` of an
+    emulation, ``None`` on hardware.
 
     Examples
     --------
@@ -273,31 +224,29 @@ class Device:
 
 
 def _fake_backend(name: str) -> BackendV2:
-    """``"ibm_brisbane"``, ``"fake_brisbane"`` -> ``FakeBrisbane()``; ``FakeManilaV2``..."""
+    """``"ibm_brisbane"`` or ``"fake_brisbane"`` -> ``FakeBrisbane()`` (or ``Fake...V2``)."""
     short = name.lower().removeprefix("ibm_").removeprefix("fake_").capitalize()
-    known = {}
-    for n in dir(fake_provider):
-        cls = getattr(fake_provider, n)
-        if n.startswith("Fake") and isinstance(cls, type) and issubclass(cls, BackendV2):
-            known[n] = cls
+    known = {
+        n: c
+        for n, c in vars(fake_provider).items()
+        if n.startswith("Fake") and isinstance(c, type) and issubclass(c, BackendV2)
+    }
     for candidate in (f"Fake{short}", f"Fake{short}V2"):
         if candidate in known:
             return known[candidate]()
-    names = sorted(
-        n.removeprefix("Fake").removesuffix("V2").lower()
-        for n in known
-        if not n.startswith(("FakeProvider", "FakeFractional"))
-    )
+    devices = {n.removeprefix("Fake").removesuffix("V2").lower() for n in known}
+    devices -= {"provider", "fractional"}
     raise ValueError(
         f"name={name!r} has no fake backend in qiskit_ibm_runtime.fake_provider; "
-        f"known devices: {', '.join(names)}"
+        f"known devices: {', '.join(sorted(devices))}"
     )
 
 
-def _emulation(backend: BackendV2, simulator: AerSimulator | None, reason: str) -> Device:
+def _emulation(backend: BackendV2, simulator: AerSimulator | None = None, reason=None) -> Device:
     # The noise model of a 127-qubit device takes ~2 s to build: once per Device.
     sim = simulator if simulator is not None else AerSimulator.from_backend(backend)
-    return Device(backend.name, False, backend.num_qubits, _redact(reason), backend, sim)
+    reason = _redact(reason or f"noise model of {backend.name} on Aer")
+    return Device(backend.name, False, backend.num_qubits, reason, backend, sim)
 
 
 @_redacting
@@ -306,12 +255,8 @@ def emulated_device(
 ) -> Device:
     """A :class:`Device` that simulates ``backend`` with its own noise model on Aer.
 
-    Parameters
-    ----------
-    backend : BackendV2 or str
-        A backend, or a device name with a fake-provider snapshot (``"ibm_brisbane"``).
-    simulator : AerSimulator, optional
-        Used instead of ``AerSimulator.from_backend(backend)`` (e.g. synthetic noise).
+    ``backend`` is a ``BackendV2`` or a device name with a fake-provider snapshot
+    (``"ibm_brisbane"``); ``simulator`` replaces ``AerSimulator.from_backend(backend)``.
 
     Examples
     --------
@@ -324,31 +269,17 @@ def emulated_device(
     instance(backend, "backend", BackendV2, "qiskit BackendV2 or a device name")
     if simulator is not None:
         instance(simulator, "simulator", AerSimulator, "qiskit_aer AerSimulator")
-    return _emulation(backend, simulator, f"noise model of {backend.name} on Aer")
+    return _emulation(backend, simulator)
 
 
 @_redacting
 def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool = True) -> Device:
     """IBM Quantum hardware when an account is configured and usable, else its emulation.
 
-    With a token (environment or saved account) the service is built; the backend is
-    ``name`` (default ``ibm_brisbane``; if the account lacks it, the least busy one with
-    ``min_qubits``). A missing, malformed or rejected token, or an unreachable service,
-    gives the emulation of the same backend, and one printed line says why.
-
-    Parameters
-    ----------
-    name : str, optional
-        Backend name; the emulation uses its fake-provider snapshot.
-    min_qubits : int
-        Qubits the circuits need (>= 1).
-    verbose : bool
-        Print the outcome of the connection (if a token is set) and the device.
-
-    Raises
-    ------
-    ValueError
-        A ``name`` unknown to the account or the fake provider, or too few qubits.
+    With a token (environment or saved account) the device is backend ``name`` (default
+    ``ibm_brisbane``; if the account lacks it, the least busy one with ``min_qubits``).
+    Without a usable account or service it is the emulation of the same backend, and a
+    printed line (``verbose``) says why. A ``name`` unknown there is a ``ValueError``.
 
     Examples
     --------
@@ -361,21 +292,18 @@ def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool
     >>> device.is_hardware, device.num_qubits
     (False, 5)
     """
-    if name is not None:
-        text(name, "name")
+    name = None if name is None else text(name, "name")
     min_qubits = integer(min_qubits, "min_qubits", low=1, high=1 << 20)
     verbose = boolean(verbose, "verbose")
-    wanted = name or DEFAULT_BACKEND
-    service, source = _service_or_reason()
-    device = None
+    wanted, device = name or DEFAULT_BACKEND, None
+    service, how = _service()
     if service is None:
-        _say(f"IBM Quantum hardware not used: {source}. Running on the emulation instead.", verbose)
+        message = f"IBM Quantum hardware not used: {how}. Running on the emulation instead."
     else:
-        _say(f"IBM Quantum: connected with the {source} credentials.", verbose)
+        message = f"IBM Quantum: {how}."
         try:
-            names = sorted(
-                b.name for b in service.backends(min_num_qubits=min_qubits, operational=True)
-            )
+            available = service.backends(min_num_qubits=min_qubits, operational=True)
+            names = sorted(b.name for b in available)
             if wanted in names:
                 backend, how = service.backend(wanted), f"{wanted} on the account"
             elif name is None:
@@ -384,10 +312,10 @@ def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool
                 )
                 how = f"{wanted} not on the account; least busy with >= {min_qubits} qubits"
             else:
-                backend = how = None
+                backend = None
         except Exception as exc:  # the service unreachable or refusing mid-session
-            reason = f"could not get a backend ({_one_line(exc)}); using the emulation"
-            device = _emulation(_fake_backend(wanted), None, reason)
+            why = f"could not get a backend ({_one_line(exc)}); using the emulation"
+            device = _emulation(_fake_backend(wanted), reason=why)
         else:
             if backend is None:
                 raise ValueError(
@@ -395,28 +323,21 @@ def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool
                     f"qubits on this account; available: {', '.join(names) or 'none'}"
                 )
             device = Device(backend.name, True, backend.num_qubits, how, backend)
-    if device is None:
-        fake = _fake_backend(wanted)
-        device = _emulation(fake, None, f"noise model of {fake.name} on Aer")
+    device = device or _emulation(_fake_backend(wanted))
     if device.num_qubits < min_qubits:
         raise ValueError(
             f"min_qubits={min_qubits} exceeds the {device.num_qubits} qubits of {device.name}"
         )
-    kind = "hardware" if device.is_hardware else "emulation"
-    _say(f"Device: {device.name} ({kind}: {device.reason})", verbose)
+    if verbose:
+        kind = "hardware" if device.is_hardware else "emulation"
+        print(_redact(f"{message}\nDevice: {device.name} ({kind}: {device.reason})"))
     return device
-
-
-# ---------------------------------------------------------------- circuits and counts
 
 
 def _measured_qubits(circuit: QuantumCircuit) -> tuple[int, ...]:
     """Qubit read into each classical bit, bit 0 first (physical, once transpiled)."""
     if len(circuit.cregs) != 1:
-        raise ValueError(
-            f"circuit {circuit.name!r} must have exactly one classical register, "
-            f"it has {len(circuit.cregs)}"
-        )
+        raise ValueError(f"circuit {circuit.name!r} must have exactly one classical register")
     qubit_of: dict[int, int] = {}
     for i in circuit.data:
         if i.operation.name == "measure":
@@ -436,9 +357,7 @@ def _transpile(circuits: list, device: Device, seed: int, level: int = 3) -> lis
         raise ValueError(
             f"a circuit has {widest} qubits, more than the {device.num_qubits} of {device.name}"
         )
-    pm = generate_preset_pass_manager(
-        optimization_level=level, backend=device.backend, seed_transpiler=seed
-    )
+    pm = generate_preset_pass_manager(level, backend=device.backend, seed_transpiler=seed)
     return [c if c.layout is not None else pm.run(c) for c in circuits]
 
 
@@ -455,13 +374,10 @@ def _compact_simulation(device: Device, circuits: list) -> tuple[list, AerSimula
     noise = sim.options.noise_model
     gates = getattr(noise, "_local_quantum_errors", None)
     readout = getattr(noise, "_local_readout_errors", None)
-    if (
-        any(i.operation.name in _NOT_COMPACTABLE for c in circuits for i in c.data)
-        or gates is None
-        or readout is None
-        or noise._default_quantum_errors
-        or noise._default_readout_error is not None
-    ):
+    unsafe = any(i.operation.name in _NOT_COMPACTABLE for c in circuits for i in c.data)
+    if unsafe or gates is None or readout is None or noise._default_quantum_errors:
+        return circuits, sim
+    if noise._default_readout_error is not None:  # all-qubit errors: nothing to trim
         return circuits, sim
     active = sorted({c.find_bit(q).index for c in circuits for i in c.data for q in i.qubits})
     position = {q: k for k, q in enumerate(active)}
@@ -487,7 +403,7 @@ def _compact_simulation(device: Device, circuits: list) -> tuple[list, AerSimula
 
 @dataclass(frozen=True)
 class CircuitCounts:
-    """Counts of one circuit, ``{bitstring: shots}`` (bit ``n-1`` first, Qiskit order).
+    """Counts ``{bitstring: shots}`` of one circuit (bit ``n-1`` first, Qiskit order).
 
     ``measured_qubits``: the physical qubit read into each classical bit, bit 0 first.
     """
@@ -495,11 +411,6 @@ class CircuitCounts:
     name: str
     measured_qubits: tuple[int, ...]
     counts: dict[str, int]
-
-    @property
-    def shots(self) -> int:
-        """Total shots in ``counts`` (0 while the job is not done)."""
-        return int(sum(self.counts.values()))
 
     def probabilities(self) -> np.ndarray:
         """Empirical distribution ``(2**n,)``, index ``int(bitstring, 2)``."""
@@ -511,9 +422,6 @@ class CircuitCounts:
         return p / p.sum()
 
 
-# ---------------------------------------------------------------- records
-
-
 def versions() -> dict:
     """Versions of qiskit, qiskit-aer and qiskit-ibm-runtime, for a record or a cache key.
 
@@ -523,9 +431,8 @@ def versions() -> dict:
     ['qiskit', 'qiskit-aer', 'qiskit-ibm-runtime']
     """
     return {
-        "qiskit": qiskit.__version__,
-        "qiskit-aer": qiskit_aer.__version__,
-        "qiskit-ibm-runtime": qiskit_ibm_runtime.__version__,
+        m.__name__.replace("_", "-"): m.__version__
+        for m in (qiskit, qiskit_aer, qiskit_ibm_runtime)
     }
 
 
@@ -550,108 +457,69 @@ class SampleRun:
     circuits: tuple[CircuitCounts, ...]
     path: str | None = field(default=None, compare=False)
 
-    def counts(self, index: int = 0) -> dict[str, int]:
-        """``{bitstring: shots}`` of circuit ``index``."""
-        return self.circuits[index].counts
 
-
-def _default_data_dir() -> Path:
-    root = os.environ.get(DATA_DIR_ENV)
-    return (Path(root) if root else Path(__file__).resolve().parents[2] / "data") / "hardware"
-
-
-def _save(run: SampleRun, directory: Path | None, path: str | None = None) -> SampleRun:
-    """Write ``run`` as redacted JSON: to ``path``, else a new file in ``directory``."""
+def _save(run: SampleRun) -> SampleRun:
+    """Write ``run`` as redacted JSON: to ``run.path``, else a new file in the data directory."""
+    path = run.path
     if path is None:
-        directory = _default_data_dir() if directory is None else directory
-        try:
-            directory.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(
-                f"directory {str(directory)!r} cannot be created: {exc.strerror or exc}"
-            ) from None
+        root = os.environ.get(DATA_DIR_ENV)
+        directory = (Path(root) if root else Path(__file__).parents[2] / "data") / "hardware"
+        _refuse_secret(str(directory), DATA_DIR_ENV)
         kind = "hardware" if run.is_hardware else "emulation"
         stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
         path = str(directory / f"{run.label}__{kind}__{stamp}.json")
     record = asdict(run)
     record.pop("path")
     try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(_redact(json.dumps(record, indent=1, sort_keys=True)) + "\n")
     except OSError as exc:
         raise ValueError(f"path {path!r} cannot be written: {exc.strerror or exc}") from None
     return replace(run, path=path)
 
 
-def _load(path: Path) -> SampleRun | None:
-    """The record at ``path``, or ``None`` if it is not one of ours."""
-    try:
-        record = json.loads(path.read_text(encoding="utf-8"))
-        record["circuits"] = tuple(
-            CircuitCounts(c["name"], tuple(c["measured_qubits"]), dict(c["counts"]))
-            for c in record["circuits"]
-        )
-        return SampleRun(**record, path=str(path))
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
-        return None
-
-
 @_redacting
 def load_runs(
-    directory: str | Path | None = None,
-    *,
-    label: str | None = None,
-    hardware: bool | None = None,
-    done: bool = False,
+    *, label: str | None = None, hardware: bool | None = None, done: bool = False
 ) -> list[SampleRun]:
-    """The saved records in ``directory`` (oldest first), filtered.
+    """The saved records (oldest first), filtered by ``label``, ``hardware`` and ``done``.
 
-    Parameters
-    ----------
-    directory : path, optional
-        Default ``$QKINLIB_DATA_DIR/hardware``, else ``<repository>/data/hardware``.
-    label : str, optional
-        Only runs of this label.
-    hardware : bool, optional
-        Only hardware (``True``) or emulation (``False``) runs.
-    done : bool
-        Only finished runs (not a job still ``"submitted"``).
+    Records live in ``$QKINLIB_DATA_DIR/hardware``, else ``<repository>/data/hardware``;
+    ``done=True`` leaves out hardware jobs still ``"submitted"``.
 
     Examples
     --------
     >>> import tempfile
+    >>> from unittest import mock
     >>> bell = QuantumCircuit(2, 2, name="bell")
     >>> _ = bell.measure([0, 1], [0, 1])
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     run = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7,
-    ...                        shots=100, save=True, directory=d)
-    ...     print([r.label for r in load_runs(d)], load_runs(d, hardware=True))
+    >>> with tempfile.TemporaryDirectory() as d, mock.patch.dict(os.environ, {DATA_DIR_ENV: d}):
+    ...     _ = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7, save=True)
+    ...     print([r.label for r in load_runs()], load_runs(hardware=True))
     ['bell'] []
     """
-    directory = _default_data_dir() if directory is None else check_path(directory, "directory")
     label = None if label is None else text(label, "label")
     hardware = None if hardware is None else boolean(hardware, "hardware")
     done = boolean(done, "done")
-    runs = [_load(p) for p in directory.glob("*.json")] if directory.is_dir() else []
-    runs = [
-        r
-        for r in runs
-        if r is not None
-        and label in (None, r.label)
-        and hardware in (None, r.is_hardware)
-        and (not done or r.status == "done")
-    ]
+    root = os.environ.get(DATA_DIR_ENV)
+    directory = (Path(root) if root else Path(__file__).parents[2] / "data") / "hardware"
+    runs = []
+    for path in sorted(directory.glob("*.json")):
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+            circuits = [
+                CircuitCounts(c["name"], tuple(c["measured_qubits"]), c["counts"])
+                for c in record.pop("circuits")
+            ]
+            run = SampleRun(**record, circuits=tuple(circuits), path=str(path))
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            continue  # not a record of ours
+        if label in (None, run.label) and hardware in (None, run.is_hardware):
+            runs += [run] if run.status == "done" or not done else []
     return sorted(runs, key=lambda r: (r.created, r.path))
 
 
-# ---------------------------------------------------------------- sampling
-
-
-def _counts_of(pub_result, circuit: QuantumCircuit) -> dict[str, int]:
-    bits = getattr(pub_result.data, circuit.cregs[0].name)
-    return {k: int(v) for k, v in sorted(bits.get_counts().items())}
-
-
-def _sample(isa, device, label, seed, shots, save, directory, hardware_options=True):
+def _sample(isa, device, label, seed, shots, save, hardware_options=True):
     """Sample transpiled circuits; a hardware job's id is saved before waiting for it."""
     options = {"dynamical_decoupling": None, "twirling_gates": False}
     if device.is_hardware and hardware_options:
@@ -679,8 +547,7 @@ def _sample(isa, device, label, seed, shots, save, directory, hardware_options=T
         except Exception as exc:  # refused, offline, quota...: one line
             raise RuntimeError(f"submitting to {device.name} failed ({_one_line(exc)})") from None
         record = replace(record, job_id=job.job_id())
-        if save:  # on disk before waiting, so a dead kernel loses nothing
-            record = _save(record, directory)
+        record = _save(record) if save else record  # on disk before waiting for the job
         try:
             result = job.result()
         except Exception as exc:
@@ -689,23 +556,19 @@ def _sample(isa, device, label, seed, shots, save, directory, hardware_options=T
         circuits, simulator = _compact_simulation(device, isa)
         sampler = AerSampler.from_backend(simulator, seed=seed, default_shots=shots)
         result = sampler.run(circuits).result()
-    done = tuple(
-        replace(c, counts=_counts_of(r, qc)) for qc, c, r in zip(isa, record.circuits, result)
-    )
-    record = replace(record, status="done", circuits=done)
-    return _save(record, directory, record.path) if save else record
+    done = []
+    for qc, counts, r in zip(isa, record.circuits, result):
+        bits = getattr(r.data, qc.cregs[0].name).get_counts()
+        done.append(replace(counts, counts={k: int(v) for k, v in sorted(bits.items())}))
+    record = replace(record, status="done", circuits=tuple(done))
+    return _save(record) if save else record
 
 
-def _check_run(label, seed, shots, save, directory):
-    text(label, "label", pattern=_LABEL, what=f"a match of {_LABEL}")
-    _refuse_secret(label, "label")
+def _check_run(label, seed, shots, save):
+    _refuse_secret(text(label, "label", pattern=_LABEL, what=f"a match of {_LABEL}"), "label")
     seed = integer(seed, "seed", low=0, high=2**63 - 1)
-    shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
-    save = None if save is None else boolean(save, "save")
-    if directory is not None:
-        directory = check_path(directory, "directory")
-        _refuse_secret(str(directory), "directory")
-    return seed, shots, save, directory
+    shots = integer(shots, "shots", low=1, high=10**6)
+    return seed, shots, None if save is None else boolean(save, "save")
 
 
 @_redacting
@@ -717,7 +580,6 @@ def run_circuits(
     seed: int,
     shots: int = 4000,
     save: bool | None = None,
-    directory: str | Path | None = None,
 ) -> SampleRun:
     """Sample circuits on ``device``, with a record of the run.
 
@@ -729,18 +591,13 @@ def run_circuits(
     circuits : QuantumCircuit or list of QuantumCircuit
         Each measured into one classical register; those without a ``layout`` are
         transpiled first (preset pass manager, optimization level 3, ``seed``).
-    device : Device
-        From :func:`choose_device` or :func:`emulated_device`.
     label : str
         Record name (letters, digits, ``_.-``; at most 64 characters).
-    seed : int
-        Transpiler and simulator seed.
-    shots : int
-        Shots per circuit (1..10**6).
+    seed, shots : int
+        Transpiler and simulator seed; shots per circuit (1..10**6).
     save : bool, optional
-        Write ``<directory>/<label>__<kind>__<time>.json``; by default hardware runs only.
-    directory : path, optional
-        Default: see :func:`load_runs`.
+        Write ``<label>__<kind>__<time>.json`` (see :func:`load_runs`); default: hardware
+        runs only, so re-executing the book does not pile up emulation records.
 
     Examples
     --------
@@ -749,9 +606,10 @@ def run_circuits(
     >>> _ = bell.cx(0, 1)
     >>> _ = bell.measure([0, 1], [0, 1])
     >>> run = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7, shots=1000)
-    >>> run.status, run.is_hardware, run.path, run.circuits[0].shots
-    ('done', False, None, 1000)
-    >>> run.counts().get("00", 0) + run.counts().get("11", 0) > 900
+    >>> run.status, run.is_hardware, run.path, run.job_id
+    ('done', False, None, None)
+    >>> counts = run.circuits[0].counts
+    >>> counts.get("00", 0) + counts.get("11", 0) > 900
     True
     """
     circuits = [circuits] if isinstance(circuits, QuantumCircuit) else circuits
@@ -761,7 +619,7 @@ def run_circuits(
     for i, c in enumerate(circuits):
         instance(c, f"circuits[{i}]", QuantumCircuit, "qiskit QuantumCircuit")
     instance(device, "device", Device, "qkinlib.hardware.Device")
-    seed, shots, save, directory = _check_run(label, seed, shots, save, directory)
+    seed, shots, save = _check_run(label, seed, shots, save)
     isa = _transpile(list(circuits), device, seed)
     for c in isa:
         if c.num_qubits != device.num_qubits:
@@ -770,4 +628,4 @@ def run_circuits(
                 f"not {device.name} ({device.num_qubits} qubits); pass the logical circuit"
             )
     save = device.is_hardware if save is None else save
-    return _sample(isa, device, label, seed, shots, save, directory)
+    return _sample(isa, device, label, seed, shots, save)

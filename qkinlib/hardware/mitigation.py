@@ -1,12 +1,8 @@
 """What the device does to a circuit: readout mitigation, Z-type observables, resources.
 
-The assignment matrix ``A[i, j] = P(read i | prepared j)`` of ``n`` measured qubits (index
-bit ``b`` = classical bit ``b``) is calibrated on the device itself, ``"full"`` (``2**n``
-basis states: correlated errors) or ``"tensored"`` (all-0 and all-1: one ``2 x 2`` matrix
-per qubit). :func:`mitigate` solves ``min ||A p - q||_2`` on the probability simplex.
-:func:`resource_report` transpiles and counts; its success estimate ``prod (1 - e_g)``
-over the reported errors of the transpiled instructions is optimistic (no idle
-decoherence, no crosstalk).
+Readout: the assignment matrix ``A[i, j] = P(read i | prepared j)`` (index bit ``b`` =
+classical bit ``b``) calibrated on the device, and least squares on the probability simplex.
+Resources: the circuit transpiled and counted, with an optimistic success estimate.
 """
 
 from __future__ import annotations
@@ -16,10 +12,9 @@ import json
 import math
 import time
 from collections import Counter
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, fields
+from collections.abc import Iterable
+from dataclasses import dataclass, field, fields, replace
 from functools import reduce
-from pathlib import Path
 
 import cvxpy as cp
 import numpy as np
@@ -28,7 +23,7 @@ from qiskit.quantum_info import SparsePauliOp
 from qiskit.transpiler import generate_preset_pass_manager
 
 from ..memory import require_memory
-from ..validation import array, boolean, choice, instance, integer
+from ..validation import array, boolean, choice, indices, instance, integer
 from .backend import (
     CircuitCounts,
     Device,
@@ -46,15 +41,13 @@ AUTO_LEVEL3_MAX_QUBITS = 16
 _NOT_GATES = {"barrier", "delay"}
 
 
-# ---------------------------------------------------------------- readout calibration
-
-
 @dataclass(frozen=True)
 class AssignmentCalibration:
     """A calibrated readout model of physical ``qubits`` (classical bit order).
 
-    ``matrices``: one ``(2**n, 2**n)`` matrix (``"full"``) or ``n`` matrices ``(2, 2)``,
-    entry ``b`` for bit ``b`` (``"tensored"``); columns sum to 1.
+    ``matrices``: ``"full"``, one ``(2**n, 2**n)`` matrix from all ``2**n`` basis states
+    (correlated errors); ``"tensored"``, ``n`` matrices ``(2, 2)`` (entry ``b`` for bit
+    ``b``) from the all-0 and all-1 states. Columns sum to 1.
     """
 
     backend: str
@@ -136,26 +129,19 @@ def calibrate(
     method: str = "auto",
     label: str = "calibration",
     save: bool | None = None,
-    directory: str | Path | None = None,
 ) -> AssignmentCalibration:
     """Measure the assignment matrix of physical ``qubits`` on ``device``.
 
     Parameters
     ----------
-    device : Device
-        The device the experiment runs on (emulation or hardware).
     qubits : sequence of int
         Distinct physical qubits in classical-bit order (at most 10), e.g.
         ``run.circuits[0].measured_qubits``.
-    seed : int
-        Simulator seed.
-    shots : int
-        Shots per calibration circuit.
     method : {"auto", "full", "tensored"}
         ``"auto"``: full up to 4 bits, else tensored.
-    label, save, directory
-        As for :func:`~qkinlib.hardware.run_circuits`; the saved record of a hardware
-        calibration is accepted by :func:`mitigate` in place of the calibration.
+    seed, shots, label, save
+        As for :func:`~qkinlib.hardware.run_circuits` (shots per calibration circuit); the
+        saved record of a hardware calibration can stand in for the calibration.
 
     Examples
     --------
@@ -175,15 +161,12 @@ def calibrate(
         raise ValueError(f"qubits: at most {MAX_MITIGATION_BITS} bits can be mitigated")
     if choice(method, "method", ("auto", "full", "tensored")) == "auto":
         method = "full" if len(qubits) <= MAX_FULL_AUTO_BITS else "tensored"
-    seed, shots, save, directory = _check_run(label, seed, shots, save, directory)
+    seed, shots, save = _check_run(label, seed, shots, save)
     # Level 0 keeps the trivial layout: virtual qubit k is physical qubit k.
     isa = _transpile(_calibration_circuits(n, qubits, method), device, seed, level=0)
     save = device.is_hardware if save is None else save
-    run = _sample(isa, device, label, seed, shots, save, directory, hardware_options=False)
+    run = _sample(isa, device, label, seed, shots, save, hardware_options=False)
     return _from_run(run)
-
-
-# ---------------------------------------------------------------- mitigation
 
 
 @dataclass(frozen=True)
@@ -197,44 +180,15 @@ class MitigatedDistribution:
     residual: float
 
     def probability(self, outcomes, *, mitigated: bool = True) -> float:
-        """Total probability of ``outcomes`` (bitstrings or integer indices)."""
+        """Total probability of the outcome indices ``outcomes`` (``int(bitstring, 2)``)."""
         p = self.mitigated if boolean(mitigated, "mitigated") else self.raw
-        if isinstance(outcomes, (str, bytes)) or not isinstance(outcomes, Iterable):
-            raise TypeError(f"outcomes must be a collection, got {type(outcomes).__name__}")
-        idx = set()
-        for o in outcomes:
-            if isinstance(o, str):
-                if not o or set(o) - {"0", "1"} or len(o) != len(self.qubits):
-                    raise ValueError(f"outcomes: {o!r} is not a {len(self.qubits)}-bit bitstring")
-                idx.add(int(o, 2))
-            else:
-                idx.add(integer(o, "outcomes", low=0, high=p.size - 1))
-        return float(sum(p[i] for i in idx))
+        k = indices(outcomes, "outcomes", size=p.size, ndim=1)
+        return float(sum(p[i] for i in sorted(set(k.tolist()))))
 
     def distance(self, ideal, *, mitigated: bool = True) -> float:
         """Total variation distance ``0.5 sum |p - ideal|`` to a distribution ``(2**n,)``."""
         p = self.mitigated if boolean(mitigated, "mitigated") else self.raw
-        ideal = array(ideal, "ideal", shape=p.shape, low=0.0)
-        return float(0.5 * np.abs(p - ideal).sum())
-
-
-def _distribution(counts, n: int) -> np.ndarray:
-    if isinstance(counts, CircuitCounts):
-        return counts.probabilities()
-    if isinstance(counts, Mapping):
-        q = np.zeros(2**n)
-        for key, value in counts.items():
-            bits = key.replace(" ", "") if isinstance(key, str) else ""
-            if not bits or set(bits) - {"0", "1"} or not 0 <= int(bits, 2) < 2**n:
-                raise ValueError(f"counts key {key!r} is not a bitstring of {n} bits")
-            q[int(bits, 2)] += integer(value, f"counts[{key!r}]", low=0)
-    elif isinstance(counts, (str, bytes)) or counts is None:
-        raise TypeError(f"counts must be CircuitCounts, a dict or a vector, got {counts!r}")
-    else:
-        q = array(counts, "counts", shape=(2**n,), low=0.0)
-    if q.sum() <= 0:
-        raise ValueError("counts must have a positive total")
-    return q / q.sum()
+        return float(0.5 * np.abs(p - array(ideal, "ideal", shape=p.shape, low=0.0)).sum())
 
 
 @_redacting
@@ -243,9 +197,9 @@ def mitigate(counts, calibration) -> MitigatedDistribution:
 
     Parameters
     ----------
-    counts : CircuitCounts, dict or array_like
-        A circuit's counts (read from the calibrated qubits), ``{bitstring: count}``, or
-        counts / probabilities ``(2**n,)``.
+    counts : CircuitCounts or array_like
+        A circuit's counts (read from the calibrated qubits), or counts or probabilities
+        ``(2**n,)`` indexed by ``int(bitstring, 2)``.
     calibration : AssignmentCalibration or SampleRun
         From :func:`calibrate`, or the saved record of a calibration run.
 
@@ -254,7 +208,7 @@ def mitigate(counts, calibration) -> MitigatedDistribution:
     >>> from qkinlib.hardware.mitigation import AssignmentCalibration
     >>> misread = np.array([[0.95, 0.1], [0.05, 0.9]])  # bit 0: 1 read as 0 one time in ten
     >>> cal = AssignmentCalibration("fake", (3, 4), "tensored", (misread, np.eye(2)), 100)
-    >>> result = mitigate({"11": 90, "10": 10}, cal)
+    >>> result = mitigate([0, 0, 10, 90], cal)  # "10" read 10 times, "11" 90 times
     >>> result.raw.round(3).tolist(), result.mitigated.round(3).tolist()
     ([0.0, 0.0, 0.1, 0.9], [0.0, 0.0, 0.0, 1.0])
     """
@@ -269,7 +223,13 @@ def mitigate(counts, calibration) -> MitigatedDistribution:
             f"{calibration.qubits}; calibrate the qubits the circuit measures"
         )
     n = len(calibration.qubits)
-    q = _distribution(counts, n)
+    if isinstance(counts, CircuitCounts):
+        q = counts.probabilities()
+    else:
+        q = array(counts, "counts", shape=(2**n,), low=0.0)
+        if q.sum() <= 0:
+            raise ValueError("counts must have a positive total")
+        q = q / q.sum()
     A = calibration.matrix()
     p = cp.Variable(2**n, nonneg=True)
     # The norm (not its square) keeps Clarabel accurate to ~1e-10 when the residual is tiny.
@@ -283,28 +243,15 @@ def mitigate(counts, calibration) -> MitigatedDistribution:
     return MitigatedDistribution(calibration.qubits, calibration.method, q, x, residual)
 
 
-# ---------------------------------------------------------------- observables
-
-
 @_redacting
 def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]:
     """Mean and single-shot variance of Z-type observables under an outcome distribution.
 
-    A ``SparsePauliOp`` of ``I``/``Z`` strings has eigenvalue ``sum_j c_j (-1)^{|k & z_j|}``
-    on basis state ``k``, so one distribution of shots gives all of them. The mean over
-    ``s`` shots has standard error ``sqrt(variance / s)``.
-
-    Parameters
-    ----------
-    distribution : array_like, shape (2**n,)
-        Probabilities or counts (normalized here); outcome bit ``b`` = qubit ``b``.
-    observables : SparsePauliOp or sequence of SparsePauliOp
-        Each on ``n`` qubits (at most 20), ``I`` and ``Z`` only, real coefficients.
-
-    Returns
-    -------
-    mean, variance : numpy.ndarray, shape (len(observables),)
-        In the observables' units (m and m^2 for the surrogate's position readout).
+    ``distribution`` ``(2**n,)``: probabilities or counts, outcome bit ``b`` = qubit ``b``;
+    ``observables``: ``SparsePauliOp`` of ``I``/``Z`` strings on ``n <= 20`` qubits, real
+    coefficients. Returns ``mean, variance``, each ``(len(observables),)`` in the observables'
+    units (m, m^2 for the surrogate's position readout); a mean over ``s`` shots has
+    standard error ``sqrt(variance / s)``.
 
     Examples
     --------
@@ -346,9 +293,6 @@ def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]
     return np.array(means), np.array(variances)
 
 
-# ---------------------------------------------------------------- resources
-
-
 @dataclass(frozen=True)
 class ResourceReport:
     """Resources of one circuit after transpiling to a device.
@@ -387,21 +331,17 @@ class ResourceReport:
         """
         times = integer(times, "times", low=1, high=10**12)
         log10_p = self.log10_success * times
-        return ResourceReport(
-            f"{self.name} x{times}",
-            self.device,
-            f"{self.method}; one copy counted, x{times} extrapolated",
-            self.logical_qubits,
-            self.qubits,
-            self.two_qubit_gates * times,
-            self.depth * times,
-            self.two_qubit_depth * times,
-            {k: v * times for k, v in self.operations.items()},
-            10.0**log10_p,
-            log10_p,
-            self.error_source,
-            self.transpile_seconds,
-            self.circuit,
+        scaled = {
+            k: getattr(self, k) * times for k in ("two_qubit_gates", "depth", "two_qubit_depth")
+        }
+        return replace(
+            self,
+            name=f"{self.name} x{times}",
+            method=f"{self.method}; one copy counted, x{times} extrapolated",
+            operations={k: v * times for k, v in self.operations.items()},
+            estimated_success=10.0**log10_p,
+            log10_success=log10_p,
+            **scaled,
         )
 
     def to_arrays(self) -> dict:
@@ -428,19 +368,12 @@ def resource_report(
 ) -> ResourceReport:
     """Transpile ``circuit`` for ``device`` and count its resources.
 
-    Parameters
-    ----------
-    circuit : QuantumCircuit
-        A logical circuit (with its measurements, if it will be measured).
-    device : Device
-        Its ``backend.target`` gives the errors.
-    seed : int
-        Transpiler seed.
-    mode : {"auto", "level3", "level1", "unrouted"}
-        ``"level3"``/``"level1"``: the device's preset pass manager at that optimization
-        level, per-qubit errors; ``"unrouted"``: native gates with all-to-all connectivity
-        and the median error per gate type, a lower bound for circuits too large to route;
-        ``"auto"``: level 3 up to 16 qubits, else level 1.
+    The success estimate is ``prod (1 - e)`` over the reported errors of the transpiled
+    instructions (measurements included): optimistic, without idle decoherence or crosstalk.
+    ``mode``: ``"level3"``/``"level1"``, the device's preset pass manager at that level with
+    per-qubit errors; ``"unrouted"``, native gates with all-to-all connectivity and median
+    errors per gate type (a lower bound for circuits too large to route); ``"auto"``, level 3
+    up to 16 qubits, else level 1.
 
     Examples
     --------
@@ -475,12 +408,9 @@ def resource_report(
         pm = generate_preset_pass_manager(1, basis_gates=native, seed_transpiler=seed)
         method = "unrouted: native gates, all-to-all connectivity (lower bound)"
         medians = {}
-        for name in target.operation_names:
-            errors = [
-                p.error for p in target[name].values() if p is not None and p.error is not None
-            ]
-            if errors:
-                medians[name] = float(np.median(errors))
+        for n in native:
+            errors = [p.error for p in target[n].values() if p is not None and p.error is not None]
+            medians |= {n: float(np.median(errors))} if errors else {}
     else:
         level = 3 if mode == "level3" else 1
         pm = generate_preset_pass_manager(level, backend=device.backend, seed_transpiler=seed)
@@ -507,21 +437,11 @@ def resource_report(
         if i.operation.name not in _NOT_GATES
         for q in i.qubits
     }
+    two_qubit = [i for i in gates if len(i.qubits) == 2]
     return ResourceReport(
-        name=circuit.name,
-        device=device.name,
-        method=method,
-        logical_qubits=circuit.num_qubits,
-        qubits=len(active),
-        two_qubit_gates=sum(1 for i in gates if len(i.qubits) == 2),
-        depth=transpiled.depth(lambda i: i.operation.name != "barrier"),
-        two_qubit_depth=transpiled.depth(
-            lambda i: len(i.qubits) == 2 and i.operation.name != "barrier"
-        ),
-        operations=dict(Counter(i.operation.name for i in gates)),
-        estimated_success=math.exp(log_p),
-        log10_success=log_p / math.log(10),
-        error_source="median" if medians is not None else "per-qubit",
-        transpile_seconds=seconds,
-        circuit=transpiled,
-    )
+        circuit.name, device.name, method, circuit.num_qubits, len(active), len(two_qubit),
+        transpiled.depth(lambda i: i.operation.name != "barrier"),
+        transpiled.depth(lambda i: len(i.qubits) == 2 and i.operation.name != "barrier"),
+        dict(Counter(i.operation.name for i in gates)), math.exp(log_p), log_p / math.log(10),
+        "median" if medians is not None else "per-qubit", seconds, transpiled,
+    )  # fmt: skip
