@@ -1,5 +1,4 @@
-"""Shared helpers for tests/test_hardware_*.py: one FakeBrisbane emulation per process,
-small Grover/GHZ circuits, a network guard and a log capture."""
+"""Shared by tests/test_hardware_*.py: FakeBrisbane once, small circuits, an isolated account."""
 
 from __future__ import annotations
 
@@ -7,14 +6,19 @@ import io
 import logging
 import math
 import socket
+from contextlib import contextmanager
 from functools import lru_cache
 
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import ZGate, grover_operator
+from qiskit_ibm_runtime.accounts import management
+from qiskit_ibm_runtime.fake_provider import FakeManilaV2
 
 from qkinlib import hardware as hw
+from qkinlib.hardware import backend
 
 SECRET = "FAKEtoken-qkin-0123456789abcdefDoNotLeak"
+IBM_VARIABLES = (backend.TOKEN_ENV, backend.INSTANCE_ENV, backend.CHANNEL_ENV, "QISKIT_IBM_URL")
 LOGGERS = ("", "qiskit_ibm_runtime", "ibm-cloud-sdk-core", "urllib3", "requests", "qkinlib")
 
 
@@ -33,75 +37,90 @@ def ghz(n: int) -> QuantumCircuit:
     return qc
 
 
-def grover(n: int, marked: int) -> tuple[QuantumCircuit, int, float]:
-    """Grover circuit marking basis state ``marked`` with the optimal iteration count.
-
-    Returns the circuit, the iterations and the textbook success probability
-    ``sin^2((2k+1) asin(2**(-n/2)))``.
-    """
+def grover(n: int, marked: int) -> tuple[QuantumCircuit, float]:
+    """Grover circuit marking ``marked`` (optimal iterations) and its textbook success."""
     oracle = QuantumCircuit(n)
     zeros = [q for q in range(n) if not (marked >> q) & 1]
-    if zeros:
-        oracle.x(zeros)
+    oracle.x(zeros) if zeros else None
     oracle.append(ZGate().control(n - 1), list(range(n)))
-    if zeros:
-        oracle.x(zeros)
+    oracle.x(zeros) if zeros else None
     theta = math.asin(2 ** (-n / 2))
     k = math.floor(math.pi / (4 * theta))
     qc = QuantumCircuit(n, name=f"grover{n}_{marked}")
     qc.h(range(n))
-    op = grover_operator(oracle)
     for _ in range(k):
-        qc.compose(op, inplace=True)
+        qc.compose(grover_operator(oracle), inplace=True)
     qc.measure_all()
-    return qc, k, math.sin((2 * k + 1) * theta) ** 2
+    return qc, math.sin((2 * k + 1) * theta) ** 2
 
 
-class NetworkGuard:
-    """Replaces socket connect/DNS with a recorder that refuses every attempt."""
+class FakeService:
+    """QiskitRuntimeService with one backend, FakeManilaV2 (the sampler's local testing mode)."""
 
-    def __init__(self, monkeypatch):
-        self.attempts: list = []
+    calls: list = []
 
-        def refuse_connect(sock, address, *args, **kwargs):
-            self.attempts.append(("connect", address))
-            raise ConnectionRefusedError("network disabled in tests")
+    def __init__(self, **kwargs):
+        type(self).calls.append(kwargs)
+        self._backend = FakeManilaV2()
 
-        def refuse_dns(host, *args, **kwargs):
-            self.attempts.append(("getaddrinfo", host))
-            raise socket.gaierror(socket.EAI_NONAME, "network disabled in tests")
+    def backends(self, min_num_qubits=None, **filters):
+        return [self._backend] if (min_num_qubits or 0) <= 5 else []
 
-        monkeypatch.setattr(socket.socket, "connect", refuse_connect)
-        monkeypatch.setattr(socket.socket, "connect_ex", refuse_connect)
-        monkeypatch.setattr(socket, "getaddrinfo", refuse_dns)
-        monkeypatch.setattr(
-            socket, "create_connection", lambda addr, *a, **k: refuse_connect(None, addr)
-        )
+    def backend(self, *args, **kwargs):
+        return self._backend
+
+    least_busy = backend
 
 
-class LogCapture:
-    """Every record of the relevant loggers at DEBUG, formatted with args, as one text."""
+def raising(exc):
+    def construct(**kwargs):
+        raise exc
 
-    def __init__(self):
-        self.stream = io.StringIO()
-        self.handler = logging.StreamHandler(self.stream)
-        self.handler.setLevel(logging.DEBUG)
-        self.handler.setFormatter(logging.Formatter("%(name)s %(levelname)s %(message)s"))
-        self.saved = []
+    return construct
 
-    def __enter__(self):
-        for name in LOGGERS:
-            logger = logging.getLogger(name)
-            self.saved.append((logger, logger.level))
-            logger.setLevel(logging.DEBUG)
-            logger.addHandler(self.handler)
-        return self
 
-    def __exit__(self, *exc):
-        for logger, level in self.saved:
-            logger.removeHandler(self.handler)
+def isolate(monkeypatch, tmp_path, env, service=FakeService) -> list:
+    """Only ``env`` set, no saved account, ``service`` faked, sockets refused (returned)."""
+    for name in IBM_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    for name, value in env.items():
+        monkeypatch.setenv(name, value)
+    saved = tmp_path / "home" / ".qiskit" / "qiskit-ibm.json"
+    monkeypatch.setattr(management, "_DEFAULT_ACCOUNT_CONFIG_JSON_FILE", str(saved))
+    monkeypatch.setenv(backend.DATA_DIR_ENV, str(tmp_path / "data"))
+    if service is not None:
+        monkeypatch.setattr(backend, "QiskitRuntimeService", service)
+    FakeService.calls = []
+    attempts = []
+
+    def refuse(*args, **kwargs):  # name resolution fails first, as offline
+        attempts.append(args)
+        raise socket.gaierror(socket.EAI_NONAME, "network disabled in tests")
+
+    for owner, name in [(socket.socket, "connect"), (socket.socket, "connect_ex")]:
+        monkeypatch.setattr(owner, name, refuse)
+    monkeypatch.setattr(socket, "getaddrinfo", refuse)
+    monkeypatch.setattr(socket, "create_connection", refuse)
+    return attempts
+
+
+def assert_no_secret(texts):
+    for text in texts:
+        assert SECRET not in text and SECRET[6:-6] not in text, text[:300]
+
+
+@contextmanager
+def log_capture():
+    """Every record of the relevant loggers at DEBUG, into the ``StringIO`` it yields."""
+    stream = io.StringIO()
+    handler = logging.StreamHandler(stream)
+    saved = [(logging.getLogger(n), logging.getLogger(n).level) for n in LOGGERS]
+    for logger, _ in saved:
+        logger.setLevel(logging.DEBUG)
+        logger.addHandler(handler)
+    try:
+        yield stream
+    finally:
+        for logger, level in saved:
+            logger.removeHandler(handler)
             logger.setLevel(level)
-
-    @property
-    def text(self) -> str:
-        return self.stream.getvalue()
