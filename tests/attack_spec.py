@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import atexit
 import math
+import os
 import shutil
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from unittest import mock
 
 import numpy as np
 from qiskit import QuantumCircuit
@@ -28,6 +30,8 @@ from qiskit.quantum_info import SparsePauliOp
 
 from qkinlib import cases, classical, coherent, cost, encoding, kinematics, search, surrogate
 from qkinlib import hardware as hw
+from qkinlib.hardware.backend import CircuitCounts, SampleRun
+from qkinlib.hardware.mitigation import AssignmentCalibration
 
 NAN, INF = math.nan, math.inf
 
@@ -177,8 +181,8 @@ SERIES = surrogate.model_fourier(MODEL, PARAMS)
 LEARNED = surrogate.learn_state_preparation(COST16, cases.one_dof(2).grid, temperature=0.1, steps=2)
 DEVICE = hw.emulated_device("fake_manila")
 GHZ = _ghz(2)
-COUNTS = hw.CircuitCounts("ghz2", (0, 1), {"00": 40, "11": 60})
-RUN = hw.SampleRun(
+COUNTS = CircuitCounts("ghz2", (0, 1), {"00": 40, "11": 60})
+RUN = SampleRun(
     "ghz2",
     "fake_manila",
     False,
@@ -191,13 +195,10 @@ RUN = hw.SampleRun(
     {},
     (COUNTS,),
 )
-CALIBRATION = hw.AssignmentCalibration(
-    "fake_manila", (0, 1), "tensored", (np.eye(2), np.eye(2)), 100
-)
+CALIBRATION = AssignmentCalibration("fake_manila", (0, 1), "tensored", (np.eye(2), np.eye(2)), 100)
 MITIGATED = hw.mitigate(COUNTS, CALIBRATION)
 RUN_DIR = tempfile.mkdtemp(prefix="qkinlib-attack-")
 atexit.register(shutil.rmtree, RUN_DIR, True)
-RUN_PATH = hw.save_run(RUN, RUN_DIR).path
 PARAMS_PATH = surrogate.save_params(f"{RUN_DIR}/params.npz", MODEL, PARAMS)
 OBSERVABLE = SparsePauliOp.from_list([("ZI", 1.0), ("IZ", 0.5)])
 REPORT = hw.resource_report(GHZ, DEVICE, seed=1, mode="unrouted")
@@ -207,10 +208,6 @@ BOX = classical.box(C2)
 RESULT = classical.closed_form(C2)
 TERM = cost.Term("t", 1.0, lambda v: np.zeros(len(v)))
 ARM = cases.PlanarArm(("theta1", "theta2"), ("l1", "l2"))
-
-
-def _offline():
-    return hw.Connection(service=None, source=None, message="offline")
 
 
 # ---------------------------------------------------------------- targets
@@ -1367,39 +1364,22 @@ SURROGATE = [
 ]
 
 HARDWARE = [
-    T("hardware.connect", hw.connect, dict(verbose=False), verbose=bools()),
-    T("hardware.redact", hw.redact, dict(text="abc"), text=[("int", 3), ("None", None)]),
-    T("hardware.skipped", hw.skipped, dict(what="x"), what=texts()),
     T(
         "hardware.choose_device",
         hw.choose_device,
-        dict(connection=None, name="fake_manila", min_qubits=1, verbose=False),
-        connection=objects(optional=True),
+        dict(name="fake_manila", min_qubits=1, verbose=False),
         name=texts(optional=True, extra=[("unknown", "ibm_nowhere")]),
-        min_qubits=ints(1, low=1),
+        min_qubits=ints(1, low=1) + [("above the device", 6)],
         verbose=bools(),
-    ),
-    T(
-        "hardware.compact_simulation",
-        hw.compact_simulation,
-        dict(device=DEVICE, circuits=hw.transpile_for(GHZ, DEVICE, seed=1)),
-        device=objects(),
-        circuits=[("str", "qc"), ("int", 3), ("list of str", ["qc"]), ("None", None)],
     ),
     T(
         "hardware.emulated_device",
         hw.emulated_device,
-        dict(backend="fake_manila", simulator=None, reason=None),
+        dict(backend="fake_manila", simulator=None),
         backend=[("int", 3), ("unknown", "ibm_nowhere"), ("None", None)],
         simulator=objects(optional=True),
-        reason=texts(optional=True),
     ),
-    T(
-        "hardware.fake_backend",
-        hw.fake_backend,
-        dict(name="fake_manila"),
-        name=texts(extra=[("unknown", "ibm_nowhere")]),
-    ),
+    T("Device.skipped", lambda what: DEVICE.skipped(what), dict(what="x"), what=texts()),
     T(
         "hardware.calibrate",
         hw.calibrate,
@@ -1410,6 +1390,7 @@ HARDWARE = [
             ("negative", [-1]),
             ("too large", [99]),
             ("duplicate", [0, 0]),
+            ("too many", range(11)),
             ("str", "01"),
             ("empty", []),
             ("None", None),
@@ -1419,31 +1400,6 @@ HARDWARE = [
         method=choices(),
         label=texts(extra=[("bad label", "a b/c")]),
         save=bools(optional=True),
-        directory=paths(optional=True),
-    ),
-    T(
-        "hardware.calibration_circuits",
-        hw.calibration_circuits,
-        dict(num_qubits=5, qubits=(0, 1), method="auto"),
-        num_qubits=ints(5, low=1),
-        qubits=[("float", [0.7]), ("negative", [-1]), ("too large", [5]), ("str", "01")],
-        method=choices(),
-    ),
-    T(
-        "hardware.calibration_from_run",
-        hw.calibration_from_run,
-        dict(
-            run=hw.run_circuits(
-                hw.calibration_circuits(5, (0, 1), "tensored"),
-                DEVICE,
-                label="cal",
-                seed=1,
-                shots=50,
-                optimization_level=0,
-                save=False,
-            )
-        ),
-        run=objects() + [("not a calibration", RUN)],
     ),
     T(
         "hardware.mitigate",
@@ -1452,39 +1408,46 @@ HARDWARE = [
         counts=[
             ("nan", [NAN, 1.0, 0.0, 0.0]),
             ("negative", [-1.0, 1.0, 0.0, 0.0]),
+            ("zero", [0.0, 0.0, 0.0, 0.0]),
             ("wrong length", [1.0, 0.0]),
-            ("bad key", {"0x": 3}),
+            ("other qubits", CircuitCounts("c", (0, 2), {"00": 1})),
+            ("dict", {"00": 3}),
             ("str", "abc"),
             ("None", None),
         ],
-        calibration=objects(),
+        calibration=objects() + [("not a calibration", RUN)],
     ),
     T(
-        "hardware.total_variation_distance",
-        hw.total_variation_distance,
-        dict(p=[0.5, 0.5], q=[0.25, 0.75]),
-        p=arrays([0.5, 0.5], wrong_shape=[1.0]),
-        q=arrays([0.25, 0.75], negative=True),
+        "MitigatedDistribution.probability",
+        lambda outcomes, mitigated=True: MITIGATED.probability(outcomes, mitigated=mitigated),
+        dict(outcomes=[0, 3], mitigated=True),
+        outcomes=[
+            ("bits", ["0x"]),
+            ("too large", [7]),
+            ("int", 3),
+            ("float", [0.5]),
+            ("None", None),
+        ],
+        mitigated=bools(),
     ),
     T(
-        "hardware.diagonal_values",
-        hw.diagonal_values,
-        dict(observable=OBSERVABLE),
-        observable=objects() + [("X term", SparsePauliOp.from_list([("XI", 1.0)]))],
+        "MitigatedDistribution.distance",
+        lambda ideal, mitigated=True: MITIGATED.distance(ideal, mitigated=mitigated),
+        dict(ideal=[0.5, 0.0, 0.0, 0.5], mitigated=True),
+        ideal=arrays([0.5, 0.0, 0.0, 0.5], wrong_shape=[1.0], negative=True),
+        mitigated=bools(),
     ),
     T(
-        "hardware.diagonal_expectations",
-        hw.diagonal_expectations,
+        "hardware.diagonal_moments",
+        hw.diagonal_moments,
         dict(distribution=[0.25] * 4, observables=[OBSERVABLE]),
         distribution=arrays([0.25] * 4, wrong_shape=[0.5] * 3, negative=True),
-        observables=objects() + [("wrong size", [SparsePauliOp("ZZZ")])],
-    ),
-    T(
-        "hardware.diagonal_variances",
-        hw.diagonal_variances,
-        dict(distribution=[0.25] * 4, observables=[OBSERVABLE]),
-        distribution=arrays([0.25] * 4, wrong_shape=[0.5] * 3, negative=True),
-        observables=objects(),
+        observables=objects()
+        + [
+            ("wrong size", [SparsePauliOp("ZZZ")]),
+            ("X term", [SparsePauliOp.from_list([("XI", 1.0)])]),
+            ("complex", [SparsePauliOp("ZZ", coeffs=[1j])]),
+        ],
     ),
     T(
         "hardware.resource_report",
@@ -1502,138 +1465,31 @@ HARDWARE = [
         times=ints(3, low=1),
     ),
     T(
-        "hardware.fetch_submitted",
-        hw.fetch_submitted,
-        dict(
-            connection=_offline(),
-            run=replace(RUN, is_hardware=True, status="submitted", job_id="j"),
-        ),
-        live=False,
-        connection=objects(),
-        run=objects() + [("done emulation", RUN)],
-    ),
-    T(
-        "hardware.last_run",
-        hw.last_run,
-        dict(directory=RUN_DIR, label=None, hardware=True, done=True),
-        directory=paths(optional=True),
+        "hardware.load_runs",
+        hw.load_runs,
+        dict(label=None, hardware=None, done=False),
         label=texts(optional=True),
         hardware=bools(optional=True),
         done=bools(),
     ),
     T(
-        "hardware.load_runs",
-        hw.load_runs,
-        dict(directory=RUN_DIR, label=None, hardware=None),
-        directory=paths(optional=True),
-        label=texts(optional=True),
-        hardware=bools(optional=True),
-    ),
-    T(
-        "hardware.load_run",
-        hw.load_run,
-        dict(path=RUN_PATH),
-        path=paths() + [("missing", "/nonexistent/run.json")],
-    ),
-    T(
-        "hardware.measured_qubits",
-        hw.measured_qubits,
-        dict(circuit=GHZ),
-        circuit=objects() + [("unmeasured", QuantumCircuit(2))],
-    ),
-    T(
         "hardware.run_circuits",
         hw.run_circuits,
-        dict(
-            circuits=GHZ, device=DEVICE, label="ghz", seed=1, shots=20, save=True, directory=RUN_DIR
-        ),
+        dict(circuits=GHZ, device=DEVICE, label="ghz", seed=1, shots=20, save=False),
         circuits=[
             ("str", "qc"),
             ("int", 3),
             ("list of str", ["qc"]),
             ("empty", []),
+            ("too wide", QuantumCircuit(6, 6)),
+            ("unmeasured", QuantumCircuit(2)),
             ("None", None),
         ],
         device=objects(),
         label=texts(extra=[("bad label", "a b/c"), ("empty", "")]),
         seed=seeds(),
         shots=ints(20, low=1),
-        optimization_level=ints(1, low=0) + [("above", 4)],
-        dynamical_decoupling=bools(),
-        twirling=bools(),
         save=bools(optional=True),
-        directory=paths(optional=True) + [("unwritable", "/proc/qkinlib")],
-        timeout=reals(10.0, low=0.0, optional=True),
-    ),
-    T(
-        "hardware.save_run",
-        hw.save_run,
-        dict(run=RUN, directory=RUN_DIR, path=None),
-        run=objects(),
-        directory=paths(optional=True) + [("unwritable", "/proc/qkinlib")],
-        path=paths(optional=True),
-    ),
-    T(
-        "hardware.transpile_for",
-        hw.transpile_for,
-        dict(circuits=GHZ, device=DEVICE, seed=1, optimization_level=1),
-        circuits=[("str", "qc"), ("int", 3), ("empty", []), ("None", None)],
-        device=objects(),
-        seed=seeds(),
-        optimization_level=ints(1, low=0) + [("above", 4)],
-    ),
-    T(
-        "MitigatedDistribution.probability",
-        lambda outcomes, mitigated=True: MITIGATED.probability(outcomes, mitigated=mitigated),
-        dict(outcomes=["00"], mitigated=True),
-        outcomes=[("bad bits", ["0x"]), ("too large", [7]), ("int", 3), ("None", None)],
-        mitigated=bools(),
-    ),
-    T(
-        "SampleRun.from_json",
-        hw.SampleRun.from_json,
-        dict(text=RUN.to_json(), path=None),
-        text=texts(extra=[("not json", "{"), ("not a record", "[]")]),
-        path=texts(optional=True),
-    ),
-    T(
-        "hardware.AssignmentCalibration",
-        hw.AssignmentCalibration,
-        dict(
-            backend="fake_manila",
-            qubits=(0, 1),
-            method="tensored",
-            matrices=(np.eye(2), np.eye(2)),
-            shots=100,
-        ),
-        backend=texts(),
-        qubits=[("float", (0.7, 1)), ("negative", (-1, 1)), ("str", "01")],
-        method=choices(),
-        matrices=[
-            ("nan", (np.full((2, 2), NAN), np.eye(2))),
-            ("shape", (np.eye(3), np.eye(2))),
-            ("count", (np.eye(2),)),
-            ("str", "ab"),
-        ],
-        shots=ints(100, low=1),
-    ),
-]
-
-HARDWARE += [
-    T(
-        "hardware.CircuitCounts",
-        hw.CircuitCounts,
-        dict(name="ghz2", measured_qubits=(0, 1), counts={"00": 4, "11": 6}),
-        name=texts(),
-        measured_qubits=[("float", (0.7, 1)), ("negative", (-1, 1)), ("str", "01")],
-        counts=[
-            ("bad key", {"0x": 1}),
-            ("negative", {"00": -1}),
-            ("short key", {"0": 1}),
-            ("float", {"00": 1.5}),
-            ("str", "abc"),
-            ("None", None),
-        ],
     ),
 ]
 
@@ -1753,6 +1609,11 @@ class Consistency:
     call: Callable
 
 
+def _save_into(directory):
+    with mock.patch.dict(os.environ, {"QKINLIB_DATA_DIR": directory}):
+        return hw.run_circuits(GHZ, DEVICE, label="ghz", seed=1, shots=10, save=True)
+
+
 CONSISTENCY = [
     Consistency(
         "Axis with an overflowing span", "high", lambda: encoding.Axis("x", -1e308, 1e308, 3)
@@ -1836,9 +1697,9 @@ CONSISTENCY = [
         lambda: surrogate.oracle_confusion(C1, MODEL, PARAMS, epsilon=-1.0),
     ),
     Consistency(
-        "save_run into a directory that cannot be created",
-        "directory",
-        lambda: hw.save_run(RUN, "/proc/qkinlib-no"),
+        "a record saved into a directory that cannot be created",
+        "QKINLIB_DATA_DIR",
+        lambda: _save_into("/proc/qkinlib-no"),
     ),
 ]
 

@@ -474,7 +474,9 @@ def _save(run: SampleRun) -> SampleRun:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(_redact(json.dumps(record, indent=1, sort_keys=True)) + "\n")
     except OSError as exc:
-        raise ValueError(f"path {path!r} cannot be written: {exc.strerror or exc}") from None
+        raise ValueError(
+            f"{DATA_DIR_ENV}: {path!r} cannot be written ({exc.strerror or exc})"
+        ) from None
     return replace(run, path=path)
 
 
