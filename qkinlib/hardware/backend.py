@@ -214,6 +214,7 @@ class Device:
     backend: BackendV2 = field(repr=False, compare=False)
     simulator: AerSimulator | None = field(default=None, repr=False, compare=False)
 
+    @_redacting
     def skipped(self, what: str) -> str:
         """The line a hardware-only step prints when it runs on an emulation instead."""
         what = text(what, "what")
@@ -234,8 +235,8 @@ def _fake_backend(name: str) -> BackendV2:
     for candidate in (f"Fake{short}", f"Fake{short}V2"):
         if candidate in known:
             return known[candidate]()
-    devices = {n.removeprefix("Fake").removesuffix("V2").lower() for n in known}
-    devices -= {"provider", "fractional"}
+    skip = ("FakeProvider", "FakeFractional")
+    devices = {n[4:].removesuffix("V2").lower() for n in known if not n.startswith(skip)}
     raise ValueError(
         f"name={name!r} has no fake backend in qiskit_ibm_runtime.fake_provider; "
         f"known devices: {', '.join(sorted(devices))}"
@@ -474,9 +475,7 @@ def _save(run: SampleRun) -> SampleRun:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         Path(path).write_text(_redact(json.dumps(record, indent=1, sort_keys=True)) + "\n")
     except OSError as exc:
-        raise ValueError(
-            f"{DATA_DIR_ENV}: {path!r} cannot be written ({exc.strerror or exc})"
-        ) from None
+        raise ValueError(f"{DATA_DIR_ENV}: cannot write {path!r} ({exc.strerror or exc})") from None
     return replace(run, path=path)
 
 
