@@ -19,7 +19,7 @@ from qiskit.circuit.library import ZGate, grover_operator
 
 from .. import cases, hardware, search
 from ..cache import cached
-from ..hardware.records import versions
+from ..hardware.backend import versions
 from ..validation import boolean, instance, integer
 
 HARDWARE_SEED, HARDWARE_SHOTS = 7, 4000  # the transpiler seed and shots of the hardware runs
