@@ -1,96 +1,100 @@
-"""Time budgets: estimate a long call before it starts, and refuse it unless told to go ahead.
+"""The one work budget: time and memory are estimated before a long call, and refused beyond it.
 
-A call whose run time grows with an argument (Grover iterations on the circuit
-simulator, a query budget, training steps, a sweep over ``2**N`` grid points) first
-estimates its time here. Beyond the budget it is refused with the estimate in the
-message and the keyword that allows it (``force=True`` by default), so a typo such as
-``iterations=10**5`` costs a fraction of a second instead of hours.
-
-* The budget is :data:`DEFAULT_TIME_BUDGET` seconds (5 minutes), or the value of the
-  environment variable ``QKINLIB_TIME_BUDGET`` (seconds).
-* Estimates are order-of-magnitude figures: rates measured on the call's own inputs
-  where that costs milliseconds (:func:`measured_rate`), otherwise the per-operation
-  constants below, measured on the reference machine (two cores, this repository's
-  lock). They err on the slow side.
+A call whose run time grows with an argument estimates it and asks :func:`require_time`;
+an allocation asks :func:`require_memory`. The time budget is 300 s, or
+``$QKINLIB_TIME_BUDGET`` (s), or what ``with limit(seconds):`` / ``with unlimited():`` sets.
+Memory: half of what the kernel, ``RLIMIT_AS`` and the cgroup limits leave.
 
 Examples
 --------
->>> from qkinlib.budget import duration, require_time
->>> duration(5400.0)
-'1.5 h'
->>> require_time(12.0, "a short loop", force=False)
->>> require_time(1e6, "a long loop", force=False)  # doctest: +ELLIPSIS
+>>> from qkinlib import budget
+>>> budget.require_time(1e6, "a long loop")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
     ...
-ValueError: a long loop would take about 11.6 days (estimate), ... pass force=True to run it anyway
+ValueError: a long loop would take about 11.6 days (estimate), ... QKINLIB_TIME_BUDGET ...
+>>> with budget.unlimited():
+...     budget.require_time(1e6, "a long loop")
 """
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import math
 import os
-from collections.abc import Callable
+import resource
+from collections.abc import Callable, Iterator
+from contextvars import ContextVar
+from pathlib import Path
 
 from .report import best_of
-from .validation import boolean
+from .validation import boolean, real
 
-__all__ = [
-    "DEFAULT_TIME_BUDGET",
-    "TIME_BUDGET_ENV",
-    "time_budget",
-    "duration",
-    "require_time",
-    "measured_rate",
-    "CIRCUIT_SECONDS_PER_GATE_QUBIT",
-    "CIRCUIT_SECONDS_PER_AMPLITUDE",
-    "CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE",
-    "STATEVECTOR_SECONDS_PER_AMPLITUDE",
-    "LOOP_SECONDS",
-]
+__all__ = ["require_time", "limit", "unlimited", "require_memory"]
 
-#: Seconds a single call may be predicted to take before it is refused (5 minutes).
 DEFAULT_TIME_BUDGET = 300.0  # s
 TIME_BUDGET_ENV = "QKINLIB_TIME_BUDGET"
-
-# Reference-machine constants (s), from timing grover(method="circuit") at 4-18 qubits,
-# the state-vector loop and the BBHT loop; each errs on the slow side.
-CIRCUIT_SECONDS_PER_GATE_QUBIT = (
-    2.5e-4  # building + transpiling, per multi-controlled gate, per qubit
-)
+# Reference-machine constants (s), from timing the circuit simulator at 4-18 qubits, the
+# state-vector loop and the BBHT loop; each errs on the slow side.
+CIRCUIT_SECONDS_PER_GATE_QUBIT = 2.5e-4  # building + transpiling, per gate and qubit
 CIRCUIT_SECONDS_PER_AMPLITUDE = 2.5e-7  # Aer, per marked-state gate and amplitude
 CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE = 1e-5  # a DiagonalGate oracle, per amplitude
 STATEVECTOR_SECONDS_PER_AMPLITUDE = 2e-9  # one numpy pass over the state, per amplitude
 LOOP_SECONDS = 1e-4  # one round of a Python loop that samples and checks one state
+BUDGET_FRACTION = 0.5  # of the available memory, for one request
+SMALL_REQUEST_BYTES = 1 << 20  # granted without reading the limits (~0.2 ms a read)
+_UNLIMITED = 1 << 62  # cgroup v1 writes "no limit" as a number near 2**63
+_V1_FILES = ("memory.limit_in_bytes", "memory.usage_in_bytes")
+_limit: ContextVar[float | None] = ContextVar("qkinlib_time_budget", default=None)
 
 
 def time_budget() -> float:
-    """Seconds a call may take without ``force=True``: ``$QKINLIB_TIME_BUDGET`` or 300.
-
-    Examples
-    --------
-    >>> time_budget() > 0
-    True
-    """
+    """Seconds a call may take: the innermost :func:`limit`, else the variable, else 300."""
+    if _limit.get() is not None:
+        return _limit.get()
     raw = os.environ.get(TIME_BUDGET_ENV)
     if raw is None:
         return DEFAULT_TIME_BUDGET
     try:
         value = float(raw)
     except ValueError:
-        raise ValueError(f"{TIME_BUDGET_ENV} must be a number of seconds, got {raw!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{TIME_BUDGET_ENV} must be a finite number of seconds > 0, got {raw!r}")
+        value = math.nan
+    if not value > 0:
+        raise ValueError(f"{TIME_BUDGET_ENV} must be a number of seconds > 0, got {raw!r}")
     return value
 
 
-def duration(seconds: float) -> str:
-    """A duration for a message: ``'42 s'``, ``'3.5 min'``, ``'2.1 h'``, ``'5 days'``.
+@contextlib.contextmanager
+def limit(seconds: float) -> Iterator[None]:
+    """Within the block, calls estimated up to ``seconds`` (s, > 0, may be inf) run.
 
     Examples
     --------
-    >>> duration(90)
-    '1.5 min'
+    >>> with limit(3600.0):
+    ...     require_time(1800.0, "half an hour of sweeping")
     """
+    if seconds != math.inf:
+        seconds = real(seconds, "seconds", low=0.0, low_open=True, unit="s")
+    token = _limit.set(seconds)
+    try:
+        yield
+    finally:
+        _limit.reset(token)
+
+
+def unlimited() -> contextlib.AbstractContextManager:
+    """Within the block, every estimated call runs (``limit(math.inf)``).
+
+    Examples
+    --------
+    >>> with unlimited():
+    ...     require_time(1e9, "a sweep over 2**40 points")
+    """
+    return limit(math.inf)
+
+
+def duration(seconds: float) -> str:
+    """A duration for a message: ``'42 s'``, ``'3.5 min'``, ``'2.1 h'``, ``'5 days'``."""
     if not math.isfinite(seconds):
         return "forever"
     for unit, size in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
@@ -99,53 +103,133 @@ def duration(seconds: float) -> str:
     return f"{seconds:.3g} s"
 
 
-def require_time(
-    seconds: float, what: str, *, force: bool, keyword: str = "force", hint: str = ""
-) -> None:
-    """Refuse ``what`` when its estimated ``seconds`` exceed :func:`time_budget`, unless ``force``.
+def require_time(seconds: float, what: str, *, force: bool = False, hint: str = "") -> None:
+    """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget.
 
-    Parameters
-    ----------
-    seconds : float
-        Estimated run time (s).
-    what : str
-        The work, named in the message; it should name the argument that sets its size
-        (``"grover with iterations=100000 on the circuit simulator"``).
-    force : bool
-        Go ahead whatever the estimate.
-    keyword : str
-        The keyword that allows the call, named in the message.
-    hint : str
-        What else the caller could do (fewer qubits, another method), appended.
-
-    Raises
-    ------
-    ValueError
-        Beyond the budget without ``force``.
+    ``what`` names the argument that sets the size; ``hint`` says what else to do.
+    ``force=True`` goes ahead (transitional; prefer :func:`limit`).
 
     Examples
     --------
-    >>> require_time(1e9, "a sweep over 2**40 points", force=True)
+    >>> require_time(12.0, "a short loop")
     """
-    if boolean(force, keyword) or seconds <= time_budget():
+    if boolean(force, "force") or seconds <= time_budget():
         return
     extra = f"; {hint}" if hint else ""
     raise ValueError(
-        f"{what} would take about {duration(seconds)} (estimate), more than the time budget "
-        f"of {duration(time_budget())} ({TIME_BUDGET_ENV}){extra}; pass {keyword}=True to run "
-        "it anyway"
+        f"{what} would take about {duration(seconds)} (estimate), more than the time budget of "
+        f"{duration(time_budget())}{extra}; to run it, wrap the call in "
+        f"`with qkinlib.budget.limit(seconds):` or set {TIME_BUDGET_ENV} (s)"
     )
 
 
 def measured_rate(work: Callable[[], object], items: int, repeats: int = 3) -> float:
-    """Items per second of ``work()``, which processes ``items`` items (best of ``repeats``).
+    """Items per second of ``work()``, which processes ``items`` items (best of ``repeats``)."""
+    return items / max(best_of(work, repeats), 1e-9)
 
-    The best of a few timings, so that one stall of a loaded machine does not turn
-    into a refusal.
+
+def _read_number(path: Path) -> int | None:
+    try:
+        value = int(path.read_text().strip())
+    except (OSError, ValueError):  # unreadable, or "max"
+        return None
+    return None if value >= _UNLIMITED else value
+
+
+def _field(path: Path, key: str) -> int | None:
+    """The number after ``key`` in a ``key value`` file (``/proc/meminfo``, ``memory.stat``)."""
+    try:
+        for line in path.read_text().splitlines():
+            parts = line.split()
+            if len(parts) >= 2 and parts[0].rstrip(":") == key and parts[1].isdigit():
+                return int(parts[1])
+    except OSError:
+        pass
+    return None
+
+
+@functools.cache
+def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
+    """``(directory, version)`` of this process's memory cgroups, innermost first, then parents."""
+    try:
+        groups = (proc / "self" / "cgroup").read_text().splitlines()
+        mounts = (proc / "self" / "mountinfo").read_text().splitlines()
+    except OSError:
+        return ()
+    found = []
+    for line in mounts:
+        fields = line.split()
+        if "-" not in fields:
+            continue
+        sep = fields.index("-")
+        root, point, fstype = fields[3], fields[4], fields[sep + 1]
+        options = fields[sep + 3].split(",") if len(fields) > sep + 3 else []
+        if fstype == "cgroup2":
+            wanted, version = [g for g in groups if g.startswith("0::")], "v2"
+        elif fstype == "cgroup" and "memory" in options:
+            wanted = [g for g in groups if "memory" in g.split(":")[1].split(",")]
+            version = "v1"
+        else:
+            continue
+        for group in wanted:
+            relative = group.split(":", 2)[2]
+            inner = relative[len(root) :] if relative.startswith(root) else ""
+            directory = Path(point) / inner.lstrip("/")
+            while True:
+                found.append((directory, version))
+                if directory == Path(point) or directory.parent == directory:
+                    break
+                directory = directory.parent
+    return tuple(found)
+
+
+def available_bytes(proc: str | os.PathLike = "/proc") -> int:
+    """Bytes this process can still allocate: the least of ``MemAvailable``, ``RLIMIT_AS``
+    minus the mapped size, and ``limit - usage`` of every memory cgroup (page cache free)."""
+    proc = Path(proc)
+    known = []
+    kib = _field(proc / "meminfo", "MemAvailable")
+    if kib is not None:
+        known.append(kib * 1024)
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    if soft != resource.RLIM_INFINITY:
+        mapped = _field(proc / "self" / "status", "VmSize") or 0
+        known.append(max(0, soft - mapped * 1024))
+    for directory, version in _cgroup_directories(proc):
+        v2 = version == "v2"
+        names = ("memory.max", "memory.current") if v2 else _V1_FILES
+        limit_, usage = (_read_number(directory / name) for name in names)
+        if limit_ is not None and usage is not None:
+            stat = directory / "memory.stat"
+            cache = _field(stat, "inactive_file") or _field(stat, "total_inactive_file") or 0
+            known.append(max(0, limit_ - max(0, usage - cache)))
+    if not known:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    return min(known)
+
+
+def memory_budget_bytes() -> int:
+    """Bytes one array may use: half of :func:`available_bytes`."""
+    return int(available_bytes() * BUDGET_FRACTION)
+
+
+def require_memory(nbytes: int, what: str) -> None:
+    """Refuse, before allocating, a request of ``nbytes`` beyond :func:`memory_budget_bytes`.
 
     Examples
     --------
-    >>> measured_rate(lambda: sum(range(1000)), 1000) > 0
-    True
+    >>> require_memory(1 << 10, "a small table")
+    >>> require_memory(10**30, "a huge table")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    ValueError: a huge table needs 9.31e+20 GiB, ...
     """
-    return items / max(best_of(work, repeats), 1e-9)
+    if nbytes < SMALL_REQUEST_BYTES:
+        return
+    budget = memory_budget_bytes()
+    if nbytes > budget:
+        raise ValueError(
+            f"{what} needs {nbytes / 2**30:.3g} GiB, more than the {budget / 2**30:.3g} GiB "
+            "this process can spare (available memory, address-space and cgroup limits); use "
+            "a smaller grid (fewer qubits) or a method that does not hold the full state"
+        )

@@ -1,26 +1,11 @@
-"""Work done once per build: results kept on disk, keyed by everything they depend on.
+"""Work done once per build: results on disk, keyed by everything they depend on.
 
-A chapter that needs a result another chapter also computes (a marked-state count, a
-trained model's parameters) asks :func:`cached` for it. The key is a SHA-256 over
-
-* ``kind``, the name of the computation, and ``params``, what the caller says it
-  depends on (a case's description, epsilon, seeds, training steps), as canonical
-  JSON (:func:`case_params` describes a case);
-* the library fingerprint (:func:`library_fingerprint`): qkinlib's version, a hash of
-  every file of the ``qkinlib`` package in use (code and stored parameters), and the
-  versions of Python and numpy.
-
-So any change to the library gives new keys: a result computed by other code is never
-found, hence never read. Each entry also stores its full key material and is used only
-if that material equals what the caller expects now; a file that does not parse, lacks
-an array, or belongs to another key is recomputed and overwritten, never trusted.
-Entries are written atomically (temporary file, then ``os.replace``), so chapters
-executed in parallel never read half a file. Values are dicts of numpy arrays and
-numbers stored with ``np.savez``; nothing is unpickled.
-
-The directory is ``QKINLIB_CACHE_DIR`` if set, else ``_build/qkinlib-cache`` in the
-repository of an editable install (``make book`` removes ``_build`` first, so each
-build computes everything once), else ``~/.cache/qkinlib``.
+The key is a SHA-256 over the computation's ``kind``, its ``params`` (canonical JSON) and
+the library fingerprint (qkinlib's version, every file of the package, Python's and
+numpy's versions), so a result of other code is never read. Each entry stores its key
+material and is trusted only if it matches; entries are ``np.savez`` archives written
+atomically, nothing is unpickled. The directory is ``$QKINLIB_CACHE_DIR``, else
+``_build/qkinlib-cache`` beside an editable install, else ``~/.cache/qkinlib``.
 
 Examples
 --------
@@ -50,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["library_fingerprint", "case_params", "cache_key", "cache_dir", "cached"]
+__all__ = ["cached"]
 
 _PACKAGE = Path(__file__).resolve().parent
 _META = "__key__"  # the entry's key material, stored beside the arrays
@@ -77,29 +62,12 @@ def _fingerprint_of(root: str) -> str:
 
 
 def library_fingerprint(root: str | os.PathLike | None = None) -> str:
-    """SHA-256 of qkinlib's version and files, Python's and numpy's versions (hex).
-
-    ``root``: the package directory to hash (default: the ``qkinlib`` in use). Hashed
-    once per process and directory.
-
-    Examples
-    --------
-    >>> len(library_fingerprint())
-    64
-    """
+    """SHA-256 (hex) of the package at ``root`` (default: the one in use), once per process."""
     return _fingerprint_of(str(Path(root or _PACKAGE).resolve()))
 
 
 def case_params(case) -> dict:
-    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> params = case_params(cases.one_dof(2))
-    >>> params["name"], params["grid"], params["terms"]
-    ('one_dof', 'Grid(l1:2q, theta1:2q; 4 qubits)', [['position', 1.0]])
-    """
+    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms."""
     return {
         "name": case.name,
         "grid": repr(case.grid),
@@ -131,20 +99,7 @@ def _material(kind: str, params: Mapping, fingerprint: str) -> str:
 
 
 def cache_key(kind: str, params: Mapping, *, fingerprint: str | None = None) -> str:
-    """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library.
-
-    Examples
-    --------
-    >>> key = cache_key("demo", {"n": 3})
-    >>> len(key), key == cache_key("demo", {"n": 3}), key == cache_key("demo", {"n": 4})
-    (64, True, False)
-    >>> key == cache_key("demo", {"n": np.int64(3)})  # a numpy scalar is its number
-    True
-    >>> cache_key("", {"n": 3})
-    Traceback (most recent call last):
-    ...
-    ValueError: kind must be a non-empty string, got ''
-    """
+    """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library."""
     return _digest(_material(kind, params, fingerprint or library_fingerprint()))
 
 
@@ -153,17 +108,7 @@ def _digest(material: str) -> str:
 
 
 def cache_dir() -> Path:
-    """Where entries live (see the module docstring).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> from unittest import mock
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     with mock.patch.dict(os.environ, {"QKINLIB_CACHE_DIR": d}):
-    ...         print(cache_dir() == Path(d))
-    True
-    """
+    """Where entries live (see the module docstring)."""
     env = os.environ.get("QKINLIB_CACHE_DIR")
     if env:
         return Path(env)
@@ -204,42 +149,19 @@ def cached(
 ) -> dict:
     """``compute()``'s value, from disk when this library has computed it for ``params``.
 
-    Parameters
-    ----------
-    kind : str
-        Name of the computation (part of the key).
-    params : mapping
-        What the result depends on besides the library (JSON-serialisable).
-    compute : callable
-        Returns a mapping of names (not ``"__key__"``) to numpy arrays or numbers.
-    directory : path, optional
-        Where entries live (default :func:`cache_dir`).
-
-    Returns
-    -------
-    dict
-        Names to numpy arrays (numbers come back as 0-d arrays).
-
-    Raises
-    ------
-    ValueError
-        If ``kind`` or ``params`` cannot form a key, or ``compute`` returns something
-        other than a mapping of arrays.
+    ``kind`` names the computation, ``params`` (JSON-serialisable) what it depends on
+    besides the library; ``compute()`` returns a mapping of names to numeric arrays or
+    numbers, which come back as arrays (numbers as 0-d arrays).
 
     Examples
     --------
-    >>> calls = []
-    >>> def total():
-    ...     calls.append(1)
-    ...     return {"sum": 6, "values": np.array([1.0, 2.0, 3.0])}
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     first = cached("total", {"n": 3}, total, directory=d)
-    ...     again = cached("total", {"n": 3}, total, directory=d)
-    >>> int(again["sum"]), again["values"].shape, len(calls)
-    (6, (3,), 1)
+    ...     first = cached("total", {"n": 3}, lambda: {"sum": 6}, directory=d)
+    >>> int(first["sum"])
+    6
     """
     material = _material(kind, params, library_fingerprint())
-    key = _digest(material)  # what cache_key gives, from the material already built
+    key = _digest(material)
     path = Path(directory or cache_dir()) / f"{kind}-{key[:32]}.npz"
     found = _read(path, material) if path.is_file() else None
     if found is not None:

@@ -1,22 +1,9 @@
-"""Discretization of continuous kinematic parameters onto qubit registers.
+"""Continuous parameters on qubit registers: an :class:`Axis` per parameter, a :class:`Grid`.
 
-An :class:`Axis` is one parameter (a joint angle or a link length) on ``qubits``
-qubits, i.e. ``2**qubits`` levels. A :class:`Grid` is the Cartesian product of its
-axes; a configuration is one basis state ``|k>`` of ``Grid.num_qubits`` qubits.
-
-Bounded axes follow the paper's eq. (comp_wise_disc) and its inverse::
-
-    k = floor((z - low) / (high - low) * (2**n - 1))        z = low + k * (high - low) / (2**n - 1)
-
-so both bounds lie on the grid. Periodic axes (joint angles on ``[0, 2*pi)``) use the
-step ``(high - low) / 2**n`` instead: with the paper's ``2**n - 1`` both 0 and
-``2*pi`` would be grid points, the same physical angle twice. Index arithmetic then
-wraps exactly like integers modulo ``2**n``.
-
-Bit order is handled here and nowhere else. Axis 0 occupies the least significant
-qubits, so the flat index is ``sum_i k_i * 2**offset_i`` with ``offset_i`` the number
-of qubits of the axes before ``i``; ``Grid.bitstring`` writes qubit ``N-1`` first and
-qubit 0 last, which is Qiskit's (little-endian) order for measured counts.
+A bounded axis follows the paper's Eq. (2), ``k = floor((z - low) / (high - low) * (2**n - 1))``,
+both bounds on the grid; a periodic axis (an angle on ``[0, 2 pi)``) uses the step
+``(high - low) / 2**n`` so that 0 and ``2 pi`` are not both levels. Axis 0 takes the least
+significant qubits; bitstrings are in Qiskit's order (qubit N-1 first).
 """
 
 from __future__ import annotations
@@ -28,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .memory import require_memory
+from .budget import require_memory
 from .validation import array, boolean, choice, indices, instance, integer, real, text
 
 __all__ = ["Axis", "Grid"]
@@ -41,20 +28,14 @@ _SNAP = 1e-9
 
 @dataclass(frozen=True)
 class Axis:
-    """One discretized parameter.
+    """One discretized parameter: ``name``, bounds ``[low, high]`` in its ``unit`` (rad, m),
+    ``2**qubits`` levels; a ``periodic`` axis wraps at ``high`` (not itself a level).
 
-    Parameters
-    ----------
-    name:
-        Identifier used by cases and plots (e.g. ``"theta1"``, ``"l1"``).
-    low, high:
-        Bounds of the parameter, in its unit (rad for angles, m for lengths).
-    qubits:
-        Number of qubits; the axis has ``2**qubits`` levels.
-    periodic:
-        ``True`` for an angle that wraps at ``high`` (``high`` itself is not a level).
-    unit:
-        Unit label for plots and reports.
+    Examples
+    --------
+    >>> axis = Axis("l", 0.1, 2.0, 9, unit="m")
+    >>> axis.levels, round(axis.resolution, 5), int(axis.index(1.0))
+    (512, 0.00372, 242)
     """
 
     name: str
@@ -109,17 +90,12 @@ class Axis:
         return z if self.periodic else np.minimum(z, self.high)
 
     def value(self, index: np.ndarray | int) -> np.ndarray:
-        """Inverse of :meth:`index`: level ``index`` -> parameter value (any array shape)."""
+        """Level ``index`` (any shape) -> parameter value."""
         k = indices(index, f"Axis {self.name!r}: index", size=self.levels)
         return self._level_values(k)
 
     def index(self, value: np.ndarray | float, *, rounding: str = "floor") -> np.ndarray:
-        """Parameter value -> level index (any array shape, dtype int64).
-
-        ``rounding="floor"`` is the paper's eq. (comp_wise_disc); ``"nearest"`` picks
-        the closest level. Periodic axes wrap the value into ``[low, high)`` first;
-        bounded axes reject values outside ``[low, high]``.
-        """
+        """Value -> level (int64; ``"floor"``: Eq. (2), ``"nearest"``); periodic axes wrap."""
         z = array(value, f"Axis {self.name!r}: value", unit=self.unit)
         choice(rounding, "rounding", ("floor", "nearest"))
         if self.periodic:
@@ -136,10 +112,7 @@ class Axis:
 
 
 class Grid:
-    """Cartesian product of axes: one basis state per configuration.
-
-    ``Grid.decode(k)`` returns an array of shape ``(..., num_axes)`` of parameter
-    values for flat indices ``k`` of shape ``(...)``; ``Grid.encode`` inverts it.
+    """Cartesian product of axes: flat index ``(...)`` <-> values ``(..., num_axes)``.
 
     Examples
     --------
@@ -250,7 +223,7 @@ class Grid:
         return np.stack([a.value(lv[..., i]) for i, a in enumerate(self.axes)], axis=-1)
 
     def encode(self, values: np.ndarray, *, rounding: str = "floor") -> np.ndarray:
-        """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (eq. comp_wise_disc)."""
+        """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (Eq. (2))."""
         z = array(values, "values")
         if z.shape[-1:] != (len(self.axes),):
             raise ValueError(f"values must have shape (..., {len(self.axes)}), got {z.shape}")

@@ -1,57 +1,31 @@
-"""The paper's reported numbers, each once, with the place it is printed.
+"""The paper's reported numbers, each once, with where it prints them.
 
-Every chapter that quotes the paper (Nigatu et al., arXiv:2509.07216) reads the value
-from here, so a number typed into the book exists in exactly one place. Keys are
-short identifiers; :data:`CLAIMS` maps each to a :class:`Claim` holding the value,
-its unit, the section, figure or table of the paper it comes from, and its ``kind``:
-what sort of statement it is, which decides how :mod:`qkinlib.verdict` checks it.
-
-==================  ==============================================================
-``"value"``         a reproducible number: ours must match within a tolerance
-``"count"``         an integer fixed by the set-up (levels, qubits): exact match
-``"upper bound"``   "up to" / "at most" (a range's high end): checked one-sided
-``"wall time"``     seconds on the paper's hardware: not comparable with ours
-``"time ratio"``    a ratio of wall times (the speed-ups): not comparable either
-``"setting"``       a parameter the paper chose (tolerances): used, not checked
-==================  ==============================================================
+:data:`CLAIMS` maps a short key to a :class:`Claim`: value, unit, place in the paper
+(Nigatu et al., arXiv:2509.07216) and ``kind``, which decides how :mod:`qkinlib.verdict`
+checks it: ``"value"`` (match within a tolerance), ``"count"`` (exact), ``"upper bound"``
+(one-sided), ``"wall time"`` and ``"time ratio"`` (the paper's hardware: not comparable),
+``"setting"`` (a parameter the paper chose: used, not checked).
 
 Examples
 --------
 >>> from qkinlib import paper
->>> paper.value("two_dof_speedup")
-93.3
->>> paper.CLAIMS["two_dof_time_s"].where
-'Sec. V-C'
+>>> paper.value("two_dof_speedup"), paper.CLAIMS["two_dof_time_s"].where
+(93.3, 'Sec. V-C')
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Claim", "CLAIMS", "KINDS", "value", "claim"]
+__all__ = ["value", "claim"]
 
 KINDS = ("value", "count", "upper bound", "wall time", "time ratio", "setting")
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One number reported by the paper.
-
-    Attributes
-    ----------
-    key : str
-        Identifier used by the book (``"two_dof_time_s"``).
-    value : float or tuple of float
-        The printed value; a tuple for a printed range (low, high).
-    unit : str
-        Unit of ``value`` (``"s"``, ``"mm"``, ``"deg"``, ``""`` for counts and ratios).
-    where : str
-        Where the paper prints it (section, figure, table or abstract).
-    text : str
-        What the number is, in our words.
-    kind : str
-        What sort of statement it is (see the module docstring); default ``"value"``.
-    """
+    """One number of the paper: ``value`` (a tuple for a printed range) in ``unit``,
+    printed at ``where``; ``text`` says what it is, ``kind`` what sort of statement."""
 
     key: str
     value: float | tuple[float, float]
@@ -65,7 +39,7 @@ class Claim:
             raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
 
     def formatted(self) -> str:
-        """The printed value with its unit (``"0.1-0.5 mm"``, ``"2100 s"``, ``"93.3"``)."""
+        """The printed value with its unit (``"0.1-0.5 mm"``, ``"93.3"``)."""
         v = self.value
         text = f"{v[0]:g}-{v[1]:g}" if isinstance(v, tuple) else f"{v:g}"
         return f"{text} {self.unit}".strip()
@@ -123,22 +97,7 @@ def claim(key: str) -> Claim:
 
 
 def value(key: str):
-    """The paper's value for ``key`` (see :data:`CLAIMS`).
-
-    Parameters
-    ----------
-    key : str
-        A key of :data:`CLAIMS`.
-
-    Returns
-    -------
-    float or tuple of float
-        The printed number, or ``(low, high)`` for a printed range.
-
-    Raises
-    ------
-    ValueError
-        If ``key`` is not a known claim (the message lists the keys).
+    """The paper's value for ``key`` (a float, or ``(low, high)`` for a printed range).
 
     Examples
     --------

@@ -1,23 +1,11 @@
 """Map a function over consecutive index blocks, on any :class:`concurrent.futures.Executor`.
 
-Every chunked sweep over a grid in ``qkinlib`` (marked-set counting for costs
-without a closed form, exhaustive classical search, the surrogate's oracle confusion,
-the split-chain count of a spatial arm) is one call of :func:`map_blocks`: the index
-range ``[0, size)`` is cut into blocks ``[start, stop)`` of ``block_size`` indices,
-``function(start, stop)`` is evaluated on each, and the results come back in block
-order. Where the blocks run is the caller's choice:
-
-* ``executor=None`` -- in this process, one block after the other
-  (:class:`InProcessExecutor`);
-* ``concurrent.futures.ProcessPoolExecutor(max_workers=2)`` -- local cores;
-* ``distributed.Client(address).get_executor()`` -- a Dask cluster, local or remote.
-
-The result does not depend on the executor: each block is computed by the same code
-on the same indices, so counts agree bit for bit (tested against a local Dask
-cluster). For executors outside this process the function is serialized once with
-``cloudpickle`` (closures such as the cost terms of :mod:`qkinlib.cases` travel too)
-and each worker process deserializes it once and keeps it for the later blocks.
-Workers need ``qkinlib`` importable (installed in the same environment).
+Every chunked sweep over a grid is one call of :func:`map_blocks`: ``[0, size)`` is cut
+into blocks ``[start, stop)`` and ``function(start, stop)`` runs on each, results in block
+order. ``executor=None`` runs here; a ``ProcessPoolExecutor`` or
+``distributed.Client(...).get_executor()`` runs elsewhere, with the same results bit for
+bit (the function travels once, by ``cloudpickle``, and each worker keeps it). Progress
+bars come from here only: on with ``with progress():`` or ``QKINLIB_PROGRESS=1``.
 
 Examples
 --------
@@ -28,51 +16,59 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
+import os
 from collections import deque
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ThreadPoolExecutor
-from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Any
 
 import cloudpickle
 from tqdm import tqdm
 
-from .validation import boolean, instance, integer
+from .validation import boolean, function as _callable, instance, integer
 
-__all__ = [
-    "InProcessExecutor",
-    "check_executor",
-    "map_blocks",
-    "imap_blocks",
-    "block_ranges",
-    "local_dask_cluster",
-    "DASK_WORKER_CONFIG",
-]
+__all__ = ["map_blocks", "imap_blocks", "progress", "local_dask_cluster"]
 
-# Blocks submitted ahead of the one being collected; bounds the memory held by results.
-DEFAULT_PENDING = 32
-# Deserialized functions a worker process keeps, most recent first.
+PROGRESS_ENV = "QKINLIB_PROGRESS"
+DEFAULT_PENDING = 32  # blocks in flight: bounds the memory held by results
+# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536, which makes every numpy temporary above
+# 128 KiB an mmap of its own (sweeps 3-7x slower); this keeps glibc's default.
+DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 _WORKER_CACHE_SIZE = 4
 _worker_cache: dict[str, Callable] = {}
-# Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which switches off
-# glibc's dynamic mmap threshold: every numpy temporary above 128 KiB is then mapped
-# and unmapped afresh, and the sweeps run 3-7x slower. This setting keeps glibc's default.
-DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+_progress: ContextVar[bool | None] = ContextVar("qkinlib_progress", default=None)
 
 
-class InProcessExecutor(Executor):
-    """The default executor: runs each submitted call at once, in this process.
+@contextlib.contextmanager
+def progress(on: bool = True) -> Iterator[None]:
+    """Within the block, sweeps of more than one block show a progress bar (or none).
 
     Examples
     --------
-    >>> InProcessExecutor().submit(pow, 2, 10).result()
-    1024
+    >>> with progress(False):
+    ...     map_blocks(lambda a, b: b - a, 4, block_size=2)
+    [2, 2]
     """
+    token = _progress.set(boolean(on, "on"))
+    try:
+        yield
+    finally:
+        _progress.reset(token)
+
+
+def _show_progress() -> bool:
+    on = _progress.get()
+    return os.environ.get(PROGRESS_ENV, "0") not in ("", "0") if on is None else on
+
+
+class InProcessExecutor(Executor):
+    """The default executor: runs each submitted call at once, in this process."""
 
     def submit(self, fn, /, *args, **kwargs) -> Future:
-        """Run ``fn(*args, **kwargs)`` now; a finished :class:`~concurrent.futures.Future`."""
         future: Future = Future()
         try:
             future.set_result(fn(*args, **kwargs))
@@ -82,19 +78,7 @@ class InProcessExecutor(Executor):
 
 
 def check_executor(executor) -> Executor:
-    """``executor``, or an :class:`InProcessExecutor` for ``None``.
-
-    Raises
-    ------
-    TypeError
-        If ``executor`` is not a :class:`concurrent.futures.Executor` (for a Dask
-        cluster pass ``client.get_executor()``, not the client itself).
-
-    Examples
-    --------
-    >>> type(check_executor(None)).__name__
-    'InProcessExecutor'
-    """
+    """``executor``, or an :class:`InProcessExecutor` for ``None``."""
     if executor is None:
         return InProcessExecutor()
     return instance(
@@ -106,32 +90,14 @@ def check_executor(executor) -> Executor:
     )
 
 
-def block_ranges(size: int, block_size: int) -> list[tuple[int, int]]:
-    """The blocks ``(start, stop)`` covering ``[0, size)``, each at most ``block_size`` long.
-
-    Examples
-    --------
-    >>> block_ranges(10, 4)
-    [(0, 4), (4, 8), (8, 10)]
-    """
-    size = integer(size, "size", low=0)
-    block_size = integer(block_size, "block_size", low=1)
-    return [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
-
-
 def _run_serialized(digest: str, payload: bytes, start: int, stop: int) -> Any:
     """Worker side: deserialize the function once per process, then call it on a block."""
     fn = _worker_cache.get(digest)
     if fn is None:
-        fn = cloudpickle.loads(payload)
-        _worker_cache[digest] = fn
+        fn = _worker_cache[digest] = cloudpickle.loads(payload)
         while len(_worker_cache) > _WORKER_CACHE_SIZE:
             _worker_cache.pop(next(iter(_worker_cache)))
     return fn(start, stop)
-
-
-def _runs_here(executor: Executor) -> bool:
-    return isinstance(executor, (InProcessExecutor, ThreadPoolExecutor))
 
 
 def map_blocks(
@@ -140,43 +106,15 @@ def map_blocks(
     *,
     block_size: int,
     executor: Executor | None = None,
-    progress: bool = False,
+    progress: None = None,
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> list:
     """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
 
-    Parameters
-    ----------
-    function : callable
-        ``function(start, stop) -> result`` for one block of indices
-        ``start <= k < stop`` (Python ints). It must be deterministic for results to
-        be reproducible, and picklable by ``cloudpickle`` for executors outside this
-        process.
-    size : int
-        Number of indices (e.g. ``grid.size = 2**N``).
-    block_size : int
-        Indices per block (the last block may be shorter).
-    executor : concurrent.futures.Executor, optional
-        Where blocks run; ``None`` for this process (see the module docstring).
-    progress : bool
-        Show a progress bar (one tick per block).
-    desc : str
-        Label of the progress bar.
-    max_pending : int
-        Blocks submitted ahead of the one being collected (bounds memory).
-
-    Returns
-    -------
-    list
-        One result per block, in block order.
-
-    Raises
-    ------
-    TypeError
-        If ``executor`` is not an Executor or ``function`` is not callable.
-    ValueError
-        If ``size < 0`` or ``block_size < 1``.
+    ``function`` must be deterministic (and picklable for executors elsewhere);
+    ``max_pending`` blocks are in flight at once; ``desc`` labels the progress bar;
+    ``progress`` is ignored (transitional: see :func:`progress`).
 
     Examples
     --------
@@ -191,7 +129,6 @@ def map_blocks(
             size,
             block_size=block_size,
             executor=executor,
-            progress=progress,
             desc=desc,
             max_pending=max_pending,
         )
@@ -204,28 +141,24 @@ def imap_blocks(
     *,
     block_size: int,
     executor: Executor | None = None,
-    progress: bool = False,
+    progress: None = None,
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> Iterator:
-    """:func:`map_blocks` as an iterator: results in block order, as they complete.
-
-    The arguments are checked at the call, before the first block is submitted;
-    at most ``max_pending`` blocks are in flight, so a caller that reduces results
-    as they arrive holds only that many at once.
+    """:func:`map_blocks` as an iterator; the arguments are checked at the call.
 
     Examples
     --------
     >>> list(imap_blocks(lambda a, b: (a, b), 5, block_size=2))
     [(0, 2), (2, 4), (4, 5)]
     """
-    if not callable(function):
-        raise TypeError(f"function must be callable (start, stop) -> result, got {function!r}")
-    blocks = block_ranges(size, block_size)
+    _callable(function, "function", "callable (start, stop) -> result")
+    size = integer(size, "size", low=0)
+    block_size = integer(block_size, "block_size", low=1)
+    blocks = [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
     pool = check_executor(executor)
-    progress = boolean(progress, "progress")
     max_pending = integer(max_pending, "max_pending", low=1)
-    if _runs_here(pool):
+    if isinstance(pool, (InProcessExecutor, ThreadPoolExecutor)):
         submit = lambda start, stop: pool.submit(function, start, stop)  # noqa: E731
     else:
         payload = cloudpickle.dumps(function)
@@ -233,12 +166,9 @@ def imap_blocks(
         submit = lambda start, stop: pool.submit(  # noqa: E731
             _run_serialized, digest, payload, start, stop
         )
-    return _collect(
-        blocks,
-        submit,
-        max_pending,
-        tqdm(total=len(blocks), desc=desc, unit="block", disable=not progress),
-    )
+    shown = _show_progress() and len(blocks) > 1
+    bar = tqdm(total=len(blocks), desc=desc, unit="block", disable=not shown)
+    return _collect(blocks, submit, max_pending, bar)
 
 
 def _collect(blocks, submit, max_pending: int, bar) -> Iterator:
@@ -258,13 +188,9 @@ def _collect(blocks, submit, max_pending: int, bar) -> Iterator:
         bar.close()
 
 
-@contextmanager
+@contextlib.contextmanager
 def local_dask_cluster(workers: int = 2, *, threads_per_worker: int = 1):
-    """A local Dask cluster of worker processes for sweeps; yields its ``Client``.
-
-    Pass ``client.get_executor()`` as ``executor``. Workers are separate processes
-    with ``threads_per_worker`` threads, started with ``DASK_WORKER_CONFIG``;
-    the cluster is shut down on leaving the block.
+    """A local Dask cluster of worker processes; yields its ``Client`` (shut down on exit).
 
     Examples
     --------
