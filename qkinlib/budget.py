@@ -184,8 +184,11 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
 
 
 def available_bytes(proc: str | os.PathLike = "/proc") -> int:
-    """Bytes this process can still allocate: the least of ``MemAvailable``, ``RLIMIT_AS``
-    minus the mapped size, and ``limit - usage`` of every memory cgroup (page cache free)."""
+    """Bytes this process can still allocate (the least of the limits below).
+
+    ``MemAvailable``, ``RLIMIT_AS`` minus the mapped size, and ``limit - usage`` of every
+    memory cgroup up to the root (reclaimable page cache counted as free).
+    """
     proc = Path(proc)
     known = []
     kib = _field(proc / "meminfo", "MemAvailable")

@@ -1,17 +1,9 @@
-"""The paper's case studies as data: grids, targets, tolerances, weights and costs.
+"""The paper's case studies as data, and a factory for any planar arm: each a :class:`Case`.
 
-One source of truth for notebooks, tests and benchmarks. Each factory takes the
-qubits per parameter (the paper uses 9) and returns a :class:`Case`.
-
-Choices the paper leaves open, made here once:
-
-* **Tolerance.** The paper sets the admissible position error to 1-5 mm. Every case
-  uses ``tolerance = 5 mm`` by default and marks ``cost <= epsilon`` with
-  ``epsilon = tolerance**2`` (cost in m^2, the squared error of Eq. (7)).
-* **Targets and geometry.** The paper gives none; the values below are stated in each
-  factory's docstring and are reachable by construction.
-* **Bounds.** Joint angles are periodic on ``[0, 2*pi)``; link lengths lie in
-  ``[0.1, 2.0]`` m, the range the paper quotes for its 0.0037 m bins.
+Choices the paper leaves open, made here once: the tolerance is 5 mm (the paper allows
+1-5 mm) and a configuration is marked when ``cost <= tolerance**2`` (m^2, Eq. (7));
+targets and geometry are stated in each factory and reachable by construction; joint
+angles are periodic on ``[0, 2 pi)``, link lengths lie in ``[0.1, 2.0]`` m.
 """
 
 from __future__ import annotations
@@ -21,20 +13,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import cost as observables
-from .cost import Cost, PositionTerm, Term
+from .cost import Cost, OrientationTerm, PositionTerm, Term
 from .encoding import Axis, Grid
-from .kinematics import gravity_torques, manipulability, planar_jacobian
+from .kinematics import _fk, _gravity_torques, _jacobian, _manipulability
 from .problem import CONTACT_ROUNDING, Case, PlanarArm, Verification, arm_clearance  # noqa: F401
 from .validation import array, integer, real
 
-# PlanarArm, Case, Verification and CONTACT_ROUNDING are importable from here too; they
-# are defined (and documented) in qkinlib.problem.
-__all__ = [
-    "one_dof",
-    "two_dof",
-    "dual_arm",
-    "planar_chain",
-]
+__all__ = ["one_dof", "two_dof", "dual_arm", "planar_chain", "planar_arm"]
 
 TWO_PI = 2.0 * np.pi
 LENGTH_BOUNDS = (0.1, 2.0)  # m
@@ -50,66 +35,71 @@ def _length_axis(name: str, qubits: int) -> Axis:
     return Axis(name, *LENGTH_BOUNDS, qubits, unit="m")
 
 
-def _check_tolerance(tolerance: float) -> float:
+def _tolerance(tolerance: float) -> float:
     return real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
 
 
-def _check_target(target, name: str = "target") -> np.ndarray:
+def _target(target, name: str = "target") -> np.ndarray:
     # |t| <= 1e100 m: a squared position error of such a target still fits a float
     return array(target, name, shape=(2,), low=-1e100, high=1e100, unit="m")
 
 
-def _check_qubits(qubits) -> int:
+def _qubits(qubits) -> int:
     return integer(qubits, "qubits", low=1, high=30)
 
 
-def _position_term(case_arms: Sequence[PlanarArm], grid: Grid, targets: np.ndarray) -> Term:
+def _position_term(arms: Sequence[PlanarArm], grid: Grid, targets: np.ndarray) -> Term:
     def position(values):
-        p = np.stack([arm.end_effector(grid, values) for arm in case_arms], axis=-2)
-        return np.sum(observables.position_error(p, targets), axis=-1)
+        p = np.stack([_fk(*arm._joint_values(grid, values), arm.base) for arm in arms], axis=-2)
+        return np.sum(np.sum((p - targets) ** 2, axis=-1), axis=-1)
 
     return PositionTerm("position", 1.0, position, targets=targets)
 
 
-def one_dof(
-    qubits: int = 9,
-    *,
-    target=ONE_DOF_TARGET,
-    tolerance: float = DEFAULT_TOLERANCE,
-) -> Case:
-    """1-DoF arm (Section IV.A): ``l1`` and ``theta1`` with ``p = l1 (cos, sin)`` at the target.
+def _planar_terms(arm: PlanarArm, grid: Grid, heading: float, masses, weights) -> tuple:
+    """Orientation (tip heading against ``heading``, rad^2), manipulability and energy."""
 
-    Grid ``[l1, theta1]``, ``qubits`` each; the default target lies on the unit
-    circle at pi/3 rad (solution ``l1 = 1 m``). At 9 qubits its nearest grid point
-    is 4.1 mm away; the worst case over the unit circle (the covering radius) is
-    6.1 mm, so a 5 mm tolerance does not guarantee a solution for every target.
+    def orientation(values):
+        q, _ = arm._joint_values(grid, values)
+        d = np.angle(np.exp(1j * (np.sum(q, axis=-1) - heading)))  # planar d_R
+        return d**2
+
+    def dexterity(values):
+        return 0.0 - _manipulability(_jacobian(*arm._joint_values(grid, values)))
+
+    def energy(values):
+        q, l = arm._joint_values(grid, values)
+        return observables.energy_cost(_gravity_torques(q, l, np.broadcast_to(masses, q.shape)))
+
+    w_o, w_m, w_e = weights
+    return (
+        OrientationTerm("orientation", w_o, orientation),
+        Term("manipulability", w_m, dexterity),
+        Term("energy", w_e, energy),
+    )
+
+
+def one_dof(
+    qubits: int = 9, *, target=ONE_DOF_TARGET, tolerance: float = DEFAULT_TOLERANCE
+) -> Case:
+    """1-DoF arm (Section IV.A): length ``l1`` and angle ``theta1``, ``p = l1 (cos, sin)``.
+
+    Grid ``[l1, theta1]``, ``qubits`` each; the default target lies on the unit circle at
+    pi/3 rad. At 9 qubits its nearest grid point is 4.1 mm away; the covering radius over
+    the unit circle is 6.1 mm, so 5 mm does not guarantee a solution for every target.
 
     Examples
     --------
     >>> case = one_dof(2)
-    >>> case.grid
-    Grid(l1:2q, theta1:2q; 4 qubits)
-    >>> case.targets.round(3), case.tolerance
-    (array([[0.5  , 0.866]]), 0.005)
-    >>> one_dof().num_qubits  # the paper's 9 qubits per parameter
-    18
+    >>> case.grid, case.targets.round(3), case.tolerance
+    (Grid(l1:2q, theta1:2q; 4 qubits), array([[0.5  , 0.866]]), 0.005)
     """
-    qubits = _check_qubits(qubits)
-    t = _check_target(target)
-    tolerance = _check_tolerance(tolerance)
+    qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
     grid = Grid([_length_axis("l1", qubits), _angle_axis("theta1", qubits)])
     arms = (PlanarArm(("theta1",), ("l1",)),)
-    targets = t[None, :]
-    cost = Cost(grid, (_position_term(arms, grid, targets),))
-    return Case(
-        "one_dof",
-        grid,
-        arms,
-        targets,
-        tolerance,
-        cost,
-        "1-DoF arm: link length and joint angle reaching a point on the unit circle",
-    )
+    cost = Cost(grid, (_position_term(arms, grid, t[None, :]),))
+    description = "1-DoF arm: link length and joint angle reaching a point on the unit circle"
+    return Case("one_dof", grid, arms, t[None, :], tolerance, cost, description)
 
 
 def two_dof(
@@ -119,14 +109,12 @@ def two_dof(
     tolerance: float = DEFAULT_TOLERANCE,
     masses: tuple[float, float] = (1.0, 1.0),
 ) -> Case:
-    """Planar 2R arm (Section IV.B): link lengths and joint angles reaching a target.
+    """Planar 2R arm (Section IV.B): link lengths and joint angles reaching ``target`` (m).
 
-    Grid ``[theta1, theta2, l1, l2]`` (the paper's ``z = [q, l]``), ``qubits`` each:
-    ``4 * qubits`` qubits, 36 at the paper's 9. Default target ``(1.2, 0.8)`` m.
-    Besides the position term (weight 1), the other planar Table I observables are
-    attached with weight 0 so notebooks can weight them in: orientation of the tip
-    against the target direction, manipulability, gravity-torque energy with point
-    masses ``masses`` (kg) at the link midpoints.
+    Grid ``[theta1, theta2, l1, l2]`` (the paper's ``z = [q, l]``), ``qubits`` each. Besides
+    the position term, the planar Table I terms come with weight 0 for notebooks to weight
+    in: tip heading against the target direction, manipulability, and gravity-torque
+    energy of point masses ``masses`` (kg) at the link midpoints.
 
     Examples
     --------
@@ -136,51 +124,17 @@ def two_dof(
     >>> [(t.name, t.weight) for t in case.cost.terms]
     [('position', 1.0), ('orientation', 0.0), ('manipulability', 0.0), ('energy', 0.0)]
     """
-    qubits = _check_qubits(qubits)
-    t = _check_target(target)
-    tolerance = _check_tolerance(tolerance)
+    qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
     masses = array(masses, "masses", shape=(2,), low=0.0, unit="kg")
+    names = ("theta1", "theta2", "l1", "l2")
     grid = Grid(
-        [
-            _angle_axis("theta1", qubits),
-            _angle_axis("theta2", qubits),
-            _length_axis("l1", qubits),
-            _length_axis("l2", qubits),
-        ]
+        [_angle_axis(n, qubits) for n in names[:2]] + [_length_axis(n, qubits) for n in names[2:]]
     )
-    arm = PlanarArm(("theta1", "theta2"), ("l1", "l2"))
-    targets = t[None, :]
-
-    def orientation(values):
-        q, _ = arm.joint_values(grid, values)
-        heading = np.sum(q, axis=-1)
-        d = np.angle(np.exp(1j * (heading - np.arctan2(t[1], t[0]))))  # planar d_R
-        return d**2
-
-    def dexterity(values):
-        return observables.manipulability_cost(
-            manipulability(planar_jacobian(*arm.joint_values(grid, values)))
-        )
-
-    def energy(values):
-        q, l = arm.joint_values(grid, values)
-        return observables.energy_cost(gravity_torques(q, l, masses))
-
-    terms = (
-        _position_term((arm,), grid, targets),
-        Term("orientation", 0.0, orientation),
-        Term("manipulability", 0.0, dexterity),
-        Term("energy", 0.0, energy),
-    )
-    return Case(
-        "two_dof",
-        grid,
-        (arm,),
-        targets,
-        tolerance,
-        Cost(grid, terms),
-        "planar 2R arm: link lengths and joint angles reaching a target",
-    )
+    arm = PlanarArm(names[:2], names[2:])
+    extra = _planar_terms(arm, grid, np.arctan2(t[1], t[0]), masses, (0.0, 0.0, 0.0))
+    cost = Cost(grid, (_position_term((arm,), grid, t[None, :]), *extra))
+    description = "planar 2R arm: link lengths and joint angles reaching a target"
+    return Case("two_dof", grid, (arm,), t[None, :], tolerance, cost, description)
 
 
 def dual_arm(
@@ -195,11 +149,10 @@ def dual_arm(
 ) -> Case:
     """Dual-arm grasp (Section IV.C): two 2R arms touch a circle at antipodal points.
 
-    Bases at ``(-base_separation/2, 0)`` and ``(+base_separation/2, 0)`` m, links of
-    ``lengths`` m on both arms, a circle of ``object_radius`` m at ``object_centre``.
-    The ideal contacts are the circle's leftmost and rightmost points. Grid
-    ``[theta11, theta12, theta21, theta22]``, ``qubits`` each (36 at the paper's 9).
-    A collision term ``d_min^-2`` between the arms is attached with weight 0.
+    Bases at ``(-+base_separation/2, 0)`` m, links of ``lengths`` m, a circle of
+    ``object_radius`` m at ``object_centre``; the ideal contacts are its leftmost and
+    rightmost points. Grid ``[theta11, theta12, theta21, theta22]``; a collision term
+    ``d_min^-2`` between the arms comes with weight 0.
 
     Examples
     --------
@@ -210,9 +163,9 @@ def dual_arm(
     array([[-0.15,  0.5 ],
            [ 0.15,  0.5 ]])
     """
-    qubits = _check_qubits(qubits)
+    qubits = _qubits(qubits)
     lengths = tuple(float(x) for x in array(lengths, "lengths", shape=(2,), low=0.0, low_open=True))
-    c = _check_target(object_centre, "object_centre")
+    c = _target(object_centre, "object_centre")
     object_radius = real(object_radius, "object_radius", low=0.0, low_open=True, unit="m")
     base_separation = real(base_separation, "base_separation", low=0.0, low_open=True, unit="m")
     if base_separation <= 2 * object_radius:
@@ -220,18 +173,16 @@ def dual_arm(
             f"base_separation must exceed the object's diameter {2 * object_radius} m, "
             f"got {base_separation} m"
         )
-    tolerance = _check_tolerance(tolerance)
-    friction = real(friction, "friction", low=0.0)
+    tolerance, friction = _tolerance(tolerance), real(friction, "friction", low=0.0)
     grid = Grid([_angle_axis(n, qubits) for n in ("theta11", "theta12", "theta21", "theta22")])
     h = base_separation / 2
     arms = (
-        PlanarArm(("theta11", "theta12"), tuple(lengths), (-h, 0.0)),
-        PlanarArm(("theta21", "theta22"), tuple(lengths), (h, 0.0)),
+        PlanarArm(("theta11", "theta12"), lengths, (-h, 0.0)),
+        PlanarArm(("theta21", "theta22"), lengths, (h, 0.0)),
     )
     targets = np.array([c - [object_radius, 0.0], c + [object_radius, 0.0]])
     for arm, contact in zip(arms, targets):
-        reach = np.hypot(*(contact - arm.base))
-        if not abs(lengths[0] - lengths[1]) <= reach <= sum(lengths):
+        if not abs(lengths[0] - lengths[1]) <= np.hypot(*(contact - arm.base)) <= sum(lengths):
             raise ValueError(
                 f"contact point {contact} is outside the reach of the arm at {arm.base}"
             )
@@ -253,52 +204,93 @@ def dual_arm(
     )
 
 
-def planar_chain(
-    links: int,
-    qubits: int = 4,
+def planar_arm(
+    lengths: Sequence[float] = (0.5, 0.4, 0.3),
+    qubits: int = 6,
+    target=(0.6, 0.4),
+    tolerance: float = 0.01,
     *,
-    target=None,
-    tolerance: float | None = None,
+    base=(0.0, 0.0),
+    orientation: float = 0.0,
+    heading: float | None = None,
+    manipulability: float = 0.0,
+    energy: float = 0.0,
+    masses: float | Sequence[float] = 1.0,
+    name: str = "planar_arm",
 ) -> Case:
-    """A planar chain of ``links`` revolute joints with fixed lengths ``1/links`` m.
+    """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, ``qubits`` each.
 
-    For scaling studies: only joint angles are searched (``links * qubits`` qubits).
-    Default target: the tip of the configuration with every joint at 1 rad / links
-    snapped to the grid, so at least one grid point is exact; default tolerance: the
-    tip displacement of a quarter angular step at full reach (m).
+    The cost is the squared distance of the tip to ``target`` (m, a :class:`PositionTerm`);
+    Table I terms join with the weights given: ``orientation`` (tip heading against
+    ``heading`` rad, default the target's direction from the base), ``manipulability``,
+    ``energy`` (gravity torques of point ``masses`` kg at the link midpoints). ``tolerance``
+    (m) must be below the reach ``sum(lengths)``, and the target within it.
+
+    Examples
+    --------
+    >>> case = planar_arm(lengths=(0.5, 0.4, 0.3), qubits=6, target=(0.6, 0.4), tolerance=0.01)
+    >>> case.grid, case.reach, type(case.cost.terms[0]).__name__
+    (Grid(theta1:6q, theta2:6q, theta3:6q; 18 qubits), 1.2, 'PositionTerm')
+    >>> planar_arm(tolerance=5.0)  # 5 mm typed as 5 m  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    ValueError: tolerance must be below the arm's reach of 1.2 m, got 5 m ...
+    """
+    lengths = array(lengths, "lengths", ndim=1, min_size=1, low=0.0, low_open=True, unit="m")
+    qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
+    b = array(base, "base", shape=(2,), unit="m")
+    weights = tuple(
+        real(w, n)
+        for w, n in (
+            (orientation, "orientation"),
+            (manipulability, "manipulability"),
+            (energy, "energy"),
+        )
+    )
+    masses = np.broadcast_to(array(masses, "masses", low=0.0, unit="kg"), lengths.shape)
+    heading = (
+        np.arctan2(*(t - b)[::-1]) if heading is None else real(heading, "heading", unit="rad")
+    )
+    distance = float(np.hypot(*(t - b)))
+    if distance > lengths.sum():
+        raise ValueError(
+            f"target is {distance:g} m from the base, beyond the arm's reach of {lengths.sum():g} m"
+        )
+    grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(lengths.size)])
+    arm = PlanarArm(tuple(grid.names), tuple(float(x) for x in lengths), (float(b[0]), float(b[1])))
+    extra = _planar_terms(arm, grid, heading, masses, weights)
+    terms = (_position_term((arm,), grid, t[None, :]),) + tuple(x for x in extra if x.weight)
+    description = f"planar {lengths.size}-link arm of lengths {lengths.tolist()} m"
+    return Case(name, grid, (arm,), t[None, :], tolerance, Cost(grid, terms), description)
+
+
+def planar_chain(
+    links: int, qubits: int = 4, *, target=None, tolerance: float | None = None
+) -> Case:
+    """A planar chain of ``links`` joints with lengths ``1/links`` m, for scaling studies.
+
+    Default target: the tip with every joint at ``1/links`` rad snapped to the grid (an
+    exact grid point); default tolerance: a quarter angular step (m at unit reach).
 
     Examples
     --------
     >>> case = planar_chain(3)
-    >>> case.name, case.num_qubits
-    ('planar_chain_3', 12)
-    >>> bool(np.hypot(*case.targets[0]) <= 1.0)  # inside the unit reach
-    True
+    >>> case.name, case.num_qubits, bool(np.hypot(*case.targets[0]) <= 1.0)
+    ('planar_chain_3', 12, True)
     """
-    links = integer(links, "links", low=1, high=62)
-    qubits = _check_qubits(qubits)
+    links, qubits = integer(links, "links", low=1, high=62), _qubits(qubits)
     if tolerance is not None:
-        tolerance = _check_tolerance(tolerance)
+        tolerance = _tolerance(tolerance)
     if target is not None:
-        target = _check_target(target)
+        target = _target(target)
     grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(links)])
-    lengths = tuple([1.0 / links] * links)
-    arm = PlanarArm(tuple(grid.names), lengths)
+    arm = PlanarArm(tuple(grid.names), tuple([1.0 / links] * links))
+    step = grid.axes[0].resolution
     if target is None:
-        step = grid.axes[0].resolution
         q0 = np.full((1, links), np.round((1.0 / links) / step) * step)
         target = arm.end_effector(grid, q0)[0]
-    if tolerance is None:
-        tolerance = 0.25 * grid.axes[0].resolution
-    t = _check_target(target)
-    targets = t[None, :]
-    cost = Cost(grid, (_position_term((arm,), grid, targets),))
-    return Case(
-        f"planar_chain_{links}",
-        grid,
-        (arm,),
-        targets,
-        tolerance,
-        cost,
-        f"planar {links}-link chain with fixed unit reach",
-    )
+    tolerance = 0.25 * step if tolerance is None else tolerance
+    t = _target(target)
+    cost = Cost(grid, (_position_term((arm,), grid, t[None, :]),))
+    description = f"planar {links}-link chain with fixed unit reach"
+    return Case(f"planar_chain_{links}", grid, (arm,), t[None, :], tolerance, cost, description)

@@ -1,15 +1,10 @@
-"""The diagonal cost Hamiltonian: Table I observables evaluated over a grid.
+r"""The diagonal cost Hamiltonian: Table I observables evaluated over a grid.
 
-Every observable of Table I is diagonal in the computational basis,
-``H = sum_k c_k |k><k|``, so the Hamiltonian *is* the vector ``c`` of length
-``2**N``. This module computes that vector from configurations:
-
-* the observables as plain functions of kinematic quantities (position error,
-  orientation error, manipulability, energy, collision), each a vector over a batch;
-* :class:`Cost`, a weighted sum of named terms over a :class:`~qkinlib.encoding.Grid`,
-  evaluated on decoded configurations, on flat indices, over the whole grid
-  (:meth:`Cost.diagonal`, refused beyond memory) or block by block
-  (:meth:`Cost.chunks`, so a 2**36-point grid is never held at once).
+Every observable of Table I is diagonal, ``H = sum_k c_k |k><k|``, so the Hamiltonian is
+the vector ``c`` of length ``2**N``: :class:`Cost` is a weighted sum of :class:`Term`\ s
+over a :class:`~qkinlib.encoding.Grid`, evaluated on configurations, on flat indices, in
+full (:meth:`Cost.diagonal`) or block by block (:meth:`Cost.chunks`). A term declares its
+structure by its type (:class:`PositionTerm`, :class:`OrientationTerm`), never its name.
 """
 
 from __future__ import annotations
@@ -18,19 +13,15 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
-from tqdm import tqdm
 
+from .budget import require_memory
 from .encoding import Grid
 from .kinematics import so3_geodesic
-from .memory import require_memory
-from .validation import array, boolean, finite_result, function, instance, integer, real, text
+from .validation import array, finite_result, function, instance, real, text
 
 __all__ = [
     "position_error",
-    "orientation_error",
     "manipulability_cost",
-    "energy_cost",
-    "collision_cost",
     "Term",
     "PositionTerm",
     "OrientationTerm",
@@ -60,15 +51,7 @@ def position_error(positions, target) -> np.ndarray:
 
 
 def orientation_error(rotations, target_rotation) -> np.ndarray:
-    """``d_R(R_k, R_target)^2`` (rad^2) for rotations ``(..., 3, 3)``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from qkinlib.kinematics import rot_z
-    >>> orientation_error(rot_z([0.0, 0.5]), np.eye(3)).round(4)
-    array([0.  , 0.25])
-    """
+    """``d_R(R_k, R_target)^2`` (rad^2) for rotations ``(..., 3, 3)``."""
     return (
         so3_geodesic(_named(rotations, "rotations"), _named(target_rotation, "target_rotation"))
         ** 2
@@ -94,13 +77,7 @@ def manipulability_cost(manipulability) -> np.ndarray:
 
 
 def energy_cost(torques) -> np.ndarray:
-    """``||tau_k||^2`` ((N m)^2) for torques ``(..., n)``.
-
-    Examples
-    --------
-    >>> energy_cost([[3.0, 4.0], [1.0, 0.0]])
-    array([25.,  1.])
-    """
+    """``||tau_k||^2`` ((N m)^2) for torques ``(..., n)``."""
     t = array(torques, "torques", unit="N m")
     if t.ndim < 1:
         raise ValueError(f"torques must have shape (..., n), got a scalar {t}")
@@ -108,15 +85,7 @@ def energy_cost(torques) -> np.ndarray:
 
 
 def collision_cost(min_distance, *, floor: float = 1e-6) -> np.ndarray:
-    """``d_min^-2`` (m^-2); distances below ``floor`` (contact) count as ``floor``.
-
-    Examples
-    --------
-    Contact (distance 0) is clipped at ``floor`` instead of dividing by zero:
-
-    >>> collision_cost([0.5, 0.0], floor=1e-3).tolist()
-    [4.0, 1000000.0]
-    """
+    """``d_min^-2`` (m^-2); distances below ``floor`` (m, contact) count as ``floor``."""
     floor = real(floor, "floor", low=0.0, low_open=True, unit="m")
     d = np.maximum(array(min_distance, "min_distance", unit="m"), floor)
     return d**-2
@@ -147,16 +116,13 @@ class Term:
 
 @dataclass(frozen=True)
 class PositionTerm(Term):
-    """A squared end-effector distance to ``targets`` (m^2), declared as such by its type.
+    """A squared end-effector distance to ``targets`` (m, ``(n_arms, d)``), in m^2.
 
-    Code that exploits the structure of a position cost (closed-form marked-set counts,
-    compiled oracles) recognises it by this type and reads the targets from the term
-    itself, never from the term's name; a plain :class:`Term` named ``"position"`` is
-    an ordinary user function.
+    Code that exploits a position cost (closed-form counts, compiled oracles) recognises
+    it by this type and reads the targets from the term.
 
     Examples
     --------
-    >>> import numpy as np
     >>> t = PositionTerm("position", 1.0, lambda v: v[..., 0] ** 2, targets=np.zeros((1, 2)))
     >>> t.targets.shape
     (1, 2)
@@ -182,11 +148,17 @@ class OrientationTerm(Term):
 
 @dataclass(frozen=True)
 class Cost:
-    """Weighted sum of terms over a grid: the diagonal of ``H_cost``.
+    """Weighted sum of terms over a grid: the diagonal of ``H_cost`` (float64).
 
-    ``Cost(grid, terms)(values)`` evaluates configurations of shape
-    ``(n, num_axes)``; :meth:`at` evaluates flat indices; :meth:`diagonal` returns the
-    full vector of length ``grid.size`` (float64); :meth:`chunks` streams it.
+    ``cost(values)`` for configurations ``(..., num_axes)`` (NaN, infinite or complex
+    terms are a ``ValueError`` naming the term), :meth:`at` for flat indices.
+
+    Examples
+    --------
+    >>> from qkinlib.encoding import Axis, Grid
+    >>> grid = Grid([Axis("x", 0.0, 1.0, 2)])
+    >>> Cost(grid, (Term("square", 1.0, lambda v: v[..., 0] ** 2),)).diagonal().round(3)
+    array([0.   , 0.111, 0.444, 1.   ])
     """
 
     grid: Grid
@@ -211,11 +183,7 @@ class Cost:
         return z
 
     def __call__(self, values) -> np.ndarray:
-        """Weighted cost of configurations ``values (..., num_axes)``, shape ``(...)``.
-
-        A term that returns NaN, an infinity or complex numbers is a ``ValueError``
-        naming the term (it would otherwise read as "not marked").
-        """
+        """Weighted cost of configurations ``values (..., num_axes)``, shape ``(...)``."""
         z = self._values(values)
         total = np.zeros(z.shape[:-1])
         for t in self.terms:
@@ -232,19 +200,11 @@ class Cost:
         """Cost of flat grid indices (any shape)."""
         return self(self.grid.decode(index))
 
-    def chunks(
-        self, chunk_size: int = 1 << 22, *, progress: bool = False
-    ) -> Iterator[tuple[int, np.ndarray]]:
+    def chunks(self, chunk_size: int = 1 << 22) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(start, costs)`` blocks covering the grid in index order."""
-        chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 30)
-        blocks = self.grid.chunks(chunk_size)
-        if boolean(progress, "progress"):
-            blocks = tqdm(
-                blocks, total=-(-self.grid.size // chunk_size), desc="cost sweep", unit="chunk"
-            )
         return (
             (block.start, self.at(np.arange(block.start, block.stop, dtype=np.int64)))
-            for block in blocks
+            for block in self.grid.chunks(chunk_size)
         )
 
     def diagonal(self) -> np.ndarray:

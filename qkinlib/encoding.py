@@ -28,8 +28,9 @@ _SNAP = 1e-9
 
 @dataclass(frozen=True)
 class Axis:
-    """One discretized parameter: ``name``, bounds ``[low, high]`` in its ``unit`` (rad, m),
-    ``2**qubits`` levels; a ``periodic`` axis wraps at ``high`` (not itself a level).
+    """One discretized parameter on ``qubits`` qubits (``2**qubits`` levels).
+
+    Bounds ``[low, high]`` in its ``unit`` (rad, m); a ``periodic`` axis wraps at ``high``.
 
     Examples
     --------

@@ -24,8 +24,11 @@ KINDS = ("value", "count", "upper bound", "wall time", "time ratio", "setting")
 
 @dataclass(frozen=True)
 class Claim:
-    """One number of the paper: ``value`` (a tuple for a printed range) in ``unit``,
-    printed at ``where``; ``text`` says what it is, ``kind`` what sort of statement."""
+    """One number of the paper, printed at ``where``.
+
+    ``value`` (a tuple for a printed range) in ``unit``; ``text`` says what it is,
+    ``kind`` what sort of statement (see the module).
+    """
 
     key: str
     value: float | tuple[float, float]

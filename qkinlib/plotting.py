@@ -1,70 +1,42 @@
-"""Shared figure helpers for the notebooks: one style, labelled axes with units.
+"""The book's figures: one style, images legible at the page width, and the paper's panels.
 
-* :func:`apply_style` -- the book's settings (:data:`STYLE`), figures inline in a kernel
-  whatever ``MPLBACKEND`` says; :func:`figure_image` and :func:`smallest_text_px` (from
-  ``qkinlib.figures``) -- a finished figure as an SVG or PNG image to glue into the
-  book, with a warning when its text would show below 9 px at the page width.
-* :class:`Trajectory` -- an optimizer's incumbent over its iterations, from threshold
-  descent or from a classical method's :class:`~qkinlib.classical.History`;
-  :func:`plot_convergence` and :func:`plot_trajectories` -- cost, and parameter values,
-  against optimization iteration (the paper's Fig. 4, 5a, 5b, 5d and 6 panels, drawn
-  as it draws them: continuous lines without markers).
-* The configuration torus of two joint angles (the paper's Fig. 2, from
-  ``qkinlib.torus``): :func:`slice_indices`, :func:`plot_torus_map`,
-  :func:`torus_xyz`, :func:`torus_view`, :func:`plot_torus_surface`,
-  :func:`plot_torus_points`.
-* The dual-arm grasp (the paper's Fig. 5c, from ``qkinlib.grasp``): :func:`plot_grasp`,
-  :func:`friction_cone_edges`.
+:func:`apply_style` and :func:`figure_image` (a finished figure as SVG or PNG to glue);
+convergence and trajectory panels against optimization iteration (Fig. 4-6, from a
+:class:`Trajectory`); the configuration torus of two joint angles (Fig. 2); the dual-arm
+grasp (Fig. 5c).
 """
 
 from __future__ import annotations
 
+import io
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from .figures import (
-    MIN_TEXT_PX,
-    PAGE_WIDTH_PX,
-    PNG_DPI,
-    SVG_HASH_SALT,
-    figure_image,
-    smallest_text_px,
-)
-from .grasp import friction_cone_edges, plot_grasp
-from .torus import (
-    plot_torus_map,
-    plot_torus_points,
-    plot_torus_surface,
-    slice_indices,
-    torus_view,
-    torus_xyz,
-)
-from .validation import frozen
+from .problem import CONTACT_ROUNDING
+from .validation import boolean, choice, frozen, instance, integer, real
 
 __all__ = [
-    "STYLE",
     "apply_style",
     "figure_image",
-    "smallest_text_px",
-    "PAGE_WIDTH_PX",
-    "MIN_TEXT_PX",
     "Trajectory",
     "plot_convergence",
     "plot_trajectories",
     "slice_indices",
     "plot_torus_map",
-    "torus_xyz",
     "torus_view",
     "plot_torus_surface",
     "plot_torus_points",
     "plot_grasp",
-    "friction_cone_edges",
 ]
 
-#: The book's matplotlib settings. Text is at least 10 pt, so that a figure up to 9 in
-#: wide, shown at the page width (660 px), keeps it above 9 px.
+SVG_HASH_SALT = "qkinlib"  # stable element ids: a rebuilt SVG differs only if the figure does
+PNG_DPI = 150
+PAGE_WIDTH_PX = 660  # CSS px of a full-width figure in a 1280 px window
+MIN_TEXT_PX = 9.0  # the smallest text (CSS px) a figure may show at the page width
+#: The book's matplotlib settings: text of at least 10 pt, legible up to 9 in wide.
 STYLE = {
     "figure.dpi": 110,
     "savefig.dpi": PNG_DPI,
@@ -78,21 +50,15 @@ STYLE = {
     "axes.grid": True,
     "grid.alpha": 0.3,
     "lines.linewidth": 1.5,
-    "svg.hashsalt": SVG_HASH_SALT,  # stable ids: a rebuilt SVG differs only if the figure does
+    "svg.hashsalt": SVG_HASH_SALT,
 }
-
 ITERATION_LABEL = "optimization iteration"
+TORUS_RADII = (2.0, 0.8)  # drawing radii of the torus (no unit)
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 
 
 def apply_style() -> None:
-    """Set :data:`STYLE` in ``matplotlib.rcParams``; in a Jupyter kernel, figures inline.
-
-    Call once, in a notebook's parameters cell. In a kernel whose backend is a
-    non-interactive one (``MPLBACKEND=Agg``, as pytest sets it), the inline backend is
-    switched on, so that a figure passed to ``glue`` or displayed becomes an image and
-    not the text ``<Figure size ... with 1 Axes>``. Outside a kernel only the style is
-    set.
+    """Set :data:`STYLE`; in a Jupyter kernel on a non-interactive backend, figures inline.
 
     Examples
     --------
@@ -103,36 +69,81 @@ def apply_style() -> None:
     """
     import matplotlib
     import matplotlib.pyplot as plt
+    from IPython import get_ipython
 
-    try:
-        from IPython import get_ipython
-    except ImportError:  # pragma: no cover - IPython ships with every Jupyter install
-        get_ipython = None
-    shell = get_ipython() if get_ipython is not None else None
+    shell = get_ipython()
     if getattr(shell, "kernel", None) is not None:
         if matplotlib.get_backend().lower() in _NON_INTERACTIVE:
             shell.enable_matplotlib("inline")
     plt.rcParams.update(STYLE)
 
 
+def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
+    """Size (CSS px) of the smallest visible text of ``fig`` shown ``page_width_px`` wide.
+
+    The figure is cropped to its content and scaled down (never up) to the page width
+    (1 in = 96 px, 1 pt = 4/3 px); ``inf`` without text.
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.text import Text
+
+    fig = instance(fig, "fig", Figure, "a matplotlib Figure")
+    fig.draw_without_rendering()
+    width_px = fig.get_tightbbox().width * 96.0
+    scale = min(1.0, real(page_width_px, "page_width_px", low=1.0) / width_px)
+    sizes = [
+        t.get_fontsize()
+        for t in fig.findobj(Text)
+        if t.get_visible() and t.get_text().strip() and t.get_figure() is not None
+    ]
+    return min(sizes) * 4.0 / 3.0 * scale if sizes else float("inf")
+
+
+def figure_image(fig, *, format: str = "svg", close: bool = True):
+    """The finished ``fig`` as an image to glue, the same on any backend, cropped.
+
+    ``format="png"`` (150 dpi) suits dense 3-D surfaces; ``close`` closes the figure.
+    Warns when text would show below 9 px at the page width (:func:`smallest_text_px`).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(figsize=(3, 2))
+    >>> _ = ax.plot([0, 1], [0, 1])
+    >>> figure_image(fig).data.startswith("<svg")
+    True
+    """
+    import matplotlib.pyplot as plt
+    from IPython.display import SVG, Image
+    from matplotlib.figure import Figure
+
+    fig = instance(fig, "fig", Figure, "a matplotlib Figure")
+    format = choice(format, "format", ("svg", "png"))
+    close = boolean(close, "close")
+    smallest = smallest_text_px(fig)
+    if smallest < MIN_TEXT_PX:
+        warnings.warn(
+            f"figure text would show at {smallest:.1f} px at the page width "
+            f"({PAGE_WIDTH_PX} px), below {MIN_TEXT_PX:g} px: use a narrower figure or "
+            "larger fonts",
+            stacklevel=2,
+        )
+    buffer = io.BytesIO()
+    metadata = {"Date": None} if format == "svg" else {"Software": None}
+    with plt.rc_context({"svg.hashsalt": SVG_HASH_SALT}):
+        fig.savefig(buffer, format=format, bbox_inches="tight", metadata=metadata, dpi=PNG_DPI)
+    if close:
+        plt.close(fig)
+    return SVG(buffer.getvalue()) if format == "svg" else Image(buffer.getvalue(), format="png")
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """The incumbent of an optimizer after each of its ``R`` iterations.
 
-    Attributes
-    ----------
-    iterations : numpy.ndarray
-        Shape ``(R,)``, int: 1..R.
-    cost : numpy.ndarray
-        Shape ``(R,)``: the best cost after each iteration (cost units; m^2 for the
-        cases).
-    values : numpy.ndarray
-        Shape ``(R, d)``: the incumbent, in the grid's axis order and units (rad, m).
-    names : tuple of str
-        The grid's axis names, ``d`` of them.
-    queries : numpy.ndarray
-        Shape ``(R,)``, int: cumulative oracle queries (threshold descent) or
-        cumulative cost evaluations (a classical method).
+    ``iterations`` (1..R), ``cost`` (the best cost so far, m^2 for the cases), ``values``
+    ``(R, d)`` (the incumbent in grid axis order and units), ``names`` (the axes),
+    ``queries`` (cumulative oracle queries or cost evaluations).
 
     Examples
     --------
@@ -153,38 +164,14 @@ class Trajectory:
         return len(self.cost)
 
     def axis(self, name: str) -> np.ndarray:
-        """Values of axis ``name`` per iteration, shape ``(R,)``, in the axis unit.
-
-        Raises
-        ------
-        ValueError
-            If ``name`` is not one of :attr:`names`.
-        """
+        """Values of axis ``name`` per iteration, shape ``(R,)``."""
         if name not in self.names:
             raise ValueError(f"name must be one of the axes {list(self.names)}, got {name!r}")
         return self.values[:, self.names.index(name)]
 
     @classmethod
     def from_descent(cls, result, grid) -> Trajectory:
-        """From a :class:`~qkinlib.search.DescentResult`: one iteration per descent round.
-
-        Parameters
-        ----------
-        result : qkinlib.search.DescentResult
-            A threshold-descent run with a non-empty ``history``.
-        grid : qkinlib.encoding.Grid
-            The grid the run searched (decodes each round's best index).
-
-        Returns
-        -------
-        Trajectory
-            ``queries`` are the cumulative oracle queries after each round.
-
-        Raises
-        ------
-        ValueError
-            If the run has no round.
-        """
+        """From a threshold-descent result: one iteration per round (queries: oracle)."""
         rounds = result.history
         if not rounds:
             raise ValueError("result has an empty history: threshold descent ran no round")
@@ -199,34 +186,7 @@ class Trajectory:
 
     @classmethod
     def from_history(cls, history, grid) -> Trajectory:
-        """From a classical method's :class:`~qkinlib.classical.History`.
-
-        Parameters
-        ----------
-        history : qkinlib.classical.History
-            The per-iteration record of a classical run (values in grid axis order).
-        grid : qkinlib.encoding.Grid
-            The grid whose axes name the values.
-
-        Returns
-        -------
-        Trajectory
-            ``queries`` are the cumulative cost evaluations after each iteration.
-
-        Raises
-        ------
-        ValueError
-            If the history is empty or its values do not have one column per axis.
-
-        Examples
-        --------
-        >>> from qkinlib import cases, classical
-        >>> case = cases.one_dof(5)
-        >>> run = classical.nelder_mead(case, seed=1, stop="never", n_starts=1)
-        >>> path = Trajectory.from_history(run.history, case.grid)
-        >>> path.values.shape[1], int(path.queries[-1]) <= run.evaluations
-        (2, True)
-        """
+        """From a classical method's ``History`` (queries: cost evaluations)."""
         if len(history) == 0:
             raise ValueError("history is empty: the method recorded no iteration")
         values = np.asarray(history.values, dtype=float)
@@ -264,37 +224,10 @@ def plot_convergence(
     log: bool = True,
     **line,
 ):
-    """Draw a cost curve against optimization iteration on ``ax``.
+    """Draw a cost curve (``(R,)``, m^2 for the cases) against iteration on ``ax``.
 
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Where to draw.
-    cost : array_like
-        Shape ``(R,)``, finite: the cost after each iteration (m^2 for the cases).
-    iterations : array_like, optional
-        Shape ``(R,)``: the x values (default 1..R).
-    label : str, optional
-        Legend label of the curve.
-    epsilon : float, optional
-        The oracle threshold, drawn as a dashed horizontal line.
-    ylabel, xlabel : str
-        Axis labels, with units.
-    log : bool
-        Logarithmic cost axis (default); every cost (and ``epsilon``) must then be > 0.
-    **line
-        Passed to ``ax.plot`` (``lw``, ``color``, ...).
-
-    Returns
-    -------
-    matplotlib.lines.Line2D
-        The cost line.
-
-    Raises
-    ------
-    ValueError
-        If ``cost`` is empty, not 1-D or not finite, not positive on a log axis, or
-        ``iterations`` or ``epsilon`` do not fit it.
+    ``epsilon`` draws the threshold dashed; ``log`` (default) needs every cost > 0;
+    ``**line`` goes to ``ax.plot``. Returns the line.
 
     Examples
     --------
@@ -336,36 +269,11 @@ def plot_trajectories(
     xlabel: str = ITERATION_LABEL,
     references: Mapping[str, float] | None = None,
 ):
-    """Draw one line per parameter trajectory against optimization iteration on ``ax``.
+    """Draw one line per ``series`` (label -> values ``(R_i,)``) against iteration.
 
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-        Where to draw.
-    series : mapping of str to array_like
-        Legend label -> values, each of shape ``(R_i,)``.
-    ylabel : str
-        The quantity and its unit, e.g. ``"joint angle [deg]"`` (required).
-    iterations : array_like, optional
-        Shape ``(R,)``: shared x values; every series must then have length ``R``.
-        Without it each series is drawn against 1..its own length, so runs of
-        different lengths may share an axis.
-    xlabel : str
-        The x-axis label.
-    references : mapping of str to float, optional
-        Label -> value: a dashed horizontal line in the colour of that series (e.g. the
-        analytic solution).
-
-    Returns
-    -------
-    list of matplotlib.lines.Line2D
-        The lines, in the order of ``series``.
-
-    Raises
-    ------
-    ValueError
-        If ``series`` is empty, a series is not a non-empty 1-D array, ``ylabel`` is
-        empty, ``iterations`` does not fit, or a reference names no series.
+    ``ylabel`` (quantity and unit) is required; without shared ``iterations`` each series
+    runs 1..its length; ``references`` (label -> value) draws a dashed line in that series'
+    colour. Returns the lines in the order of ``series``.
 
     Examples
     --------
@@ -398,3 +306,228 @@ def plot_trajectories(
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     return list(lines.values())
+
+
+def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> np.ndarray:
+    """Flat indices ``(k0, k1)`` of the slice of ``grid`` spanned by ``axes``.
+
+    Every other axis is held at its level nearest ``fixed[name]`` (axis units); index a
+    tabulated diagonal with the result, or decode it.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> case = cases.two_dof(4)
+    >>> case.cost.diagonal()[slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})].shape
+    (16, 16)
+    """
+    a0, a1 = (grid.axis(name) for name in axes)  # unknown names raise ValueError here
+    if axes[0] == axes[1]:
+        raise ValueError(f"axes must name two different axes, got {axes!r}")
+    others = [n for n in grid.names if n not in axes]
+    missing = [n for n in others if n not in fixed]
+    if missing:
+        raise ValueError(f"fixed must give a value for every other axis; missing {missing}")
+    levels = np.zeros((a0.levels, a1.levels, len(grid.names)), dtype=np.int64)
+    levels[..., grid.column(axes[0])] = np.arange(a0.levels)[:, None]
+    levels[..., grid.column(axes[1])] = np.arange(a1.levels)[None, :]
+    for name in others:
+        value = real(fixed[name], f"fixed[{name!r}]")
+        levels[..., grid.column(name)] = int(grid.axis(name).index(value, rounding="nearest"))
+    return grid.join(levels)
+
+
+def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), **image):
+    """Draw a map ``(k0, k1)`` over two joint angles as the torus cut open (degrees).
+
+    The first angle runs along x, each cell centred on its level; a colour bar with
+    ``label`` is added; ``**image`` goes to ``ax.imshow``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> im = plot_torus_map(ax, np.arange(12.0).reshape(3, 4), label="cost [m$^2$]")
+    >>> im.get_array().shape, ax.get_xlim()
+    ((4, 3), (np.float64(-60.0), np.float64(300.0)))
+    >>> plt.close(fig)
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2:
+        raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
+    d0, d1 = 360.0 / v.shape[0], 360.0 / v.shape[1]
+    extent = (-d0 / 2, 360 - d0 / 2, -d1 / 2, 360 - d1 / 2)
+    im = ax.imshow(v.T, origin="lower", extent=extent, aspect="equal", **image)
+    ax.figure.colorbar(im, ax=ax, shrink=0.85, label=label)
+    ax.set_xlabel(f"${names[0]}$ [deg]")
+    ax.set_ylabel(f"${names[1]}$ [deg]")
+    ax.set_xticks(range(0, 361, 90))
+    ax.set_yticks(range(0, 361, 90))
+    ax.set_xlim(extent[:2])
+    ax.set_ylim(extent[2:])
+    ax.grid(False)
+    return im
+
+
+def torus_xyz(theta1, theta2, lift: float = 0.0, radii=TORUS_RADII) -> np.ndarray:
+    """Points ``(3, ...)`` of the drawn torus at angles ``theta1`` (ring), ``theta2`` (tube).
+
+    ``lift`` moves them off the surface along its normal (drawing units).
+    """
+    t1, t2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    major, minor = radii
+    r = minor + real(lift, "lift")
+    ring = major + r * np.cos(t2)
+    return np.array([ring * np.cos(t1), ring * np.sin(t1), r * np.sin(t2)])
+
+
+def torus_view(theta1: float, theta2: float) -> tuple[float, float]:
+    """The camera ``(elev, azim)`` (deg) looking straight at the point ``(theta1, theta2)``.
+
+    Points inside the ring are seen from above or below, through the hole.
+
+    Examples
+    --------
+    >>> torus_view(np.pi / 2, 0.0)
+    (0.0, 90.0)
+    """
+    t1, t2 = real(theta1, "theta1"), real(theta2, "theta2")
+    elev = float(np.clip(np.degrees(np.arcsin(np.sin(t2))), -65.0, 65.0))
+    if np.cos(t2) >= 0:
+        return elev, float(np.degrees(t1))
+    return (60.0 if elev >= 0 else -60.0), float(np.degrees(t1)) + 180.0
+
+
+def _facing(theta1, theta2, view) -> np.ndarray:
+    """True where the surface normal points towards a camera at ``view`` (the visible side)."""
+    e, a = np.radians(view[0]), np.radians(view[1])
+    camera = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    t1, t2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    normal = np.array([np.cos(t2) * np.cos(t1), np.cos(t2) * np.sin(t1), np.sin(t2)])
+    return np.tensordot(camera, normal, axes=1) > 0.15
+
+
+def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int = 1):
+    """Draw the torus on 3-D ``ax``, coloured by a map ``(k0, k1)`` over its two angles.
+
+    The camera is set to ``view`` (see :func:`torus_view`); ``step`` draws every
+    ``step``-th level; the surface is rasterized. Returns a mappable for a colour bar.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig = plt.figure()
+    >>> ax = fig.add_subplot(projection="3d")
+    >>> bar = plot_torus_surface(ax, np.ones((8, 8)), view=(30.0, 0.0), step=2)
+    >>> ax.elev, ax.azim
+    (30.0, 0.0)
+    >>> plt.close(fig)
+    """
+    import matplotlib.pyplot as plt
+
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2:
+        raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
+    step = integer(step, "step", low=1, high=min(v.shape))
+    coarse = np.pad(v[::step, ::step], ((0, 1), (0, 1)), mode="wrap")  # closed surface
+    t1 = np.linspace(0, 2 * np.pi, coarse.shape[0])
+    t2 = np.linspace(0, 2 * np.pi, coarse.shape[1])
+    mappable = plt.cm.ScalarMappable(norm=norm or plt.Normalize(v.min(), v.max()), cmap=cmap)
+    faces = mappable.to_rgba(coarse)
+    surface = ax.plot_surface(
+        *torus_xyz(*np.meshgrid(t1, t2, indexing="ij")),
+        facecolors=faces,
+        rstride=1,
+        cstride=1,
+        linewidth=0,
+        antialiased=False,
+        shade=False,
+        zorder=1,
+    )
+    surface.set_rasterized(True)
+    loop = np.linspace(0, 2 * np.pi, 400)
+    for a1, a2, style in ((loop, 0 * loop, "-"), (0 * loop, loop, "--")):
+        xyz = torus_xyz(a1, a2, lift=0.01)
+        xyz[:, ~_facing(a1, a2, view)] = np.nan
+        ax.plot(*xyz, color="k", lw=0.8, ls=style, zorder=2)
+    ax.view_init(elev=view[0], azim=view[1])
+    ax.set_box_aspect((1, 1, 0.4), zoom=1.5)
+    ax.set_axis_off()
+    return mappable
+
+
+def plot_torus_points(ax, theta1, theta2, *, view, lift: float = 0.05, **scatter):
+    """Scatter the points ``(theta1, theta2)`` (rad, ``(n,)``) that a camera at ``view`` sees.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> fig = plt.figure()
+    >>> ax = fig.add_subplot(projection="3d")
+    >>> dots = plot_torus_points(ax, [0.0, np.pi], [0.0, 0.0], view=(0.0, 0.0))
+    >>> len(dots.get_offsets())  # the point at theta1 = pi is behind the hole
+    1
+    >>> plt.close(fig)
+    """
+    t1, t2 = np.atleast_1d(np.asarray(theta1, float)), np.atleast_1d(np.asarray(theta2, float))
+    if t1.shape != t2.shape or t1.ndim != 1:
+        raise ValueError(f"theta1 and theta2 must be 1-D of one length, got {t1.shape}, {t2.shape}")
+    shown = _facing(t1, t2, view)
+    scatter.setdefault("depthshade", False)
+    return ax.scatter(*torus_xyz(t1[shown], t2[shown], lift=lift), **scatter)
+
+
+def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> np.ndarray:
+    """The two edges ``(2, 2, 2)`` of the friction cone at contact ``tip`` (m), ``length`` long."""
+    tip, centre = np.asarray(tip, dtype=float), np.asarray(centre, dtype=float)
+    normal = (centre - tip) / np.linalg.norm(centre - tip)
+    half = np.arctan(friction)
+    edges = []
+    for side in (-1.0, 1.0):
+        c, s = np.cos(side * half), np.sin(side * half)
+        edge = np.array([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]])
+        edges.append([tip, tip + length * edge])
+    return np.array(edges)
+
+
+def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
+    """Draw a dual-arm grasp at configuration ``values`` (rad): object, arms, contacts.
+
+    Crosses mark the ideal contacts, thin lines the friction cones (``cones``); a link
+    point inside the object beyond rounding is circled in red. Axes in m. Returns the
+    case's ``object_contact`` of the configuration.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from qkinlib import cases
+    >>> ax = Figure().subplots()
+    >>> contact = plot_grasp(ax, cases.dual_arm(2), [np.pi / 2, 0.0, np.pi / 2, 0.0])
+    >>> round(float(contact.depth[0]), 3), ax.get_xlabel()
+    (-0.45, 'x [m]')
+    """
+    z = np.asarray(values, dtype=float).reshape(1, -1)
+    if case.grasp_object is None:
+        raise ValueError(f"case {case.name!r} has no grasped object to draw")
+    (centre, radius), tips = case.grasp_object, case.end_effectors(z)[0]
+    circle = np.linspace(0.0, 2.0 * np.pi, 300)
+    ring = np.c_[centre[0] + radius * np.cos(circle), centre[1] + radius * np.sin(circle)]
+    ax.fill(*ring.T, color="0.85", zorder=0)
+    ax.plot(*ring.T, color="0.4", lw=1, label=f"{label_prefix}object")
+    for i, arm in enumerate(case.arms):
+        joints = arm.joints(case.grid, z)[0]
+        ax.plot(*joints.T, "-o", color=f"C{i}", lw=3, ms=5, label=f"{label_prefix}arm {i + 1}")
+        ax.plot(*arm.base, "s", color=f"C{i}", ms=10)
+        if cones:
+            for k, edge in enumerate(friction_cone_edges(tips[i], centre, case.friction)):
+                first = (i, k) == (0, 0)
+                ax.plot(*edge.T, color="k", lw=0.8, label="friction cone" if first else None)
+    ax.plot(*case.targets.T, "x", color="k", ms=9, mew=2, label="ideal contacts")
+    ax.plot(*tips.T, "--", color="k", lw=0.8, label="line between the contacts")
+    contact = case.object_contact(z)
+    if contact.depth[0] > CONTACT_ROUNDING:
+        ax.plot(*contact.point[0], "o", mfc="none", mec="C3", ms=14, mew=2, label="enters")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return contact

@@ -1,20 +1,11 @@
 """A kinematic problem on a grid: arms, targets, cost, and the analytic check of a solution.
 
-:mod:`qkinlib.cases` builds the paper's three case studies from these classes.
-
-* :class:`PlanarArm` -- a planar serial arm whose joint angles (and possibly lengths)
-  are grid axes.
-* :class:`Case` -- grid, arms, targets, tolerance and weighted cost; ``verify`` checks
-  decoded configurations with analytic kinematics (Algorithm 1's ``e_actual``).
-* :class:`Verification` -- the outcome of that check, per configuration.
-
-The dual-arm grasp (Section IV-C) adds hard constraints to the check: the two arms may
-not touch, the contacts must be force closure, and the grasped object may be touched
-by the fingertips only. **Contact rule.** No link point, fingertip included, may lie
-inside the object by more than :data:`CONTACT_ROUNDING` (1 nm, floating-point
-rounding): a finger touches the surface, it does not enter it. A fingertip within the
-position tolerance of its ideal contact but inside the circle therefore fails, and so
-does a link that cuts through the object on its way to the contact.
+:class:`PlanarArm` takes its joint angles (and possibly lengths) from grid axes;
+:class:`Case` holds grid, arms, targets, tolerance and cost, and ``verify`` checks decoded
+configurations with analytic kinematics (:class:`Verification`). The dual-arm grasp adds
+hard constraints: the arms may not touch, the contacts must be force closure, and no link
+point, fingertip included, may lie inside the object by more than
+:data:`CONTACT_ROUNDING` (1 nm): a finger touches the surface, it does not enter it.
 """
 
 from __future__ import annotations
@@ -23,30 +14,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import cost as observables
 from .cost import Cost
 from .encoding import Grid
-from .kinematics import (
-    _nearest_on_segment,
-    antipodal_force_closure,
-    planar_fk,
-    planar_joint_positions,
-    segment_distance,
-)
+from .kinematics import _fk, _force_closure, _joints, _nearest_on_segment, _segment_distance
 from .validation import array, instance, real
 
-__all__ = ["PlanarArm", "Verification", "ObjectContact", "Case", "CONTACT_ROUNDING"]
+__all__ = ["PlanarArm", "Case"]
 
 #: m; closer than this counts as touching, deeper than this as entering (rounding only).
 CONTACT_ROUNDING = 1e-9
+
+
+def _configurations(grid: Grid, values) -> np.ndarray:
+    """Checked configurations ``(..., num_axes)`` of ``grid`` (rad and m)."""
+    z = array(values, "values")
+    if z.shape[-1:] != (len(grid.axes),):
+        raise ValueError(
+            f"values must have shape (n, {len(grid.axes)}) (axes {list(grid.names)}), got {z.shape}"
+        )
+    return z
 
 
 @dataclass(frozen=True)
 class PlanarArm:
     """A planar serial arm whose joint angles and lengths come from grid axes.
 
-    ``angles`` names the grid axes of the relative joint angles; each entry of
-    ``lengths`` is either a grid axis name or a fixed length in m; ``base`` (m).
+    ``angles`` names the axes of the relative joint angles; each of ``lengths`` is an axis
+    name or a fixed length (m); ``base`` (m).
 
     Examples
     --------
@@ -80,10 +74,16 @@ class PlanarArm:
         object.__setattr__(self, "lengths", lengths)
         object.__setattr__(self, "base", (float(base[0]), float(base[1])))
 
+    def reach(self, grid: Grid) -> float:
+        """The farthest the tip gets from the base (m): every length at its maximum."""
+        return float(sum(grid.axis(x).high if isinstance(x, str) else x for x in self.lengths))
+
     def joint_values(self, grid: Grid, values) -> tuple[np.ndarray, np.ndarray]:
         """``(q, l)``: joint angles (rad) and lengths (m), each of shape ``(n, joints)``."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
-        z = _configurations(grid, values)
+        return self._joint_values(grid, _configurations(grid, values))
+
+    def _joint_values(self, grid: Grid, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = np.stack([z[..., grid.column(a)] for a in self.angles], axis=-1)
         l = np.stack(
             [
@@ -96,23 +96,21 @@ class PlanarArm:
 
     def end_effector(self, grid: Grid, values) -> np.ndarray:
         """End-effector positions, shape ``(n, 2)`` in m."""
-        return planar_fk(*self.joint_values(grid, values), base=self.base)
+        return _fk(*self.joint_values(grid, values), self.base)
 
     def joints(self, grid: Grid, values) -> np.ndarray:
         """Base, joint and tip positions, shape ``(n, joints + 1, 2)`` in m."""
-        return planar_joint_positions(*self.joint_values(grid, values), base=self.base)
+        return _joints(*self.joint_values(grid, values), self.base)
 
 
 @dataclass(frozen=True)
 class Verification:
-    """Analytic check of decoded configurations (arrays of shape ``(n,)``).
+    """Analytic check of configurations (arrays ``(n,)``).
 
-    ``cost`` is the analytic position cost (m^2, the oracle's quantity), ``error`` its
-    square root (m), ``within_tolerance`` is ``cost <= epsilon``. Set for the dual-arm
-    case only: ``clearance`` (m, closest approach of the two arms), ``force_closure``,
-    and ``object_clearance`` (m, closest approach of any link point, fingertips
-    included, to the object's surface; negative inside), which may not fall below
-    ``-allowed_penetration`` (:data:`CONTACT_ROUNDING`: rounding only).
+    ``cost`` (m^2), ``error`` (m), ``within_tolerance`` (``cost <= epsilon``); for the dual
+    arm also ``clearance`` (m, between the arms), ``force_closure`` and ``object_clearance``
+    (m, of any link point to the object's surface, negative inside; at least
+    ``-allowed_penetration``).
     """
 
     cost: np.ndarray
@@ -132,11 +130,7 @@ class Verification:
 
     @property
     def constraints_hold(self) -> np.ndarray:
-        """The hard constraints the case checks, without the position tolerance.
-
-        Where checked: the arms do not touch, force closure, no link point inside the
-        grasped object (the contact rule of the module). All ``True`` otherwise.
-        """
+        """The hard constraints, where checked (arms apart, force closure, object not entered)."""
         ok = np.ones(self.cost.shape, dtype=bool)
         if self.clearance is not None:
             ok &= self.clearance > CONTACT_ROUNDING
@@ -154,12 +148,10 @@ class Verification:
 
 @dataclass(frozen=True)
 class ObjectContact:
-    """Where each configuration's links come closest to the object's centre (shapes ``(n,)``).
+    """Per configuration (``(n,)``), the link point nearest the object's centre.
 
-    ``depth`` (m) is how far that point lies inside the surface (negative: outside),
-    ``arm`` and ``link`` number it from 0, ``from_tip`` (m) is its distance from that
-    arm's fingertip (0 when the fingertip itself is the deepest point), ``point``
-    ``(n, 2)`` (m) the point itself.
+    ``depth`` (m) inside the surface (negative: outside), its ``arm`` and ``link`` (from
+    0), ``from_tip`` (m) from that arm's fingertip, ``point`` ``(n, 2)`` (m).
     """
 
     depth: np.ndarray
@@ -173,16 +165,17 @@ class ObjectContact:
 class Case:
     """A kinematic optimization problem on a grid.
 
-    ``targets[i]`` (m) is where the end effector of ``arms[i]`` must go; the analytic
-    cost is ``sum_i ||p_i - targets[i]||^2`` (m^2) plus any further weighted terms in
-    ``cost``; a configuration is a solution when its cost is ``<= epsilon``.
+    ``targets[i]`` (m) is where the tip of ``arms[i]`` must go; the analytic cost is
+    ``sum_i ||p_i - targets[i]||^2`` (m^2) plus further weighted terms of ``cost``; a
+    configuration is a solution when its cost is at most ``epsilon = tolerance**2``. A
+    ``tolerance`` (m) beyond the arms' :attr:`reach` is refused (a unit slip).
 
     Examples
     --------
     >>> from qkinlib import cases
     >>> case = cases.one_dof(4)
-    >>> case.num_qubits, round(case.epsilon, 9)
-    (8, 2.5e-05)
+    >>> case.num_qubits, round(case.epsilon, 9), case.reach
+    (8, 2.5e-05, 2.0)
     """
 
     name: str
@@ -206,12 +199,22 @@ class Case:
         targets.flags.writeable = False
         object.__setattr__(self, "targets", targets)
         tolerance = real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
+        if tolerance > self.reach:
+            raise ValueError(
+                f"tolerance must be below the arm's reach of {self.reach:g} m, got {tolerance:g} m "
+                "(it is a distance in m: 0.005 for 5 mm); every configuration would be a solution"
+            )
         object.__setattr__(self, "tolerance", tolerance)
         object.__setattr__(self, "friction", real(self.friction, "friction", low=0.0))
 
     def _targets_shape(self) -> tuple[int, int]:
         """The shape ``targets`` must have: one planar point per arm."""
         return (len(self.arms), 2)
+
+    @property
+    def reach(self) -> float:
+        """The longest reach of the case's arms from their bases (m); ``inf`` without arms."""
+        return max((arm.reach(self.grid) for arm in self.arms), default=float("inf"))
 
     @property
     def epsilon(self) -> float:
@@ -225,24 +228,27 @@ class Case:
 
     def end_effectors(self, values) -> np.ndarray:
         """Analytic end-effector positions of every arm, shape ``(n, arms, 2)`` in m."""
-        return np.stack([arm.end_effector(self.grid, values) for arm in self.arms], axis=-2)
+        return self._tips(_configurations(self.grid, values))
+
+    def _tips(self, z: np.ndarray) -> np.ndarray:
+        return np.stack([_fk(*arm._joint_values(self.grid, z), arm.base) for arm in self.arms], -2)
 
     def cost_from_positions(self, positions) -> np.ndarray:
-        """Position cost (m^2) from end-effector positions ``(n, arms, 2)``.
-
-        The same formula serves analytic positions and a surrogate's predictions.
-        """
+        """Position cost (m^2) from tip positions ``(n, arms, 2)`` (analytic or predicted)."""
         p = array(positions, "positions", unit="m")
         if p.shape[-2:] != (len(self.arms), 2):
             raise ValueError(
                 f"positions must have shape (n, {len(self.arms)}, 2) (one point per arm), "
                 f"got {p.shape}"
             )
-        return np.sum(observables.position_error(p, self.targets), axis=-1)
+        return self._position_cost(p)
+
+    def _position_cost(self, p: np.ndarray) -> np.ndarray:
+        return np.sum(np.sum((p - self.targets) ** 2, axis=-1), axis=-1)
 
     def position_cost(self, values) -> np.ndarray:
         """Analytic position cost (m^2) of configurations ``(n, num_axes)``."""
-        return self.cost_from_positions(self.end_effectors(values))
+        return self._position_cost(self.end_effectors(values))
 
     def arm_clearance(self, values) -> np.ndarray:
         """Closest approach (m) between links of different arms; 0 when they touch."""
@@ -254,10 +260,11 @@ class Case:
         """The link point of each configuration nearest the object's centre (see the class)."""
         if self.grasp_object is None:
             raise ValueError(f"case {self.name!r} has no grasped object")
+        z = np.atleast_2d(_configurations(self.grid, values))
         centre, radius = np.asarray(self.grasp_object[0], dtype=float), self.grasp_object[1]
         found = []  # (distance to centre, arm, link, point, tip) per link
         for i, arm in enumerate(self.arms):
-            j = arm.joints(self.grid, np.atleast_2d(np.asarray(values, dtype=float)))
+            j = _joints(*arm._joint_values(self.grid, z), arm.base)
             for k in range(j.shape[-2] - 1):
                 point = _nearest_on_segment(centre, j[:, k, :], j[:, k + 1, :])
                 found.append((np.linalg.norm(centre - point, axis=-1), i, k, point, j[:, -1, :]))
@@ -284,15 +291,13 @@ class Case:
     def verify(self, values) -> Verification:
         """Check decoded configurations ``(n, num_axes)`` against analytic kinematics."""
         z = np.atleast_2d(_configurations(self.grid, values))
-        p = self.end_effectors(z)
-        c = self.cost_from_positions(p)
+        p = self._tips(z)
+        c = self._position_cost(p)
         extra = {}
         if self.grasp_object is not None:
-            centre, _ = self.grasp_object
+            centre = np.asarray(self.grasp_object[0], dtype=float)
             extra["clearance"] = self.arm_clearance(z)
-            extra["force_closure"] = antipodal_force_closure(
-                p[:, 0], p[:, 1], centre, self.friction
-            )
+            extra["force_closure"] = _force_closure(p[:, 0], p[:, 1], centre, self.friction)
             extra["object_clearance"] = self.object_clearance(z)
         return Verification(c, np.sqrt(c), c <= self.epsilon, **extra)
 
@@ -302,18 +307,8 @@ def arm_clearance(grid: Grid, arm_a: PlanarArm, arm_b: PlanarArm, values) -> np.
     a, b = arm_a.joints(grid, values), arm_b.joints(grid, values)
     return np.minimum.reduce(
         [
-            segment_distance(a[..., i, :], a[..., i + 1, :], b[..., j, :], b[..., j + 1, :])
+            _segment_distance(a[..., i, :], a[..., i + 1, :], b[..., j, :], b[..., j + 1, :])
             for i in range(a.shape[-2] - 1)
             for j in range(b.shape[-2] - 1)
         ]
     )
-
-
-def _configurations(grid: Grid, values) -> np.ndarray:
-    """Configurations ``(..., num_axes)`` of ``grid`` (rad and m), finite."""
-    z = array(values, "values")
-    if z.shape[-1:] != (len(grid.axes),):
-        raise ValueError(
-            f"values must have shape (n, {len(grid.axes)}) (axes {list(grid.names)}), got {z.shape}"
-        )
-    return z

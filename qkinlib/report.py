@@ -23,8 +23,11 @@ __all__ = ["markdown_table", "timed", "best_of"]
 
 
 def format_value(value, digits: int = 3) -> str:
-    """A table cell: integers in full with separators, floats to ``digits`` significant
-    digits (scientific outside [1e-3, 1e6)), NaN as ``"n/a"``, booleans as yes/no."""
+    """A table cell: ``value`` rounded to ``digits`` significant digits.
+
+    Integers in full with separators, floats scientific outside [1e-3, 1e6), NaN as
+    ``"n/a"``, booleans as yes/no.
+    """
     digits = integer(digits, "digits", low=1, high=15)
     if isinstance(value, bool):
         text = "yes" if value else "no"

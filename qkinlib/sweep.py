@@ -29,7 +29,8 @@ from typing import Any
 import cloudpickle
 from tqdm import tqdm
 
-from .validation import boolean, function as _callable, instance, integer
+from .validation import boolean, instance, integer
+from .validation import function as _callable
 
 __all__ = ["map_blocks", "imap_blocks", "progress", "local_dask_cluster"]
 
