@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
@@ -21,9 +20,7 @@ from .validation import array, boolean, choice, indices, instance, integer, real
 __all__ = ["Axis", "Grid"]
 
 MAX_CHUNK = 1 << 30  # configurations per chunk of a sweep
-# Values within this fraction of a step below a grid point count as that grid point,
-# so that decode -> encode is exact despite floating-point rounding.
-_SNAP = 1e-9
+_SNAP = 1e-9  # a value this fraction of a step below a level is that level (exact round trip)
 
 
 @dataclass(frozen=True)
@@ -55,8 +52,8 @@ class Axis:
             raise ValueError(f"{where}: low must be < high, got low={low}, high={high}")
         qubits = integer(self.qubits, f"{where}: qubits", low=1, high=30)
         periodic = boolean(self.periodic, f"{where}: periodic")
-        if not isinstance(self.unit, str) or self.unit:  # "" is no unit
-            text(self.unit, f"{where}: unit")
+        if not isinstance(self.unit, str) or self.unit:
+            text(self.unit, f"{where}: unit")  # "" is no unit
         span = high - low
         step = span / ((1 << qubits) - (0 if periodic else 1))
         if not (math.isfinite(span) and step > 0):
@@ -85,9 +82,7 @@ class Axis:
         return self._level_values(np.arange(self.levels, dtype=float))
 
     def _level_values(self, k: np.ndarray) -> np.ndarray:
-        # A bounded axis keeps its top level at ``high`` exactly: ``low + step * (2**n - 1)``
-        # can land one rounding step above it, which ``index`` would then reject.
-        z = self.low + self.resolution * k
+        z = self.low + self.resolution * k  # clipped below: the top level is ``high`` exactly
         return z if self.periodic else np.minimum(z, self.high)
 
     def value(self, index: np.ndarray | int) -> np.ndarray:
@@ -98,7 +93,9 @@ class Axis:
     def index(self, value: np.ndarray | float, *, rounding: str = "floor") -> np.ndarray:
         """Value -> level (int64; ``"floor"``: Eq. (2), ``"nearest"``); periodic axes wrap."""
         z = array(value, f"Axis {self.name!r}: value", unit=self.unit)
-        choice(rounding, "rounding", ("floor", "nearest"))
+        return self._index(z, choice(rounding, "rounding", ("floor", "nearest")))
+
+    def _index(self, z: np.ndarray, rounding: str) -> np.ndarray:
         if self.periodic:
             z = self.low + np.mod(z - self.low, self.high - self.low)
         elif z.size and (z.min() < self.low or z.max() > self.high):
@@ -192,12 +189,11 @@ class Grid:
         i = self.column(name)
         return range(self.offsets[i], self.offsets[i] + self.axes[i].qubits)
 
-    def _check_index(self, index, name: str = "index") -> np.ndarray:
-        return indices(index, name, size=self.size)
-
     def split(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index -> per-axis level indices, shape ``(..., num_axes)``, int64."""
-        k = self._check_index(index)
+        return self._split(indices(index, "index", size=self.size))
+
+    def _split(self, k: np.ndarray) -> np.ndarray:
         return np.stack(
             [(k >> off) & (a.levels - 1) for a, off in zip(self.axes, self.offsets)], axis=-1
         )
@@ -221,17 +217,18 @@ class Grid:
     def decode(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index (any shape) -> parameter values, shape ``(..., num_axes)``."""
         lv = self.split(index)
-        return np.stack([a.value(lv[..., i]) for i, a in enumerate(self.axes)], axis=-1)
+        return np.stack([a._level_values(lv[..., i]) for i, a in enumerate(self.axes)], axis=-1)
 
     def encode(self, values: np.ndarray, *, rounding: str = "floor") -> np.ndarray:
         """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (Eq. (2))."""
         z = array(values, "values")
         if z.shape[-1:] != (len(self.axes),):
             raise ValueError(f"values must have shape (..., {len(self.axes)}), got {z.shape}")
-        levels = np.stack(
-            [a.index(z[..., i], rounding=rounding) for i, a in enumerate(self.axes)], axis=-1
-        )
-        return self.join(levels)
+        choice(rounding, "rounding", ("floor", "nearest"))
+        k = np.zeros(z.shape[:-1], dtype=np.int64)
+        for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
+            k |= a._index(z[..., i], rounding) << off
+        return k
 
     def bitstring(self, index: int) -> str:
         """Flat index -> measured bitstring in Qiskit order (qubit N-1 first, qubit 0 last)."""
@@ -257,11 +254,5 @@ class Grid:
 
     def all_values(self) -> np.ndarray:
         """Every configuration, shape ``(2**N, num_axes)``; refuses grids beyond memory."""
-        # decode holds the levels, the values and one stacked copy at once: 3 arrays of this size
         require_memory(3 * self.size * len(self.axes) * 8, f"all values of {self!r}")
-        return self.decode(np.arange(self.size, dtype=np.int64))
-
-    @cached_property
-    def resolutions(self) -> dict[str, float]:
-        """Grid spacing of each axis, keyed by axis name."""
-        return {a.name: a.resolution for a in self.axes}
+        return self.decode(np.arange(self.size, dtype=np.int64))  # levels, values, stack

@@ -79,11 +79,7 @@ def apply_style() -> None:
 
 
 def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
-    """Size (CSS px) of the smallest visible text of ``fig`` shown ``page_width_px`` wide.
-
-    The figure is cropped to its content and scaled down (never up) to the page width
-    (1 in = 96 px, 1 pt = 4/3 px); ``inf`` without text.
-    """
+    """Smallest text (CSS px) of ``fig`` cropped and shrunk to ``page_width_px``; inf if none."""
     from matplotlib.figure import Figure
     from matplotlib.text import Text
 
@@ -255,8 +251,7 @@ def plot_convergence(
         ax.axhline(epsilon, color="k", lw=0.8, ls="--", label=r"threshold $\epsilon$")
     if log:
         ax.set_yscale("log")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
+    ax.set(xlabel=xlabel, ylabel=ylabel)
     return curve
 
 
@@ -303,8 +298,7 @@ def plot_trajectories(
                 f"references[{name!r}] has no matching series; series are {list(lines)}"
             )
         ax.axhline(float(value), color=lines[name].get_color(), lw=0.8, ls="--")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
+    ax.set(xlabel=xlabel, ylabel=ylabel)
     return list(lines.values())
 
 
@@ -359,21 +353,15 @@ def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), 
     extent = (-d0 / 2, 360 - d0 / 2, -d1 / 2, 360 - d1 / 2)
     im = ax.imshow(v.T, origin="lower", extent=extent, aspect="equal", **image)
     ax.figure.colorbar(im, ax=ax, shrink=0.85, label=label)
-    ax.set_xlabel(f"${names[0]}$ [deg]")
-    ax.set_ylabel(f"${names[1]}$ [deg]")
-    ax.set_xticks(range(0, 361, 90))
-    ax.set_yticks(range(0, 361, 90))
-    ax.set_xlim(extent[:2])
-    ax.set_ylim(extent[2:])
+    ax.set(xlabel=f"${names[0]}$ [deg]", ylabel=f"${names[1]}$ [deg]")
+    ax.set(xticks=range(0, 361, 90), yticks=range(0, 361, 90))
+    ax.set(xlim=extent[:2], ylim=extent[2:])
     ax.grid(False)
     return im
 
 
 def torus_xyz(theta1, theta2, lift: float = 0.0, radii=TORUS_RADII) -> np.ndarray:
-    """Points ``(3, ...)`` of the drawn torus at angles ``theta1`` (ring), ``theta2`` (tube).
-
-    ``lift`` moves them off the surface along its normal (drawing units).
-    """
+    """Points ``(3, ...)`` of the drawn torus at ``theta1`` (ring), ``theta2`` (tube), lifted."""
     t1, t2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
     major, minor = radii
     r = minor + real(lift, "lift")
@@ -399,7 +387,6 @@ def torus_view(theta1: float, theta2: float) -> tuple[float, float]:
 
 
 def _facing(theta1, theta2, view) -> np.ndarray:
-    """True where the surface normal points towards a camera at ``view`` (the visible side)."""
     e, a = np.radians(view[0]), np.radians(view[1])
     camera = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
     t1, t2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
@@ -430,20 +417,12 @@ def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int
         raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
     step = integer(step, "step", low=1, high=min(v.shape))
     coarse = np.pad(v[::step, ::step], ((0, 1), (0, 1)), mode="wrap")  # closed surface
-    t1 = np.linspace(0, 2 * np.pi, coarse.shape[0])
-    t2 = np.linspace(0, 2 * np.pi, coarse.shape[1])
+    t1, t2 = (np.linspace(0, 2 * np.pi, n) for n in coarse.shape)
     mappable = plt.cm.ScalarMappable(norm=norm or plt.Normalize(v.min(), v.max()), cmap=cmap)
     faces = mappable.to_rgba(coarse)
-    surface = ax.plot_surface(
-        *torus_xyz(*np.meshgrid(t1, t2, indexing="ij")),
-        facecolors=faces,
-        rstride=1,
-        cstride=1,
-        linewidth=0,
-        antialiased=False,
-        shade=False,
-        zorder=1,
-    )
+    flat = dict(rstride=1, cstride=1, linewidth=0, antialiased=False, shade=False, zorder=1)
+    xyz = torus_xyz(*np.meshgrid(t1, t2, indexing="ij"))
+    surface = ax.plot_surface(*xyz, facecolors=faces, **flat)
     surface.set_rasterized(True)
     loop = np.linspace(0, 2 * np.pi, 400)
     for a1, a2, style in ((loop, 0 * loop, "-"), (0 * loop, loop, "--")):
@@ -527,7 +506,5 @@ def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
     contact = case.object_contact(z)
     if contact.depth[0] > CONTACT_ROUNDING:
         ax.plot(*contact.point[0], "o", mfc="none", mec="C3", ms=14, mew=2, label="enters")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set(aspect="equal", xlabel="x [m]", ylabel="y [m]")
     return contact

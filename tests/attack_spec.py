@@ -380,21 +380,6 @@ KINEMATICS = [
         phi=arrays([0.1, 0.2], empty=False),
     ),
     T(
-        "kinematics.homogeneous",
-        kinematics.homogeneous,
-        dict(rotation=np.eye(3), position=[0.0, 1.0, 2.0]),
-        rotation=arrays(np.eye(3), wrong_shape=np.eye(2)),
-        position=arrays([0.0, 1.0, 2.0], wrong_shape=[0.0, 1.0]),
-    ),
-    T(
-        "kinematics.planar_pose",
-        kinematics.planar_pose,
-        dict(q=Q2, lengths=L2, base=(0.0, 0.0)),
-        q=arrays(Q2),
-        lengths=arrays(L2, negative=True),
-        base=arrays([0.0, 0.0], wrong_shape=[0.0]),
-    ),
-    T(
         "kinematics.so3_geodesic",
         kinematics.so3_geodesic,
         dict(R1=np.eye(3), R2=np.eye(3)),
@@ -496,12 +481,9 @@ COST = [
     ),
     T(
         "Cost.chunks",
-        lambda chunk_size=16, progress=False: next(
-            iter(C2.cost.chunks(chunk_size, progress=progress))
-        ),
-        dict(chunk_size=16, progress=False),
+        lambda chunk_size=16: next(iter(C2.cost.chunks(chunk_size))),
+        dict(chunk_size=16),
         chunk_size=ints(16, low=1, huge=False),
-        progress=bools(),
     ),
 ]
 
@@ -551,6 +533,16 @@ CASES = [
         qubits=ints(2, low=1),
         target=arrays([0.5, 0.5], wrong_shape=[0.5], optional=True),
         tolerance=reals(0.01, low=0.0, optional=True),
+    ),
+    T(
+        "cases.planar_arm",
+        cases.planar_arm,
+        dict(lengths=(0.5, 0.4), qubits=2, target=(0.6, 0.4), tolerance=0.01, base=(0.0, 0.0)),
+        lengths=arrays([0.5, 0.4], wrong_shape=[[0.5, 0.4]], negative=True),
+        qubits=ints(2, low=1),
+        target=arrays([0.6, 0.4], wrong_shape=[0.6]),
+        tolerance=reals(0.01, low=0.0),
+        base=arrays([0.0, 0.0], wrong_shape=[0.0]),
     ),
     T(
         "cases.PlanarArm",

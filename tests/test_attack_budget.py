@@ -2,8 +2,8 @@
 
 Each case of ``attack_spec.RESOURCES`` runs in a child limited to 3 GiB of extra
 address space and 40 s; a refusal must be a clear error naming the argument, come
-within seconds, and carry the estimate (bytes or seconds) and the keyword that allows
-the work. The shot counts are drawn as counts, so 10**9 shots fit in that child.
+within seconds, and carry the estimate (bytes or seconds) and how to lift the budget.
+The shot counts are drawn as counts, so 10**9 shots fit in that child.
 """
 
 from __future__ import annotations
@@ -58,15 +58,13 @@ def test_many_shots_on_a_grid_too_large_to_list_are_drawn_in_batches():
     assert result.good_shots / shots == pytest.approx(result.success_probability, abs=3e-3)
 
 
-def test_the_time_budget_is_an_environment_setting_and_force_goes_ahead(monkeypatch):
+def test_a_refusal_says_how_to_lift_it_and_the_context_manager_does(monkeypatch):
     monkeypatch.setenv(budget.TIME_BUDGET_ENV, "0.001")
-    with pytest.raises(ValueError, match=r"iterations=200 .* pass force=True"):
+    with pytest.raises(ValueError, match=r"iterations=200 .*budget\.limit\(seconds\)"):
         search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4)
-    result = search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4, force=True)
+    with budget.unlimited():
+        result = search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4)
     assert result.iterations == 200
-    monkeypatch.setenv(budget.TIME_BUDGET_ENV, "soon")
-    with pytest.raises(ValueError, match=budget.TIME_BUDGET_ENV):
-        budget.time_budget()
 
 
 def test_a_state_vector_beyond_memory_is_refused_before_the_marking():

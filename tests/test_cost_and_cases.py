@@ -70,7 +70,14 @@ def test_cases_at_paper_scale():
 
 
 @pytest.mark.parametrize(
-    "factory", [cases.one_dof, cases.two_dof, cases.dual_arm, lambda q: cases.planar_chain(3, q)]
+    "factory",
+    [
+        cases.one_dof,
+        cases.two_dof,
+        cases.dual_arm,
+        lambda q: cases.planar_chain(3, q),
+        lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, (0.6, 0.4), base=(0.1, -0.2)),
+    ],
 )
 def test_case_cost_is_the_analytic_position_error(factory):
     case = factory(3)
@@ -131,6 +138,39 @@ def test_planar_chain_default_target_is_on_the_grid():
     case = cases.planar_chain(4, 3)
     assert case.num_qubits == 12
     assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
+    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
+    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
+
+
+def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
+    two = cases.two_dof(2)
+    assert isinstance(two.cost.terms[0], cost.PositionTerm)
+    assert isinstance(two.cost.terms[1], cost.OrientationTerm)
+    np.testing.assert_array_equal(two.cost.terms[0].targets, two.targets)
+    plain = cases.planar_arm((0.5, 0.4), 3, (0.6, 0.4), 0.01)
+    assert [t.name for t in plain.cost.terms] == ["position"] and plain.reach == pytest.approx(0.9)
+    arm = cases.planar_arm((0.5, 0.4), 3, (0.6, 0.4), 0.01, orientation=0.5, energy=0.1, masses=2.0)
+    assert [type(t).__name__ for t in arm.cost.terms] == ["PositionTerm", "OrientationTerm", "Term"]
+    z = arm.grid.decode(np.arange(arm.grid.size))
+    heading = np.angle(np.exp(1j * (z.sum(axis=1) - np.arctan2(0.4, 0.6))))
+    q, l = arm.arms[0].joint_values(arm.grid, z)
+    energy = np.sum(K.gravity_torques(q, l, [2.0, 2.0]) ** 2, axis=1)
+    np.testing.assert_allclose(arm.cost(z), plain.cost(z) + 0.5 * heading**2 + 0.1 * energy)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: cases.one_dof(3, tolerance=5.0), "tolerance must be below the arm's reach of 2 m"),
+        (lambda: cases.dual_arm(2, tolerance=1.0), "reach of 0.9 m, got 1 m"),
+        (lambda: cases.planar_arm(tolerance=2.0), r"tolerance .* \(it is a distance in m"),
+        (lambda: cases.planar_arm(target=(2.0, 0.0)), "2 m from the base, beyond the arm's reach"),
+        (lambda: cases.planar_arm(lengths=()), "lengths must have at least 1"),
+    ],
+)
+def test_a_tolerance_or_target_beyond_the_reach_is_a_unit_slip(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
 
 
 @pytest.mark.parametrize(

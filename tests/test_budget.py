@@ -1,11 +1,11 @@
-"""The memory guard sees every limit: available memory, RLIMIT_AS, cgroup v1 and v2."""
+"""The one work budget: time lifted by a context manager or a variable; memory sees every limit."""
 
 from __future__ import annotations
 
 import pytest
 from attack_support import run_limited
 
-from qkinlib import cases, memory
+from qkinlib import budget, cases
 
 GiB = 1 << 30
 
@@ -38,9 +38,9 @@ def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
         memory_stat=f"anon 1\ninactive_file {GiB // 4}\n",
     )
     # limit 1 GiB, usage 0.5 GiB of which 0.25 GiB reclaimable cache: 0.75 GiB left.
-    assert memory.available_bytes(proc) == GiB - GiB // 4
+    assert budget.available_bytes(proc) == GiB - GiB // 4
     _files(root / "user.slice", memory_max=str(GiB // 2), memory_current=str(GiB // 4))
-    assert memory.available_bytes(proc) == GiB // 4  # the parent's limit is tighter
+    assert budget.available_bytes(proc) == GiB // 4  # the parent's limit is tighter
 
 
 def test_cgroup_v1_memory_controller(tmp_path):
@@ -53,20 +53,20 @@ def test_cgroup_v1_memory_controller(tmp_path):
         memory_usage_in_bytes=str(3 * GiB // 2),
         memory_stat=f"cache 1\ntotal_inactive_file {GiB // 2}\n",
     )
-    assert memory.available_bytes(proc) == GiB
+    assert budget.available_bytes(proc) == GiB
     _files(mount_point, memory_limit_in_bytes=str(2**63 - 4096))  # "no limit"
-    assert memory.available_bytes(proc) == 16 * GiB  # back to MemAvailable
+    assert budget.available_bytes(proc) == 16 * GiB  # back to MemAvailable
 
 
 def test_without_cgroup_files_the_available_memory_counts(tmp_path):
     proc = _proc(tmp_path, "0::/\n", "", meminfo_gib=3.0)
-    assert memory.available_bytes(proc) == 3 * GiB
-    assert memory.memory_budget_bytes() > 0
+    assert budget.available_bytes(proc) == 3 * GiB
+    assert budget.memory_budget_bytes() > 0
 
 
 def test_an_address_space_limit_turns_an_allocation_into_a_clear_error():
     big = cases.planar_chain(2, 13).grid  # all_values: 3 GiB with its temporaries
-    outcome = run_limited(lambda: memory.available_bytes(), memory=GiB)
+    outcome = run_limited(lambda: budget.available_bytes(), memory=GiB)
     assert outcome.kind == "returned" and int(outcome.message) <= GiB
     outcome = run_limited(big.all_values, memory=GiB)
     assert outcome.kind == "raised" and outcome.error == "ValueError", outcome.describe()
@@ -75,18 +75,18 @@ def test_an_address_space_limit_turns_an_allocation_into_a_clear_error():
 
 def test_require_memory_names_what_and_the_bytes():
     with pytest.raises(ValueError, match=r"the table needs [0-9.e+]+ GiB"):
-        memory.require_memory(1 << 62, "the table")
+        budget.require_memory(1 << 62, "the table")
 
 
 def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypatch):
     reads = []
-    monkeypatch.setattr(memory, "available_bytes", lambda *a: reads.append(1) or 4 << 20)
-    memory.require_memory(memory.SMALL_REQUEST_BYTES - 1, "a few sampled states")
+    monkeypatch.setattr(budget, "available_bytes", lambda *a: reads.append(1) or 4 << 20)
+    budget.require_memory(budget.SMALL_REQUEST_BYTES - 1, "a few sampled states")
     assert reads == []  # granted without reading /proc or the cgroup files
-    memory.require_memory(memory.SMALL_REQUEST_BYTES, "a 1 MiB table")
+    budget.require_memory(budget.SMALL_REQUEST_BYTES, "a 1 MiB table")
     assert reads == [1]
     with pytest.raises(ValueError, match="a 3 MiB table needs"):
-        memory.require_memory(3 << 20, "a 3 MiB table")  # above the 2 MiB budget
+        budget.require_memory(3 << 20, "a 3 MiB table")  # above the 2 MiB budget
 
 
 def test_the_cgroup_directories_are_read_once_per_proc(tmp_path):
@@ -94,7 +94,27 @@ def test_the_cgroup_directories_are_read_once_per_proc(tmp_path):
     mount = f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n"
     proc = _proc(tmp_path, "0::/job\n", mount)
     _files(root / "job", memory_max=str(GiB), memory_current="0")
-    assert memory.available_bytes(proc) == GiB
+    assert budget.available_bytes(proc) == GiB
     (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
     _files(root / "job", memory_max=str(GiB // 2))  # but limits and usage are read anew
-    assert memory.available_bytes(proc) == GiB // 2
+    assert budget.available_bytes(proc) == GiB // 2
+
+
+def test_the_time_budget_is_lifted_by_a_context_manager_or_the_variable(monkeypatch):
+    with pytest.raises(ValueError, match=r"about 1.5 h \(estimate\).*budget.limit.*QKINLIB_TIME"):
+        budget.require_time(5400.0, "a sweep with iterations=10**6")
+    with budget.limit(6000.0):
+        budget.require_time(5400.0, "a sweep")
+        with budget.limit(1.0), pytest.raises(ValueError, match="budget of 1 s"):
+            budget.require_time(5400.0, "a sweep")  # the innermost limit counts
+    with budget.unlimited():
+        budget.require_time(1e12, "a sweep")
+    budget.require_time(1e12, "a sweep", force=True)  # transitional keyword
+    monkeypatch.setenv(budget.TIME_BUDGET_ENV, "7200")
+    budget.require_time(5400.0, "a sweep")
+    for bad in ("soon", "0", "-1"):
+        monkeypatch.setenv(budget.TIME_BUDGET_ENV, bad)
+        with pytest.raises(ValueError, match=budget.TIME_BUDGET_ENV):
+            budget.time_budget()
+    with pytest.raises(ValueError, match="seconds must be > 0"):
+        budget.limit(0.0).__enter__()
