@@ -40,7 +40,7 @@ parts:
           - file: book/api/paper
           - file: book/api/report
           - file: book/api/validation
-          - file: book/api/memory
+          - file: book/api/budget
           - file: book/api/spatial
           - file: book/api/sweep
           - file: book/api/cache

@@ -1,15 +1,33 @@
-"""Figure helpers: trajectories decoded consistently with the search, curves drawn as given."""
+"""The book's figures: trajectories as the search decodes them, images legible, the torus."""
 
 import matplotlib
 
 matplotlib.use("Agg")
+
+import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from qkinlib import cases, classical, search
-from qkinlib.plotting import STYLE, Trajectory, apply_style, plot_convergence, plot_trajectories
+from qkinlib.plotting import (
+    MIN_TEXT_PX,
+    PAGE_WIDTH_PX,
+    STYLE,
+    Trajectory,
+    apply_style,
+    figure_image,
+    plot_convergence,
+    plot_torus_map,
+    plot_torus_points,
+    plot_torus_surface,
+    plot_trajectories,
+    slice_indices,
+    smallest_text_px,
+    torus_view,
+    torus_xyz,
+)
 
 
 @pytest.fixture
@@ -101,3 +119,103 @@ def test_apply_style_sets_the_shared_rc_parameters():
         apply_style()
         for key, value in STYLE.items():
             assert plt.rcParams[key] == value
+
+
+def _figure(width=4.0, fontsize=11):
+    fig, ax = plt.subplots(figsize=(width, 3))
+    ax.plot([0, 1], [1, 0])
+    ax.set_xlabel("x [m]", fontsize=fontsize)
+    ax.tick_params(labelsize=fontsize)
+    return fig
+
+
+def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
+    fig = _figure()
+    svg = figure_image(fig)
+    assert svg.data.startswith("<svg") and "</svg>" in svg.data
+    assert not plt.fignum_exists(fig.number)
+    png = figure_image(_figure(), format="png")
+    assert png.data[:8] == b"\x89PNG\r\n\x1a\n"
+    kept = _figure()
+    figure_image(kept, close=False)
+    assert plt.fignum_exists(kept.number)
+    plt.close(kept)
+
+
+def test_the_same_figure_gives_the_same_svg():
+    assert figure_image(_figure()).data == figure_image(_figure()).data
+
+
+def test_text_shrinks_with_a_figure_wider_than_the_page():
+    narrow, wide = _figure(width=4.0), _figure(width=20.0)
+    assert smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
+    cropped_px = wide.get_tightbbox().width * 96
+    assert cropped_px > 2 * PAGE_WIDTH_PX
+    assert smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * PAGE_WIDTH_PX / cropped_px)
+    plt.close(narrow)
+    with pytest.warns(UserWarning, match="below"):
+        figure_image(wide)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        figure_image(_figure(width=8.0, fontsize=10))  # 10 pt on an 8 in figure is legible
+    assert MIN_TEXT_PX == 9.0
+
+
+def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
+    case = cases.two_dof(3)
+    grid = case.grid
+    idx = slice_indices(grid, {"l1": 1.0, "l2": 0.8})
+    values = grid.decode(idx)  # (8, 8, 4)
+    t1, t2 = grid.axis("theta1").values, grid.axis("theta2").values
+    np.testing.assert_array_equal(values[..., grid.column("theta1")], np.repeat(t1[:, None], 8, 1))
+    np.testing.assert_array_equal(values[..., grid.column("theta2")], np.repeat(t2[None, :], 8, 0))
+    for name, wanted in (("l1", 1.0), ("l2", 0.8)):
+        axis = grid.axis(name)
+        got = np.unique(values[..., grid.column(name)])
+        assert got.size == 1 and abs(got[0] - wanted) <= axis.resolution / 2
+    # the slice of the tabulated cost equals the cost evaluated at the decoded points
+    np.testing.assert_allclose(
+        case.cost.diagonal()[idx], case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
+    )
+    with pytest.raises(ValueError, match="missing"):
+        slice_indices(grid, {"l1": 1.0})
+    with pytest.raises(ValueError, match="different"):
+        slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
+
+
+def test_torus_map_puts_the_first_angle_on_x():
+    fig, ax = plt.subplots()
+    values = np.zeros((4, 8))
+    values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
+    image = plot_torus_map(ax, values, label="cost [m$^2$]")
+    shown = image.get_array()
+    row, col = np.argwhere(shown == 1.0)[0]  # imshow: row = y, column = x
+    assert (row, col) == (6, 1)
+    assert ax.get_xlim() == (-45.0, 315.0) and ax.get_ylim() == (-22.5, 337.5)
+    plt.close(fig)
+
+
+def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
+    rng = np.random.default_rng(0)
+    for t1, t2 in rng.uniform(0, 2 * np.pi, size=(20, 2)):
+        view = torus_view(t1, t2)
+        fig = plt.figure()
+        ax = fig.add_subplot(projection="3d")
+        shown = plot_torus_points(ax, [t1, t1 + np.pi], [t2, t2], view=view)
+        np.testing.assert_allclose(
+            shown.get_offsets()[0], torus_xyz(t1, t2, lift=0.05)[:2], atol=1e-12
+        )
+        plt.close(fig)
+    assert np.isclose(np.linalg.norm(torus_xyz(0.0, np.pi / 2, lift=0.2)), np.hypot(2.0, 1.0))
+
+
+def test_torus_surface_colours_follow_the_values():
+    fig = plt.figure()
+    ax = fig.add_subplot(projection="3d")
+    values = np.arange(64.0).reshape(8, 8)
+    mappable = plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
+    assert mappable.norm.vmin == 0.0 and mappable.norm.vmax == 63.0
+    assert (ax.elev, ax.azim) == (20.0, 30.0)
+    with pytest.raises(ValueError, match="shape"):
+        plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
+    plt.close(fig)

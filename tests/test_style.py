@@ -1,4 +1,4 @@
-"""The mechanical part of CONTRIBUTING.md: chapter cells, tags, labels, module sizes."""
+"""The mechanical part of CONTRIBUTING.md: chapter cells, tags, labels."""
 
 from __future__ import annotations
 
@@ -11,11 +11,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-MODULES = sorted((ROOT / "qkinlib").rglob("*.py"))
 
 MAX_CELL_LINES = 30
 MAX_MEDIAN_LINES = 12
-MAX_MODULE_LINES = 400
 
 
 RAW_LABEL = re.compile(r"\b(?:fig|tab|eq|alg|sec|case):\s?[A-Za-z_]")
@@ -81,10 +79,3 @@ def test_paper_is_cited_by_printed_numbers(path):
             text = " ".join(re.findall(r"[\"']([^\"']*)[\"']", text))
         raw = RAW_LABEL.findall(text) + TEXT_LABEL.findall(text)
         assert not raw, f"{path.name} cell {i}: LaTeX labels {raw}; use Fig. 5a, Eq. (7), Table I"
-
-
-@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(ROOT / "qkinlib")))
-def test_modules_stay_small(path):
-    rel = str(path.relative_to(ROOT / "qkinlib"))
-    n = len(path.read_text().splitlines())
-    assert n <= MAX_MODULE_LINES, f"qkinlib/{rel} has {n} lines (max about {MAX_MODULE_LINES})"

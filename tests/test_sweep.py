@@ -1,20 +1,23 @@
-"""One sweep function, any executor: the same counts in process, in local processes, on Dask."""
+"""One sweep function, any executor: the same counts in process, in local processes, on Dask.
 
+Progress bars come from the sweep layer only, off unless a setting turns them on: a text
+bar would leave a stderr box in every rendered page that runs it.
+"""
+
+import importlib
+import inspect
+import json
 import warnings
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from qkinlib import cases, classical, search
+import qkinlib
+from qkinlib import cases, classical, search, sweep
 from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
-from qkinlib.sweep import (
-    InProcessExecutor,
-    block_ranges,
-    check_executor,
-    local_dask_cluster,
-    map_blocks,
-)
+from qkinlib.sweep import InProcessExecutor, check_executor, local_dask_cluster, map_blocks
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
@@ -43,7 +46,7 @@ def _reference(case, eps):
 
 
 def test_blocks_come_back_in_order_on_every_local_executor():
-    expected = [_span(a, b) for a, b in block_ranges(1000, 64)]
+    expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
     with ThreadPoolExecutor(2) as pool:
         assert map_blocks(_span, 1000, block_size=64, executor=pool, max_pending=3) == expected
@@ -102,3 +105,49 @@ def test_dask_cluster_sweeps_equal_the_single_process_bit_for_bit(pose_case):
     np.testing.assert_array_equal(split.indices(), indices)
     np.testing.assert_array_equal(two.indices(), planar_ref)
     assert (ex.grid_index, ex.marked, ex.cost) == (best.grid_index, best.marked, best.cost)
+
+
+CORE = "encoding kinematics cost problem cases budget sweep cache plotting report paper".split()
+
+
+def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, monkeypatch):
+    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
+    map_blocks(_span, 100, block_size=10)
+    assert "block" not in capsys.readouterr().err
+    with sweep.progress():
+        map_blocks(_span, 100, block_size=10, progress=False)  # the keyword is ignored
+    assert "10/10" in capsys.readouterr().err
+    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
+    map_blocks(_span, 100, block_size=10, desc="count")
+    assert "count" in capsys.readouterr().err
+    with sweep.progress(False):
+        map_blocks(_span, 100, block_size=10)
+    assert capsys.readouterr().err == ""
+
+
+def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
+    for name in CORE:
+        module = importlib.import_module(f"qkinlib.{name}")
+        for fn in [f for f in vars(module).values() if inspect.isfunction(f)] + [
+            m
+            for c in vars(module).values()
+            if inspect.isclass(c)
+            for m in vars(c).values()
+            if inspect.isfunction(m)
+        ]:
+            params = inspect.signature(fn).parameters
+            allowed = {"map_blocks", "imap_blocks", "require_time"}
+            assert fn.__name__ in allowed or not {"force", "progress"} & set(params), fn
+    for info in __import__("pkgutil").walk_packages(qkinlib.__path__, "qkinlib."):
+        for fn in vars(importlib.import_module(info.name)).values():
+            if inspect.isfunction(fn) and "progress" in inspect.signature(fn).parameters:
+                default = inspect.signature(fn).parameters["progress"].default
+                assert default in (False, None, inspect.Parameter.empty), fn
+
+
+def test_no_chapter_turns_a_progress_bar_on():
+    for path in sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb")):
+        for cell in json.loads(path.read_text())["cells"]:
+            source = "".join(cell["source"]).replace(" ", "")
+            assert "progress=True" not in source and "QKINLIB_PROGRESS" not in source, path.name
+            assert "sweep.progress(" not in source, path.name
