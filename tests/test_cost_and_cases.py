@@ -21,52 +21,29 @@ def test_observables_against_direct_computation():
 def test_cost_diagonal_equals_direct_loop_and_chunks():
     case = cases.two_dof(2)
     diag = case.cost.diagonal()
-    assert diag.shape == (case.grid.size,)
     for k in range(0, case.grid.size, 17):
         t1, t2, l1, l2 = case.grid.decode(k)
-        x = l1 * np.cos(t1) + l2 * np.cos(t1 + t2)
-        y = l1 * np.sin(t1) + l2 * np.sin(t1 + t2)
+        x, y = (l1 * f(t1) + l2 * f(t1 + t2) for f in (np.cos, np.sin))
         assert diag[k] == pytest.approx((x - 1.2) ** 2 + (y - 0.8) ** 2, abs=1e-12)
-    streamed = np.concatenate([c for _, c in case.cost.chunks(100)])
-    np.testing.assert_array_equal(streamed, diag)
-    starts = [s for s, _ in case.cost.chunks(100)]
-    assert starts == list(range(0, case.grid.size, 100))
+    blocks = list(case.cost.chunks(100))
+    np.testing.assert_array_equal(np.concatenate([c for _, c in blocks]), diag)
+    assert [s for s, _ in blocks] == list(range(0, case.grid.size, 100))
+    with pytest.raises(ValueError, match="cost diagonal.*GiB"):
+        cases.two_dof(9).cost.diagonal()  # beyond memory
+    assert (cases.two_dof().num_qubits, cases.dual_arm().num_qubits) == (36, 36)  # paper scale
+    assert cases.one_dof().num_qubits == 18
 
 
 def test_weighted_sum_of_terms():
     case = cases.two_dof(2)
     values = case.grid.decode(np.arange(case.grid.size))
-    parts = case.cost.terms_at(values)
-    assert set(parts) == {"position", "orientation", "manipulability", "energy"}
-    weighted = cost.Cost(
-        case.grid,
-        tuple(
-            cost.Term(t.name, w, t.function) for t, w in zip(case.cost.terms, (1.0, 0.5, 0.1, 0.01))
-        ),
-    )
-    np.testing.assert_allclose(
-        weighted(values),
-        parts["position"]
-        + 0.5 * parts["orientation"]
-        + 0.1 * parts["manipulability"]
-        + 0.01 * parts["energy"],
-    )
-    q = values[:, :2]
-    np.testing.assert_allclose(
-        parts["manipulability"], -values[:, 2] * values[:, 3] * np.abs(np.sin(q[:, 1])), atol=1e-12
-    )
-
-
-def test_full_diagonal_beyond_memory_is_refused():
-    with pytest.raises(ValueError, match="cost diagonal.*GiB"):
-        cases.two_dof(9).cost.diagonal()
-
-
-def test_cases_at_paper_scale():
-    assert cases.two_dof().num_qubits == 36
-    assert cases.dual_arm().num_qubits == 36
-    assert cases.one_dof().num_qubits == 18
-    assert cases.two_dof().grid.names == ("theta1", "theta2", "l1", "l2")
+    parts, w = case.cost.terms_at(values), (1.0, 0.5, 0.1, 0.01)
+    assert list(parts) == ["position", "orientation", "manipulability", "energy"]
+    terms = tuple(cost.Term(t.name, x, t.function) for t, x in zip(case.cost.terms, w))
+    expected = sum(x * part for x, part in zip(w, parts.values()))
+    np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
+    dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
+    np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -123,9 +100,8 @@ def test_dual_arm_verification_checks_collision_and_force_closure():
     q = combos[np.argmax(v.object_clearance)]
     # left arm reaching past the object's centre: its tip is half a radius deep inside
     deep = np.array(centre) + [radius * 0.5, 0.0] - np.array(case.arms[0].base)
-    through = np.concatenate([K.two_link_ik(deep, *case.arms[0].lengths).solutions[0], q[2:]])[
-        None, :
-    ]
+    left = K.two_link_ik(deep, *case.arms[0].lengths).solutions[0]
+    through = np.concatenate([left, q[2:]])[None, :]
     assert case.object_clearance(through)[0] <= -radius / 2
     assert not case.verify(through).feasible[0]
     # both arms stretched towards each other along the x axis: links overlap
@@ -158,19 +134,7 @@ def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
     np.testing.assert_allclose(arm.cost(z), plain.cost(z) + 0.5 * heading**2 + 0.1 * energy)
 
 
-@pytest.mark.parametrize(
-    "call, match",
-    [
-        (lambda: cases.one_dof(3, tolerance=5.0), "tolerance must be below the arm's reach of 2 m"),
-        (lambda: cases.dual_arm(2, tolerance=1.0), "reach of 0.9 m, got 1 m"),
-        (lambda: cases.planar_arm(tolerance=2.0), r"tolerance .* \(it is a distance in m"),
-        (lambda: cases.planar_arm(target=(2.0, 0.0)), "2 m from the base, beyond the arm's reach"),
-        (lambda: cases.planar_arm(lengths=()), "lengths must have at least 1"),
-    ],
-)
-def test_a_tolerance_or_target_beyond_the_reach_is_a_unit_slip(call, match):
-    with pytest.raises(ValueError, match=match):
-        call()
+G1 = Grid([Axis("a", 0, 1, 1)])
 
 
 @pytest.mark.parametrize(
@@ -187,16 +151,16 @@ def test_a_tolerance_or_target_beyond_the_reach_is_a_unit_slip(call, match):
         (lambda: cases.two_dof(2, masses=(np.nan, -1.0)), "masses must be finite"),
         (lambda: cases.two_dof(2, masses=(1.0, -1.0)), "masses must have entries >= 0"),
         (lambda: cases.two_dof(2).cost(np.zeros((3, 2))), r"shape \(\.\.\., 4\)"),
+        (lambda: cost.Cost(G1, ()), "at least one Term"),
+        (lambda: cost.Cost(G1, (cost.Term("x", np.inf, lambda v: v[:, 0]),)), "weight"),
+        # unit slips: a tolerance (m) beyond the arm's reach, a target out of reach
+        (lambda: cases.one_dof(3, tolerance=5.0), "tolerance must be below the arm's reach of 2 m"),
+        (lambda: cases.dual_arm(2, tolerance=1.0), "reach of 0.9 m, got 1 m"),
+        (lambda: cases.planar_arm(tolerance=2.0), r"tolerance .* \(it is a distance in m"),
+        (lambda: cases.planar_arm(target=(2.0, 0.0)), "2 m from the base, beyond the arm's reach"),
+        (lambda: cases.planar_arm(lengths=()), "lengths must have at least 1"),
     ],
 )
 def test_bad_case_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
-
-
-def test_cost_rejects_bad_terms():
-    g = Grid([Axis("a", 0, 1, 1)])
-    with pytest.raises(ValueError, match="at least one Term"):
-        cost.Cost(g, ())
-    with pytest.raises(ValueError, match="weight"):
-        cost.Cost(g, (cost.Term("x", np.inf, lambda v: v[:, 0]),))

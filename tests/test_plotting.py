@@ -37,81 +37,66 @@ def ax():
     plt.close(fig)
 
 
-def test_descent_trajectory_values_reproduce_the_recorded_costs_through_kinematics():
+def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
     case = cases.one_dof(5)
     result = search.threshold_descent(case, seed=4)
     path = Trajectory.from_descent(result, case.grid)
     # an independent path: decoded values -> analytic forward kinematics -> cost
     np.testing.assert_allclose(case.position_cost(path.values), path.cost, rtol=1e-12, atol=0)
     assert np.all(np.diff(path.cost) <= 0)  # the incumbent never gets worse
-    assert path.queries[-1] == result.oracle_queries
-    assert path.cost[-1] == result.best.cost
+    assert path.queries[-1] == result.oracle_queries and path.cost[-1] == result.best.cost
     assert path.axis("l1")[-1] == pytest.approx(result.best.values["l1"])
     assert list(path.iterations) == list(range(1, len(result.history) + 1))
-
-
-def test_classical_trajectory_follows_the_history_of_the_method():
-    case = cases.one_dof(5)
-    result = classical.nelder_mead(case, seed=1, stop="never", n_starts=1)
-    path = Trajectory.from_history(result.history, case.grid)
+    with pytest.raises(ValueError, match="axes"):
+        path.axis("theta2")
+    run = classical.nelder_mead(case, seed=1, stop="never", n_starts=1)
+    path = Trajectory.from_history(run.history, case.grid)
     np.testing.assert_allclose(case.position_cost(path.values), path.cost, rtol=1e-9, atol=1e-15)
-    np.testing.assert_array_equal(path.axis("theta1"), result.history.axis(case, "theta1"))
-    assert path.queries[-1] <= result.evaluations
+    np.testing.assert_array_equal(path.axis("theta1"), run.history.axis(case, "theta1"))
+    assert path.queries[-1] <= run.evaluations
 
 
-def test_convergence_curve_holds_the_data_on_a_log_axis_with_the_threshold(ax):
+def test_convergence_and_trajectory_panels_hold_the_data(ax):
     cost = np.array([0.5, 0.1, 0.01, 0.001])
     curve = plot_convergence(ax, cost, label="descent", epsilon=0.02)
     np.testing.assert_array_equal(curve.get_ydata(), cost)
     np.testing.assert_array_equal(curve.get_xdata(), [1, 2, 3, 4])
-    assert ax.get_yscale() == "log"
-    assert "m$^2$" in ax.get_ylabel() and ax.get_xlabel()
+    assert ax.get_yscale() == "log" and "m$^2$" in ax.get_ylabel() and ax.get_xlabel()
     dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
     assert len(dashed) == 1 and np.all(np.asarray(dashed[0].get_ydata()) == 0.02)
-
-
-def test_trajectories_of_different_lengths_share_an_axis(ax):
-    short, long = plot_trajectories(
-        ax, {"stage 1": [3.0, 2.0], "stage 2": [5.0, 4.0, 3.0, 2.0]}, ylabel="length [m]"
-    )
-    np.testing.assert_array_equal(short.get_xdata(), [1, 2])
+    short, long = plot_trajectories(ax, {"1": [3.0, 2.0], "2": [5, 4, 3, 2]}, ylabel="l [m]")
+    np.testing.assert_array_equal(short.get_xdata(), [1, 2])  # different lengths share an axis
     np.testing.assert_array_equal(long.get_xdata(), [1, 2, 3, 4])
-
-
-def test_trajectories_draw_one_line_per_series_with_matching_reference(ax):
+    series, ticks = {"a": [1.0, 2.0, 3.0], "b": [3.0, 2.0, 1.0]}, [10, 20, 30]
     lines = plot_trajectories(
-        ax,
-        {"a": [1.0, 2.0, 3.0], "b": [3.0, 2.0, 1.0]},
-        ylabel="length [m]",
-        iterations=[10, 20, 30],
-        references={"b": 1.5},
+        ax, series, ylabel="length [m]", iterations=ticks, references={"b": 1}
     )
-    assert [line.get_label() for line in lines] == ["a", "b"]
+    assert [line.get_label() for line in lines] == ["a", "b"] and ax.get_ylabel() == "length [m]"
     np.testing.assert_array_equal(lines[0].get_xdata(), [10, 20, 30])
-    ref = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    ref = [line for line in ax.get_lines() if line.get_linestyle() == "--"][1:]
     assert len(ref) == 1 and ref[0].get_color() == lines[1].get_color()
-    assert ax.get_ylabel() == "length [m]"
 
 
-def test_bad_input_is_a_clear_value_error(ax):
-    with pytest.raises(ValueError, match="logarithmic"):
-        plot_convergence(ax, [1.0, 0.0])
-    with pytest.raises(ValueError, match="iterations"):
-        plot_convergence(ax, [1.0, 0.5], iterations=[1, 2, 3])
-    with pytest.raises(ValueError, match="iterations"):
-        plot_trajectories(
-            ax, {"a": [1, 2], "b": [1, 2, 3]}, ylabel="angle [deg]", iterations=[1, 2]
-        )
-    with pytest.raises(ValueError, match="1-D"):
-        plot_trajectories(ax, {"a": []}, ylabel="angle [deg]")
-    with pytest.raises(ValueError, match="ylabel"):
-        plot_trajectories(ax, {"a": [1, 2]}, ylabel="")
-    with pytest.raises(ValueError, match="no matching series"):
-        plot_trajectories(ax, {"a": [1, 2]}, ylabel="angle [deg]", references={"c": 0.0})
-    case = cases.one_dof(3)
-    path = Trajectory.from_descent(search.threshold_descent(case, seed=0), case.grid)
-    with pytest.raises(ValueError, match="axes"):
-        path.axis("theta2")
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda ax: plot_convergence(ax, [1.0, 0.0]), "logarithmic"),
+        (lambda ax: plot_convergence(ax, [1.0, 0.5], iterations=[1, 2, 3]), "iterations"),
+        (
+            lambda ax: plot_trajectories(ax, {"a": [1], "b": [1, 2]}, ylabel="q", iterations=[1]),
+            "iterations",
+        ),
+        (lambda ax: plot_trajectories(ax, {"a": []}, ylabel="angle [deg]"), "1-D"),
+        (lambda ax: plot_trajectories(ax, {"a": [1, 2]}, ylabel=""), "ylabel"),
+        (
+            lambda ax: plot_trajectories(ax, {"a": [1, 2]}, ylabel="q", references={"c": 0.0}),
+            "no matching series",
+        ),
+    ],
+)
+def test_bad_input_is_a_clear_value_error(ax, call, match):
+    with pytest.raises(ValueError, match=match):
+        call(ax)
 
 
 def test_apply_style_sets_the_shared_rc_parameters():
@@ -140,10 +125,7 @@ def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
     figure_image(kept, close=False)
     assert plt.fignum_exists(kept.number)
     plt.close(kept)
-
-
-def test_the_same_figure_gives_the_same_svg():
-    assert figure_image(_figure()).data == figure_image(_figure()).data
+    assert figure_image(_figure()).data == figure_image(_figure()).data  # the same SVG
 
 
 def test_text_shrinks_with_a_figure_wider_than_the_page():
@@ -163,20 +145,17 @@ def test_text_shrinks_with_a_figure_wider_than_the_page():
 
 def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
     case = cases.two_dof(3)
-    grid = case.grid
-    idx = slice_indices(grid, {"l1": 1.0, "l2": 0.8})
+    grid, idx = case.grid, slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})
     values = grid.decode(idx)  # (8, 8, 4)
     t1, t2 = grid.axis("theta1").values, grid.axis("theta2").values
     np.testing.assert_array_equal(values[..., grid.column("theta1")], np.repeat(t1[:, None], 8, 1))
     np.testing.assert_array_equal(values[..., grid.column("theta2")], np.repeat(t2[None, :], 8, 0))
     for name, wanted in (("l1", 1.0), ("l2", 0.8)):
-        axis = grid.axis(name)
         got = np.unique(values[..., grid.column(name)])
-        assert got.size == 1 and abs(got[0] - wanted) <= axis.resolution / 2
+        assert got.size == 1 and abs(got[0] - wanted) <= grid.axis(name).resolution / 2
     # the slice of the tabulated cost equals the cost evaluated at the decoded points
-    np.testing.assert_allclose(
-        case.cost.diagonal()[idx], case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
-    )
+    expected = case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
+    np.testing.assert_allclose(case.cost.diagonal()[idx], expected)
     with pytest.raises(ValueError, match="missing"):
         slice_indices(grid, {"l1": 1.0})
     with pytest.raises(ValueError, match="different"):
@@ -187,10 +166,8 @@ def test_torus_map_puts_the_first_angle_on_x():
     fig, ax = plt.subplots()
     values = np.zeros((4, 8))
     values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
-    image = plot_torus_map(ax, values, label="cost [m$^2$]")
-    shown = image.get_array()
-    row, col = np.argwhere(shown == 1.0)[0]  # imshow: row = y, column = x
-    assert (row, col) == (6, 1)
+    shown = plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
+    assert tuple(np.argwhere(shown == 1.0)[0]) == (6, 1)  # imshow: row = y, column = x
     assert ax.get_xlim() == (-45.0, 315.0) and ax.get_ylim() == (-22.5, 337.5)
     plt.close(fig)
 
@@ -198,13 +175,11 @@ def test_torus_map_puts_the_first_angle_on_x():
 def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
     rng = np.random.default_rng(0)
     for t1, t2 in rng.uniform(0, 2 * np.pi, size=(20, 2)):
-        view = torus_view(t1, t2)
         fig = plt.figure()
-        ax = fig.add_subplot(projection="3d")
-        shown = plot_torus_points(ax, [t1, t1 + np.pi], [t2, t2], view=view)
-        np.testing.assert_allclose(
-            shown.get_offsets()[0], torus_xyz(t1, t2, lift=0.05)[:2], atol=1e-12
+        shown = plot_torus_points(
+            fig.add_subplot(projection="3d"), [t1, t1 + np.pi], [t2, t2], view=torus_view(t1, t2)
         )
+        np.testing.assert_allclose(shown.get_offsets()[0], torus_xyz(t1, t2, lift=0.05)[:2])
         plt.close(fig)
     assert np.isclose(np.linalg.norm(torus_xyz(0.0, np.pi / 2, lift=0.2)), np.hypot(2.0, 1.0))
 
