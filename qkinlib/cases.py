@@ -204,6 +204,14 @@ def dual_arm(
     )
 
 
+def _fixed_arm(lengths, qubits, t, tolerance, base, name, description, extra=()) -> Case:
+    """A case of one arm of fixed ``lengths`` whose joint angles are the grid axes."""
+    grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(len(lengths))])
+    arm = PlanarArm(tuple(grid.names), tuple(float(x) for x in lengths), base)
+    terms = (_position_term((arm,), grid, t[None, :]),) + tuple(f(arm, grid) for f in extra)
+    return Case(name, grid, (arm,), t[None, :], tolerance, Cost(grid, terms), description)
+
+
 def planar_arm(
     lengths: Sequence[float] = (0.5, 0.4, 0.3),
     qubits: int = 6,
@@ -239,29 +247,25 @@ def planar_arm(
     lengths = array(lengths, "lengths", ndim=1, min_size=1, low=0.0, low_open=True, unit="m")
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
     b = array(base, "base", shape=(2,), unit="m")
-    weights = tuple(
-        real(w, n)
-        for w, n in (
-            (orientation, "orientation"),
-            (manipulability, "manipulability"),
-            (energy, "energy"),
-        )
-    )
+    w = [real(orientation, "orientation"), real(manipulability, "manipulability")]
+    w.append(real(energy, "energy"))
     masses = np.broadcast_to(array(masses, "masses", low=0.0, unit="kg"), lengths.shape)
-    heading = (
-        np.arctan2(*(t - b)[::-1]) if heading is None else real(heading, "heading", unit="rad")
-    )
-    distance = float(np.hypot(*(t - b)))
-    if distance > lengths.sum():
+    if heading is None:
+        heading = np.arctan2(t[1] - b[1], t[0] - b[0])
+    heading = real(heading, "heading", unit="rad")
+    if np.hypot(*(t - b)) > lengths.sum():
         raise ValueError(
-            f"target is {distance:g} m from the base, beyond the arm's reach of {lengths.sum():g} m"
+            f"target is {np.hypot(*(t - b)):g} m from the base, beyond the arm's reach of "
+            f"{lengths.sum():g} m"
         )
-    grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(lengths.size)])
-    arm = PlanarArm(tuple(grid.names), tuple(float(x) for x in lengths), (float(b[0]), float(b[1])))
-    extra = _planar_terms(arm, grid, heading, masses, weights)
-    terms = (_position_term((arm,), grid, t[None, :]),) + tuple(x for x in extra if x.weight)
+
+    def extra(i):
+        return lambda arm, grid: _planar_terms(arm, grid, heading, masses, w)[i]
+
     description = f"planar {lengths.size}-link arm of lengths {lengths.tolist()} m"
-    return Case(name, grid, (arm,), t[None, :], tolerance, Cost(grid, terms), description)
+    base = (float(b[0]), float(b[1]))
+    chosen = [extra(i) for i in range(3) if w[i]]
+    return _fixed_arm(lengths, qubits, t, tolerance, base, name, description, chosen)
 
 
 def planar_chain(
@@ -279,18 +283,13 @@ def planar_chain(
     ('planar_chain_3', 12, True)
     """
     links, qubits = integer(links, "links", low=1, high=62), _qubits(qubits)
-    if tolerance is not None:
-        tolerance = _tolerance(tolerance)
-    if target is not None:
-        target = _target(target)
-    grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(links)])
-    arm = PlanarArm(tuple(grid.names), tuple([1.0 / links] * links))
-    step = grid.axes[0].resolution
+    step = TWO_PI / (1 << qubits)
+    tolerance = 0.25 * step if tolerance is None else _tolerance(tolerance)
     if target is None:
-        q0 = np.full((1, links), np.round((1.0 / links) / step) * step)
-        target = arm.end_effector(grid, q0)[0]
-    tolerance = 0.25 * step if tolerance is None else tolerance
-    t = _target(target)
-    cost = Cost(grid, (_position_term((arm,), grid, t[None, :]),))
-    description = f"planar {links}-link chain with fixed unit reach"
-    return Case(f"planar_chain_{links}", grid, (arm,), t[None, :], tolerance, cost, description)
+        q = np.full((1, links), np.round((1.0 / links) / step) * step)
+        target = _fk(q, np.full((1, links), 1.0 / links), (0.0, 0.0))[0]
+    t, description = _target(target), f"planar {links}-link chain with fixed unit reach"
+    lengths = [1.0 / links] * links
+    return _fixed_arm(
+        lengths, qubits, t, tolerance, (0.0, 0.0), f"planar_chain_{links}", description
+    )

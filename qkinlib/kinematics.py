@@ -73,7 +73,7 @@ def _fk(q, lengths, base) -> np.ndarray:
 
 
 def planar_joint_positions(q, lengths, base=(0.0, 0.0)) -> np.ndarray:
-    """Base, joint and end-effector positions: shape ``(..., n + 1, 2)`` in m.
+    """Base, joint and tip positions of a planar chain, ``(..., n + 1, 2)`` in m.
 
     Examples
     --------
@@ -88,10 +88,8 @@ def planar_fk(q, lengths, base=(0.0, 0.0)) -> np.ndarray:
 
     Examples
     --------
-    >>> planar_fk([0.0, 0.0], [1.0, 0.5])
-    array([1.5, 0. ])
-    >>> planar_fk(np.zeros((5, 3)), 1.0).shape
-    (5, 2)
+    >>> planar_fk([0.0, 0.0], [1.0, 0.5]), planar_fk(np.zeros((5, 3)), 1.0).shape
+    (array([1.5, 0. ]), (5, 2))
     """
     return _fk(*_chain(q, lengths), array(base, "base", shape=(2,), unit="m"))
 
@@ -131,8 +129,7 @@ def manipulability(jacobian) -> np.ndarray:
 
 
 def _manipulability(J: np.ndarray) -> np.ndarray:
-    det = np.linalg.det(J @ np.swapaxes(J, -1, -2))
-    return np.sqrt(np.clip(det, 0.0, None))  # det >= 0 up to rounding
+    return np.sqrt(np.clip(np.linalg.det(J @ np.swapaxes(J, -1, -2)), 0.0, None))  # rounding
 
 
 def gravity_torques(q, lengths, masses, g: float = GRAVITY) -> np.ndarray:
@@ -237,10 +234,6 @@ def point_segment_distance(p, a, b) -> np.ndarray:
     """Distance (m) from points ``p`` to segments ``[a, b]``; all ``(..., 2)`` -> ``(...)``."""
     p, a, b = _points(p, "p"), _points(a, "a"), _points(b, "b")
     _shapes((p, "p"), (a, "a"), (b, "b"))
-    return _point_segment(p, a, b)
-
-
-def _point_segment(p, a, b) -> np.ndarray:
     return np.linalg.norm(p - _nearest_on_segment(p, a, b), axis=-1)
 
 
@@ -265,15 +258,9 @@ def _segment_distance(a0, a1, b0, b1) -> np.ndarray:
     d1, d2 = cross(a1 - a0, b0 - a0), cross(a1 - a0, b1 - a0)
     d3, d4 = cross(b1 - b0, a0 - b0), cross(b1 - b0, a1 - b0)
     crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
-    d = np.minimum.reduce(
-        [
-            _point_segment(a0, b0, b1),
-            _point_segment(a1, b0, b1),
-            _point_segment(b0, a0, a1),
-            _point_segment(b1, a0, a1),
-        ]
-    )
-    return np.where(crossing, 0.0, d)
+    ends = ((a0, b0, b1), (a1, b0, b1), (b0, a0, a1), (b1, a0, a1))
+    d = [np.linalg.norm(p - _nearest_on_segment(p, a, b), axis=-1) for p, a, b in ends]
+    return np.where(crossing, 0.0, np.minimum.reduce(d))
 
 
 def antipodal_force_closure(p1, p2, centre, friction: float) -> np.ndarray:
@@ -290,12 +277,8 @@ def antipodal_force_closure(p1, p2, centre, friction: float) -> np.ndarray:
 def _force_closure(p1, p2, c, friction: float) -> np.ndarray:
     half_angle = np.arctan(friction)
 
-    def angle(u, v):
-        cos = np.sum(u * v, -1) / np.maximum(
-            np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), 1e-300
-        )
-        return np.arccos(np.clip(cos, -1.0, 1.0))
+    def inside(u, v):  # the angle between u and v is within the cone
+        norms = np.maximum(np.linalg.norm(u, axis=-1) * np.linalg.norm(v, axis=-1), 1e-300)
+        return np.arccos(np.clip(np.sum(u * v, -1) / norms, -1.0, 1.0)) <= half_angle + 1e-12
 
-    return (angle(p2 - p1, c - p1) <= half_angle + 1e-12) & (
-        angle(p1 - p2, c - p2) <= half_angle + 1e-12
-    )
+    return inside(p2 - p1, c - p1) & inside(p1 - p2, c - p2)

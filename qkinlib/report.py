@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 from .validation import choice, integer, real
 
-__all__ = ["markdown_table", "timed", "best_of"]
+__all__ = ["markdown_table", "timed"]
 
 
 def format_value(value, digits: int = 3) -> str:

@@ -113,9 +113,8 @@ def map_blocks(
 ) -> list:
     """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
 
-    ``function`` must be deterministic (and picklable for executors elsewhere);
-    ``max_pending`` blocks are in flight at once; ``desc`` labels the progress bar;
-    ``progress`` is ignored (transitional: see :func:`progress`).
+    ``function`` must be deterministic (and picklable for executors elsewhere); ``desc``
+    labels the progress bar; ``progress`` is ignored (transitional: see :func:`progress`).
 
     Examples
     --------
@@ -124,16 +123,7 @@ def map_blocks(
     ...     map_blocks(lambda a, b: b - a, 7, block_size=3, executor=pool)
     [3, 3, 1]
     """
-    return list(
-        imap_blocks(
-            function,
-            size,
-            block_size=block_size,
-            executor=executor,
-            desc=desc,
-            max_pending=max_pending,
-        )
-    )
+    return list(_imap(function, size, block_size, executor, desc, max_pending))
 
 
 def imap_blocks(
@@ -148,17 +138,21 @@ def imap_blocks(
 ) -> Iterator:
     """:func:`map_blocks` as an iterator; the arguments are checked at the call.
 
+    Results come in block order as they complete, ``max_pending`` blocks in flight.
+
     Examples
     --------
     >>> list(imap_blocks(lambda a, b: (a, b), 5, block_size=2))
     [(0, 2), (2, 4), (4, 5)]
     """
+    return _imap(function, size, block_size, executor, desc, max_pending)
+
+
+def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
     _callable(function, "function", "callable (start, stop) -> result")
-    size = integer(size, "size", low=0)
-    block_size = integer(block_size, "block_size", low=1)
+    size, block_size = integer(size, "size", low=0), integer(block_size, "block_size", low=1)
     blocks = [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
-    pool = check_executor(executor)
-    max_pending = integer(max_pending, "max_pending", low=1)
+    pool, max_pending = check_executor(executor), integer(max_pending, "max_pending", low=1)
     if isinstance(pool, (InProcessExecutor, ThreadPoolExecutor)):
         submit = lambda start, stop: pool.submit(function, start, stop)  # noqa: E731
     else:

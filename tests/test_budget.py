@@ -12,11 +12,8 @@ GiB = 1 << 30
 
 def _proc(tmp_path, cgroup: str, mountinfo: str, meminfo_gib: float = 16.0):
     proc = tmp_path / "proc"
-    (proc / "self").mkdir(parents=True)
-    (proc / "meminfo").write_text(f"MemTotal: 1 kB\nMemAvailable: {int(meminfo_gib * 2**20)} kB\n")
-    (proc / "self" / "status").write_text("VmSize:\t1024 kB\n")
-    (proc / "self" / "cgroup").write_text(cgroup)
-    (proc / "self" / "mountinfo").write_text(mountinfo)
+    _files(proc, meminfo=f"MemTotal: 1 kB\nMemAvailable: {int(meminfo_gib * 2**20)} kB\n")
+    _files(proc / "self", status="VmSize:\t1024 kB\n", cgroup=cgroup, mountinfo=mountinfo)
     return proc
 
 
@@ -73,12 +70,9 @@ def test_an_address_space_limit_turns_an_allocation_into_a_clear_error():
     assert "all values of Grid" in outcome.message and "address-space" in outcome.message
 
 
-def test_require_memory_names_what_and_the_bytes():
-    with pytest.raises(ValueError, match=r"the table needs [0-9.e+]+ GiB"):
-        budget.require_memory(1 << 62, "the table")
-
-
 def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypatch):
+    with pytest.raises(ValueError, match=r"the table needs [0-9.e+]+ GiB"):
+        budget.require_memory(1 << 62, "the table")  # names what and the bytes
     reads = []
     monkeypatch.setattr(budget, "available_bytes", lambda *a: reads.append(1) or 4 << 20)
     budget.require_memory(budget.SMALL_REQUEST_BYTES - 1, "a few sampled states")
@@ -91,8 +85,7 @@ def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypa
 
 def test_the_cgroup_directories_are_read_once_per_proc(tmp_path):
     root = tmp_path / "cg2"
-    mount = f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n"
-    proc = _proc(tmp_path, "0::/job\n", mount)
+    proc = _proc(tmp_path, "0::/job\n", f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n")
     _files(root / "job", memory_max=str(GiB), memory_current="0")
     assert budget.available_bytes(proc) == GiB
     (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process

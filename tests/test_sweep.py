@@ -7,6 +7,7 @@ bar would leave a stderr box in every rendered page that runs it.
 import importlib
 import inspect
 import json
+import pkgutil
 import warnings
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
@@ -42,7 +43,7 @@ def pose_case():
 def _reference(case, eps):
     """In-process results of every sweep kind, to compare other executors against."""
     ms = search.marked_set(case, eps, structured=False, chunk_size=1 << 14)
-    return ms.indices(), classical.exhaustive(case, progress=False, chunk_size=1 << 14)
+    return ms.indices(), classical.exhaustive(case, chunk_size=1 << 14)
 
 
 def test_blocks_come_back_in_order_on_every_local_executor():
@@ -71,39 +72,29 @@ def test_an_executor_that_is_not_an_executor_is_refused(bad):
     with pytest.raises(TypeError, match="executor"):
         search.marked_set(cases.two_dof(2), 0.1, structured=False, executor=bad)
     with pytest.raises(TypeError, match="executor"):
-        classical.exhaustive(cases.one_dof(3), executor=bad, progress=False)
+        classical.exhaustive(cases.one_dof(3), executor=bad)
     assert isinstance(check_executor(None), InProcessExecutor)
 
 
-def test_process_pool_sweeps_equal_the_single_process(pose_case):
-    eps = float(np.sort(pose_case.cost.diagonal())[50])
-    indices, best = _reference(pose_case, eps)
-    with ProcessPoolExecutor(2) as pool:
-        ms = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14, executor=pool)
-        ex = classical.exhaustive(pose_case, progress=False, chunk_size=1 << 14, executor=pool)
-        split = search.marked_set(pose_case, eps, executor=pool)
-    np.testing.assert_array_equal(ms.indices(), indices)
-    np.testing.assert_array_equal(split.indices(), indices)
-    assert (ex.grid_index, ex.marked, ex.cost) == (best.grid_index, best.marked, best.cost)
-
-
-def test_dask_cluster_sweeps_equal_the_single_process_bit_for_bit(pose_case):
-    pytest.importorskip("distributed")
+@pytest.mark.parametrize("kind", ["processes", "dask"])
+def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
     planar = cases.two_dof(3)
     eps = float(np.sort(pose_case.cost.diagonal())[50])
     indices, best = _reference(pose_case, eps)
     planar_ref = search.marked_set(planar, 0.05, structured=False, chunk_size=500).indices()
-    with local_dask_cluster(2, threads_per_worker=1) as client:  # processes, 1 thread each
-        pool = client.get_executor()
+    if kind == "dask":
+        pytest.importorskip("distributed")
+    with ProcessPoolExecutor(2) if kind == "processes" else local_dask_cluster(2) as where:
+        pool = where if kind == "processes" else where.get_executor()
         ms = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14, executor=pool)
         split = search.marked_set(pose_case, eps, executor=pool)
-        ex = classical.exhaustive(pose_case, progress=False, chunk_size=1 << 14, executor=pool)
+        ex = classical.exhaustive(pose_case, chunk_size=1 << 14, executor=pool)
         two = search.marked_set(planar, 0.05, structured=False, chunk_size=500, executor=pool)
-        workers = len(client.scheduler_info()["workers"])
-    assert workers == 2 and client.status == "closed"
-    np.testing.assert_array_equal(ms.indices(), indices)
-    np.testing.assert_array_equal(split.indices(), indices)
-    np.testing.assert_array_equal(two.indices(), planar_ref)
+        if kind == "dask":  # processes of one thread each
+            assert len(where.scheduler_info()["workers"]) == 2
+    assert kind == "processes" or where.status == "closed"
+    for got, want in ((ms, indices), (split, indices), (two, planar_ref)):
+        np.testing.assert_array_equal(got.indices(), want)
     assert (ex.grid_index, ex.marked, ex.cost) == (best.grid_index, best.marked, best.cost)
 
 
@@ -125,24 +116,23 @@ def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, m
     assert capsys.readouterr().err == ""
 
 
+def _functions(module):
+    for obj in vars(module).values():
+        if inspect.isfunction(obj):
+            yield obj
+        elif inspect.isclass(obj):
+            yield from (m for m in vars(obj).values() if inspect.isfunction(m))
+
+
 def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
     for name in CORE:
-        module = importlib.import_module(f"qkinlib.{name}")
-        for fn in [f for f in vars(module).values() if inspect.isfunction(f)] + [
-            m
-            for c in vars(module).values()
-            if inspect.isclass(c)
-            for m in vars(c).values()
-            if inspect.isfunction(m)
-        ]:
-            params = inspect.signature(fn).parameters
-            allowed = {"map_blocks", "imap_blocks", "require_time"}
-            assert fn.__name__ in allowed or not {"force", "progress"} & set(params), fn
-    for info in __import__("pkgutil").walk_packages(qkinlib.__path__, "qkinlib."):
-        for fn in vars(importlib.import_module(info.name)).values():
-            if inspect.isfunction(fn) and "progress" in inspect.signature(fn).parameters:
-                default = inspect.signature(fn).parameters["progress"].default
-                assert default in (False, None, inspect.Parameter.empty), fn
+        for fn in _functions(importlib.import_module(f"qkinlib.{name}")):
+            keywords = {"force", "progress"} & set(inspect.signature(fn).parameters)
+            assert fn.__name__ in ("map_blocks", "imap_blocks", "require_time") or not keywords
+    for info in pkgutil.walk_packages(qkinlib.__path__, "qkinlib."):
+        for fn in _functions(importlib.import_module(info.name)):
+            default = inspect.signature(fn).parameters.get("progress")
+            assert default is None or default.default in (False, None, default.empty), fn
 
 
 def test_no_chapter_turns_a_progress_bar_on():
