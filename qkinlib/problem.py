@@ -69,10 +69,9 @@ class PlanarArm:
             x if isinstance(x, str) and x else real(x, f"lengths[{i}]", low=0.0, unit="m")
             for i, x in enumerate(self.lengths)
         )
-        base = array(self.base, "base", shape=(2,), unit="m")
-        object.__setattr__(self, "angles", tuple(self.angles))
-        object.__setattr__(self, "lengths", lengths)
-        object.__setattr__(self, "base", (float(base[0]), float(base[1])))
+        base = tuple(float(x) for x in array(self.base, "base", shape=(2,), unit="m"))
+        for name, value in (("angles", tuple(self.angles)), ("lengths", lengths), ("base", base)):
+            object.__setattr__(self, name, value)
 
     def reach(self, grid: Grid) -> float:
         """The farthest the tip gets from the base (m): every length at its maximum."""
@@ -124,9 +123,8 @@ class Verification:
     @property
     def enters_object(self) -> np.ndarray | None:
         """Where a link point lies inside the object beyond rounding (``None`` if unchecked)."""
-        if self.object_clearance is None:
-            return None
-        return self.object_clearance < -self.allowed_penetration
+        c = self.object_clearance
+        return None if c is None else c < -self.allowed_penetration
 
     @property
     def constraints_hold(self) -> np.ndarray:
@@ -208,8 +206,7 @@ class Case:
         object.__setattr__(self, "friction", real(self.friction, "friction", low=0.0))
 
     def _targets_shape(self) -> tuple[int, int]:
-        """The shape ``targets`` must have: one planar point per arm."""
-        return (len(self.arms), 2)
+        return (len(self.arms), 2)  # one planar point per arm
 
     @property
     def reach(self) -> float:
@@ -269,22 +266,15 @@ class Case:
                 point = _nearest_on_segment(centre, j[:, k, :], j[:, k + 1, :])
                 found.append((np.linalg.norm(centre - point, axis=-1), i, k, point, j[:, -1, :]))
         d = np.stack([f[0] for f in found])
-        best = np.argmin(d, axis=0)
-        cols = np.arange(d.shape[1])
-        point = np.stack([f[3] for f in found])[best, cols]
-        tip = np.stack([f[4] for f in found])[best, cols]
+        best, cols = np.argmin(d, axis=0), np.arange(d.shape[1])
+        point, tip = (np.stack([f[i] for f in found])[best, cols] for i in (3, 4))
+        arm, link = (np.array([found[b][i] for b in best]) for i in (1, 2))
         return ObjectContact(
-            radius - d[best, cols],
-            np.array([found[b][1] for b in best]),
-            np.array([found[b][2] for b in best]),
-            np.linalg.norm(point - tip, axis=-1),
-            point,
+            radius - d[best, cols], arm, link, np.linalg.norm(point - tip, -1), point
         )
 
     def object_clearance(self, values) -> np.ndarray:
         """Closest approach (m) of any link point to the object's surface; negative inside it."""
-        if self.grasp_object is None:
-            raise ValueError(f"case {self.name!r} has no grasped object")
         z = _configurations(self.grid, values)
         return -self.object_contact(z.reshape(-1, z.shape[-1])).depth.reshape(z.shape[:-1])
 
