@@ -270,7 +270,7 @@ class Case:
         point, tip = (np.stack([f[i] for f in found])[best, cols] for i in (3, 4))
         arm, link = (np.array([found[b][i] for b in best]) for i in (1, 2))
         return ObjectContact(
-            radius - d[best, cols], arm, link, np.linalg.norm(point - tip, -1), point
+            radius - d[best, cols], arm, link, np.linalg.norm(point - tip, axis=-1), point
         )
 
     def object_clearance(self, values) -> np.ndarray:
