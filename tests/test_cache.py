@@ -20,8 +20,7 @@ class Counter:
 
 def test_computed_once_then_read_back(tmp_path):
     f = Counter(5)
-    a = cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)
-    b = cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)
+    a, b = (cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path) for _ in range(2))
     assert f.calls == 1 and int(b["m"]) == 5
     np.testing.assert_array_equal(a["levels"], b["levels"])
     cache.cached("count", {"eps": 2e-3}, f, directory=tmp_path)  # other params, other entry
@@ -49,13 +48,11 @@ def test_an_entry_under_the_right_name_but_another_key_is_not_trusted(tmp_path):
         tmp_path / f"count-{cache.cache_key('count', {'eps': e})[:32]}.npz" for e in (1e-3, 2e-3)
     )
     shutil.copy(second, first)  # a foreign entry where eps=1e-3 is looked up
-    f = Counter(5)
-    assert int(cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)["m"]) == 5
-    assert f.calls == 1
-    first.write_bytes(b"not a numpy archive")  # a damaged entry
-    g = Counter(5)
-    assert int(cache.cached("count", {"eps": 1e-3}, g, directory=tmp_path)["m"]) == 5
-    assert g.calls == 1
+    for _ in range(2):  # a foreign, then a damaged entry: recomputed
+        f = Counter(5)
+        assert int(cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)["m"]) == 5
+        assert f.calls == 1
+        first.write_bytes(b"not a numpy archive")
 
 
 def test_the_fingerprint_follows_every_file_of_the_package(tmp_path):

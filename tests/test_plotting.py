@@ -11,23 +11,7 @@ import numpy as np
 import pytest
 
 from qkinlib import cases, classical, search
-from qkinlib.plotting import (
-    MIN_TEXT_PX,
-    PAGE_WIDTH_PX,
-    STYLE,
-    Trajectory,
-    apply_style,
-    figure_image,
-    plot_convergence,
-    plot_torus_map,
-    plot_torus_points,
-    plot_torus_surface,
-    plot_trajectories,
-    slice_indices,
-    smallest_text_px,
-    torus_view,
-    torus_xyz,
-)
+from qkinlib import plotting as P
 
 
 @pytest.fixture
@@ -40,7 +24,7 @@ def ax():
 def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
     case = cases.one_dof(5)
     result = search.threshold_descent(case, seed=4)
-    path = Trajectory.from_descent(result, case.grid)
+    path = P.Trajectory.from_descent(result, case.grid)
     # an independent path: decoded values -> analytic forward kinematics -> cost
     np.testing.assert_allclose(case.position_cost(path.values), path.cost, rtol=1e-12, atol=0)
     assert np.all(np.diff(path.cost) <= 0)  # the incumbent never gets worse
@@ -50,7 +34,7 @@ def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
     with pytest.raises(ValueError, match="axes"):
         path.axis("theta2")
     run = classical.nelder_mead(case, seed=1, stop="never", n_starts=1)
-    path = Trajectory.from_history(run.history, case.grid)
+    path = P.Trajectory.from_history(run.history, case.grid)
     np.testing.assert_allclose(case.position_cost(path.values), path.cost, rtol=1e-9, atol=1e-15)
     np.testing.assert_array_equal(path.axis("theta1"), run.history.axis(case, "theta1"))
     assert path.queries[-1] <= run.evaluations
@@ -58,17 +42,17 @@ def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
 
 def test_convergence_and_trajectory_panels_hold_the_data(ax):
     cost = np.array([0.5, 0.1, 0.01, 0.001])
-    curve = plot_convergence(ax, cost, label="descent", epsilon=0.02)
+    curve = P.plot_convergence(ax, cost, label="descent", epsilon=0.02)
     np.testing.assert_array_equal(curve.get_ydata(), cost)
     np.testing.assert_array_equal(curve.get_xdata(), [1, 2, 3, 4])
     assert ax.get_yscale() == "log" and "m$^2$" in ax.get_ylabel() and ax.get_xlabel()
     dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
     assert len(dashed) == 1 and np.all(np.asarray(dashed[0].get_ydata()) == 0.02)
-    short, long = plot_trajectories(ax, {"1": [3.0, 2.0], "2": [5, 4, 3, 2]}, ylabel="l [m]")
+    short, long = P.plot_trajectories(ax, {"1": [3.0, 2.0], "2": [5, 4, 3, 2]}, ylabel="l [m]")
     np.testing.assert_array_equal(short.get_xdata(), [1, 2])  # different lengths share an axis
     np.testing.assert_array_equal(long.get_xdata(), [1, 2, 3, 4])
     series, ticks = {"a": [1.0, 2.0, 3.0], "b": [3.0, 2.0, 1.0]}, [10, 20, 30]
-    lines = plot_trajectories(
+    lines = P.plot_trajectories(
         ax, series, ylabel="length [m]", iterations=ticks, references={"b": 1}
     )
     assert [line.get_label() for line in lines] == ["a", "b"] and ax.get_ylabel() == "length [m]"
@@ -80,16 +64,16 @@ def test_convergence_and_trajectory_panels_hold_the_data(ax):
 @pytest.mark.parametrize(
     "call, match",
     [
-        (lambda ax: plot_convergence(ax, [1.0, 0.0]), "logarithmic"),
-        (lambda ax: plot_convergence(ax, [1.0, 0.5], iterations=[1, 2, 3]), "iterations"),
+        (lambda ax: P.plot_convergence(ax, [1.0, 0.0]), "logarithmic"),
+        (lambda ax: P.plot_convergence(ax, [1.0, 0.5], iterations=[1, 2, 3]), "iterations"),
         (
-            lambda ax: plot_trajectories(ax, {"a": [1], "b": [1, 2]}, ylabel="q", iterations=[1]),
+            lambda ax: P.plot_trajectories(ax, {"a": [1], "b": [1, 2]}, ylabel="q", iterations=[1]),
             "iterations",
         ),
-        (lambda ax: plot_trajectories(ax, {"a": []}, ylabel="angle [deg]"), "1-D"),
-        (lambda ax: plot_trajectories(ax, {"a": [1, 2]}, ylabel=""), "ylabel"),
+        (lambda ax: P.plot_trajectories(ax, {"a": []}, ylabel="angle [deg]"), "1-D"),
+        (lambda ax: P.plot_trajectories(ax, {"a": [1, 2]}, ylabel=""), "ylabel"),
         (
-            lambda ax: plot_trajectories(ax, {"a": [1, 2]}, ylabel="q", references={"c": 0.0}),
+            lambda ax: P.plot_trajectories(ax, {"a": [1, 2]}, ylabel="q", references={"c": 0.0}),
             "no matching series",
         ),
     ],
@@ -101,8 +85,8 @@ def test_bad_input_is_a_clear_value_error(ax, call, match):
 
 def test_apply_style_sets_the_shared_rc_parameters():
     with plt.rc_context():
-        apply_style()
-        for key, value in STYLE.items():
+        P.apply_style()
+        for key, value in P.STYLE.items():
             assert plt.rcParams[key] == value
 
 
@@ -116,36 +100,36 @@ def _figure(width=4.0, fontsize=11):
 
 def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
     fig = _figure()
-    svg = figure_image(fig)
+    svg = P.figure_image(fig)
     assert svg.data.startswith("<svg") and "</svg>" in svg.data
     assert not plt.fignum_exists(fig.number)
-    png = figure_image(_figure(), format="png")
+    png = P.figure_image(_figure(), format="png")
     assert png.data[:8] == b"\x89PNG\r\n\x1a\n"
     kept = _figure()
-    figure_image(kept, close=False)
+    P.figure_image(kept, close=False)
     assert plt.fignum_exists(kept.number)
     plt.close(kept)
-    assert figure_image(_figure()).data == figure_image(_figure()).data  # the same SVG
+    assert P.figure_image(_figure()).data == P.figure_image(_figure()).data  # the same SVG
 
 
 def test_text_shrinks_with_a_figure_wider_than_the_page():
     narrow, wide = _figure(width=4.0), _figure(width=20.0)
-    assert smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
+    assert P.smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
     cropped_px = wide.get_tightbbox().width * 96
-    assert cropped_px > 2 * PAGE_WIDTH_PX
-    assert smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * PAGE_WIDTH_PX / cropped_px)
+    assert cropped_px > 2 * P.PAGE_WIDTH_PX
+    assert P.smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * P.PAGE_WIDTH_PX / cropped_px)
     plt.close(narrow)
     with pytest.warns(UserWarning, match="below"):
-        figure_image(wide)
+        P.figure_image(wide)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        figure_image(_figure(width=8.0, fontsize=10))  # 10 pt on an 8 in figure is legible
-    assert MIN_TEXT_PX == 9.0
+        P.figure_image(_figure(width=8.0, fontsize=10))  # 10 pt on an 8 in figure is legible
+    assert P.MIN_TEXT_PX == 9.0
 
 
 def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
     case = cases.two_dof(3)
-    grid, idx = case.grid, slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})
+    grid, idx = case.grid, P.slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})
     values = grid.decode(idx)  # (8, 8, 4)
     t1, t2 = grid.axis("theta1").values, grid.axis("theta2").values
     np.testing.assert_array_equal(values[..., grid.column("theta1")], np.repeat(t1[:, None], 8, 1))
@@ -157,16 +141,16 @@ def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
     expected = case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
     np.testing.assert_allclose(case.cost.diagonal()[idx], expected)
     with pytest.raises(ValueError, match="missing"):
-        slice_indices(grid, {"l1": 1.0})
+        P.slice_indices(grid, {"l1": 1.0})
     with pytest.raises(ValueError, match="different"):
-        slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
+        P.slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
 
 
 def test_torus_map_puts_the_first_angle_on_x():
     fig, ax = plt.subplots()
     values = np.zeros((4, 8))
     values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
-    shown = plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
+    shown = P.plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
     assert tuple(np.argwhere(shown == 1.0)[0]) == (6, 1)  # imshow: row = y, column = x
     assert ax.get_xlim() == (-45.0, 315.0) and ax.get_ylim() == (-22.5, 337.5)
     plt.close(fig)
@@ -176,21 +160,21 @@ def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
     rng = np.random.default_rng(0)
     for t1, t2 in rng.uniform(0, 2 * np.pi, size=(20, 2)):
         fig = plt.figure()
-        shown = plot_torus_points(
-            fig.add_subplot(projection="3d"), [t1, t1 + np.pi], [t2, t2], view=torus_view(t1, t2)
+        shown = P.plot_torus_points(
+            fig.add_subplot(projection="3d"), [t1, t1 + np.pi], [t2, t2], view=P.torus_view(t1, t2)
         )
-        np.testing.assert_allclose(shown.get_offsets()[0], torus_xyz(t1, t2, lift=0.05)[:2])
+        np.testing.assert_allclose(shown.get_offsets()[0], P.torus_xyz(t1, t2, lift=0.05)[:2])
         plt.close(fig)
-    assert np.isclose(np.linalg.norm(torus_xyz(0.0, np.pi / 2, lift=0.2)), np.hypot(2.0, 1.0))
+    assert np.isclose(np.linalg.norm(P.torus_xyz(0.0, np.pi / 2, lift=0.2)), np.hypot(2.0, 1.0))
 
 
 def test_torus_surface_colours_follow_the_values():
     fig = plt.figure()
     ax = fig.add_subplot(projection="3d")
     values = np.arange(64.0).reshape(8, 8)
-    mappable = plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
+    mappable = P.plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
     assert mappable.norm.vmin == 0.0 and mappable.norm.vmax == 63.0
     assert (ax.elev, ax.azim) == (20.0, 30.0)
     with pytest.raises(ValueError, match="shape"):
-        plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
+        P.plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
     plt.close(fig)
