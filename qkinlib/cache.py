@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import __version__
+
 __all__ = ["cached"]
 
 _PACKAGE = Path(__file__).resolve().parent
@@ -46,17 +48,12 @@ def _file_hash(root: Path) -> str:
     for path in sorted(p for p in root.rglob("*") if p.is_file()):
         if "__pycache__" in path.parts or path.suffix in (".pyc", ".pyo"):
             continue
-        h.update(str(path.relative_to(root)).encode())
-        h.update(b"\0")
-        h.update(path.read_bytes())
-        h.update(b"\0")
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
 @cache
 def _fingerprint_of(root: str) -> str:
-    from . import __version__
-
     parts = [f"qkinlib {__version__}", _file_hash(Path(root)), sys.version, np.__version__]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
@@ -109,12 +106,10 @@ def _digest(material: str) -> str:
 
 def cache_dir() -> Path:
     """Where entries live (see the module docstring)."""
-    env = os.environ.get("QKINLIB_CACHE_DIR")
-    if env:
-        return Path(env)
-    repo = _PACKAGE.parent
-    if (repo / "pyproject.toml").is_file():
-        return repo / "_build" / "qkinlib-cache"
+    if os.environ.get("QKINLIB_CACHE_DIR"):
+        return Path(os.environ["QKINLIB_CACHE_DIR"])
+    if (_PACKAGE.parent / "pyproject.toml").is_file():
+        return _PACKAGE.parent / "_build" / "qkinlib-cache"
     return Path.home() / ".cache" / "qkinlib"
 
 
@@ -161,8 +156,7 @@ def cached(
     6
     """
     material = _material(kind, params, library_fingerprint())
-    key = _digest(material)
-    path = Path(directory or cache_dir()) / f"{kind}-{key[:32]}.npz"
+    path = Path(directory or cache_dir()) / f"{kind}-{_digest(material)[:32]}.npz"
     found = _read(path, material) if path.is_file() else None
     if found is not None:
         return found
