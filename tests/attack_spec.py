@@ -1910,19 +1910,19 @@ RESOURCES = [
     ),
     Resource(
         "grover exact on two_dof(12): 48-qubit marking",
-        "force",
+        "budget.limit",
         lambda: search.grover(cases.two_dof(12), 2.5e-5),
     ),
     Resource(
         "marked_set sweep of a weighted 40-qubit cost",
-        "force",
+        "budget.limit",
         lambda: search.marked_set(
             replace(cases.two_dof(10), cost=cost.Cost(cases.two_dof(10).grid, (TERM,))), 0.1
         ),
     ),
     Resource(
         "oracle_confusion over 2**36 points",
-        "force",
+        "budget.limit",
         lambda: surrogate.oracle_confusion(cases.two_dof(9), *_surrogate_of(9)),
     ),
     Resource(
