@@ -13,7 +13,13 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
+from IPython import get_ipython
+from IPython.display import SVG, Image
+from matplotlib.figure import Figure
+from matplotlib.text import Text
 
 from .problem import CONTACT_ROUNDING
 from .validation import boolean, choice, frozen, instance, integer, real
@@ -67,22 +73,14 @@ def apply_style() -> None:
     >>> plt.rcParams["font.size"] >= 10
     True
     """
-    import matplotlib
-    import matplotlib.pyplot as plt
-    from IPython import get_ipython
-
     shell = get_ipython()
-    if getattr(shell, "kernel", None) is not None:
-        if matplotlib.get_backend().lower() in _NON_INTERACTIVE:
-            shell.enable_matplotlib("inline")
+    if getattr(shell, "kernel", None) and matplotlib.get_backend().lower() in _NON_INTERACTIVE:
+        shell.enable_matplotlib("inline")
     plt.rcParams.update(STYLE)
 
 
 def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
     """Smallest text (CSS px) of ``fig`` cropped and shrunk to ``page_width_px``; inf if none."""
-    from matplotlib.figure import Figure
-    from matplotlib.text import Text
-
     fig = instance(fig, "fig", Figure, "a matplotlib Figure")
     fig.draw_without_rendering()
     width_px = fig.get_tightbbox().width * 96.0
@@ -109,10 +107,6 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
     >>> figure_image(fig).data.startswith("<svg")
     True
     """
-    import matplotlib.pyplot as plt
-    from IPython.display import SVG, Image
-    from matplotlib.figure import Figure
-
     fig = instance(fig, "fig", Figure, "a matplotlib Figure")
     format = choice(format, "format", ("svg", "png"))
     close = boolean(close, "close")
@@ -410,8 +404,6 @@ def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int
     (30.0, 0.0)
     >>> plt.close(fig)
     """
-    import matplotlib.pyplot as plt
-
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
         raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
