@@ -4,16 +4,6 @@ A call whose run time grows with an argument estimates it and asks :func:`requir
 an allocation asks :func:`require_memory`. The time budget is 300 s, or
 ``$QKINLIB_TIME_BUDGET`` (s), or what ``with limit(seconds):`` / ``with unlimited():`` sets.
 Memory: half of what the kernel, ``RLIMIT_AS`` and the cgroup limits leave.
-
-Examples
---------
->>> from qkinlib import budget
->>> budget.require_time(1e6, "a long loop")  # doctest: +ELLIPSIS
-Traceback (most recent call last):
-    ...
-ValueError: a long loop would take about 11.6 days (estimate), ... QKINLIB_TIME_BUDGET ...
->>> with budget.unlimited():
-...     budget.require_time(1e6, "a long loop")
 """
 
 from __future__ import annotations

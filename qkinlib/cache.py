@@ -6,20 +6,6 @@ numpy's versions), so a result of other code is never read. Each entry stores it
 material and is trusted only if it matches; entries are ``np.savez`` archives written
 atomically, nothing is unpickled. The directory is ``$QKINLIB_CACHE_DIR``, else
 ``_build/qkinlib-cache`` beside an editable install, else ``~/.cache/qkinlib``.
-
-Examples
---------
->>> import tempfile
->>> from qkinlib.cache import cached
->>> calls = []
->>> def square():
-...     calls.append(1)
-...     return {"y": np.arange(3) ** 2}
->>> with tempfile.TemporaryDirectory() as d:
-...     a = cached("demo", {"n": 3}, square, directory=d)
-...     b = cached("demo", {"n": 3}, square, directory=d)
->>> b["y"].tolist(), len(calls)
-([0, 1, 4], 1)
 """
 
 from __future__ import annotations

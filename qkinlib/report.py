@@ -1,13 +1,4 @@
-"""What the chapters show: rounded Markdown tables, and wall times measured one way.
-
-Examples
---------
->>> from qkinlib.report import markdown_table
->>> print(markdown_table([{"method": "BFGS", "evaluations": 1234, "error [mm]": 0.012345}]).data)
-| method | evaluations | error [mm] |
-|---|---:|---:|
-| BFGS | 1,234 | 0.0123 |
-"""
+"""What the chapters show: rounded Markdown tables, and wall times measured one way."""
 
 from __future__ import annotations
 

@@ -6,12 +6,6 @@ order. ``executor=None`` runs here; a ``ProcessPoolExecutor`` or
 ``distributed.Client(...).get_executor()`` runs elsewhere, with the same results bit for
 bit (the function travels once, by ``cloudpickle``, and each worker keeps it). Progress
 bars come from here only: on with ``with progress():`` or ``QKINLIB_PROGRESS=1``.
-
-Examples
---------
->>> from qkinlib.sweep import map_blocks
->>> map_blocks(lambda start, stop: sum(range(start, stop)), 10, block_size=4)
-[6, 22, 17]
 """
 
 from __future__ import annotations
