@@ -1,40 +1,11 @@
-"""Work done once per build: results kept on disk, keyed by everything they depend on.
+"""Work done once per build: results on disk, keyed by everything they depend on.
 
-A chapter that needs a result another chapter also computes (a marked-state count, a
-trained model's parameters) asks :func:`cached` for it. The key is a SHA-256 over
-
-* ``kind``, the name of the computation, and ``params``, what the caller says it
-  depends on (a case's description, epsilon, seeds, training steps), as canonical
-  JSON (:func:`case_params` describes a case);
-* the library fingerprint (:func:`library_fingerprint`): qkinlib's version, a hash of
-  every file of the ``qkinlib`` package in use (code and stored parameters), and the
-  versions of Python and numpy.
-
-So any change to the library gives new keys: a result computed by other code is never
-found, hence never read. Each entry also stores its full key material and is used only
-if that material equals what the caller expects now; a file that does not parse, lacks
-an array, or belongs to another key is recomputed and overwritten, never trusted.
-Entries are written atomically (temporary file, then ``os.replace``), so chapters
-executed in parallel never read half a file. Values are dicts of numpy arrays and
-numbers stored with ``np.savez``; nothing is unpickled.
-
-The directory is ``QKINLIB_CACHE_DIR`` if set, else ``_build/qkinlib-cache`` in the
-repository of an editable install (``make book`` removes ``_build`` first, so each
-build computes everything once), else ``~/.cache/qkinlib``.
-
-Examples
---------
->>> import tempfile
->>> from qkinlib.cache import cached
->>> calls = []
->>> def square():
-...     calls.append(1)
-...     return {"y": np.arange(3) ** 2}
->>> with tempfile.TemporaryDirectory() as d:
-...     a = cached("demo", {"n": 3}, square, directory=d)
-...     b = cached("demo", {"n": 3}, square, directory=d)
->>> b["y"].tolist(), len(calls)
-([0, 1, 4], 1)
+The key is a SHA-256 over the computation's ``kind``, its ``params`` (canonical JSON) and
+the library fingerprint (qkinlib's version, every file of the package, Python's and
+numpy's versions), so a result of other code is never read. Each entry stores its key
+material and is trusted only if it matches; entries are ``np.savez`` archives written
+atomically, nothing is unpickled. The directory is ``$QKINLIB_CACHE_DIR``, else
+``_build/qkinlib-cache`` beside an editable install, else ``~/.cache/qkinlib``.
 """
 
 from __future__ import annotations
@@ -50,7 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["library_fingerprint", "case_params", "cache_key", "cache_dir", "cached"]
+from . import __version__
+
+__all__ = ["cached"]
 
 _PACKAGE = Path(__file__).resolve().parent
 _META = "__key__"  # the entry's key material, stored beside the arrays
@@ -61,45 +34,23 @@ def _file_hash(root: Path) -> str:
     for path in sorted(p for p in root.rglob("*") if p.is_file()):
         if "__pycache__" in path.parts or path.suffix in (".pyc", ".pyo"):
             continue
-        h.update(str(path.relative_to(root)).encode())
-        h.update(b"\0")
-        h.update(path.read_bytes())
-        h.update(b"\0")
+        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()
 
 
 @cache
 def _fingerprint_of(root: str) -> str:
-    from . import __version__
-
     parts = [f"qkinlib {__version__}", _file_hash(Path(root)), sys.version, np.__version__]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
 def library_fingerprint(root: str | os.PathLike | None = None) -> str:
-    """SHA-256 of qkinlib's version and files, Python's and numpy's versions (hex).
-
-    ``root``: the package directory to hash (default: the ``qkinlib`` in use). Hashed
-    once per process and directory.
-
-    Examples
-    --------
-    >>> len(library_fingerprint())
-    64
-    """
+    """SHA-256 (hex) of the package at ``root`` (default: the one in use), once per process."""
     return _fingerprint_of(str(Path(root or _PACKAGE).resolve()))
 
 
 def case_params(case) -> dict:
-    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> params = case_params(cases.one_dof(2))
-    >>> params["name"], params["grid"], params["terms"]
-    ('one_dof', 'Grid(l1:2q, theta1:2q; 4 qubits)', [['position', 1.0]])
-    """
+    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms."""
     return {
         "name": case.name,
         "grid": repr(case.grid),
@@ -131,20 +82,7 @@ def _material(kind: str, params: Mapping, fingerprint: str) -> str:
 
 
 def cache_key(kind: str, params: Mapping, *, fingerprint: str | None = None) -> str:
-    """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library.
-
-    Examples
-    --------
-    >>> key = cache_key("demo", {"n": 3})
-    >>> len(key), key == cache_key("demo", {"n": 3}), key == cache_key("demo", {"n": 4})
-    (64, True, False)
-    >>> key == cache_key("demo", {"n": np.int64(3)})  # a numpy scalar is its number
-    True
-    >>> cache_key("", {"n": 3})
-    Traceback (most recent call last):
-    ...
-    ValueError: kind must be a non-empty string, got ''
-    """
+    """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library."""
     return _digest(_material(kind, params, fingerprint or library_fingerprint()))
 
 
@@ -153,23 +91,11 @@ def _digest(material: str) -> str:
 
 
 def cache_dir() -> Path:
-    """Where entries live (see the module docstring).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> from unittest import mock
-    >>> with tempfile.TemporaryDirectory() as d:
-    ...     with mock.patch.dict(os.environ, {"QKINLIB_CACHE_DIR": d}):
-    ...         print(cache_dir() == Path(d))
-    True
-    """
-    env = os.environ.get("QKINLIB_CACHE_DIR")
-    if env:
-        return Path(env)
-    repo = _PACKAGE.parent
-    if (repo / "pyproject.toml").is_file():
-        return repo / "_build" / "qkinlib-cache"
+    """Where entries live (see the module docstring)."""
+    if os.environ.get("QKINLIB_CACHE_DIR"):
+        return Path(os.environ["QKINLIB_CACHE_DIR"])
+    if (_PACKAGE.parent / "pyproject.toml").is_file():
+        return _PACKAGE.parent / "_build" / "qkinlib-cache"
     return Path.home() / ".cache" / "qkinlib"
 
 
@@ -204,43 +130,19 @@ def cached(
 ) -> dict:
     """``compute()``'s value, from disk when this library has computed it for ``params``.
 
-    Parameters
-    ----------
-    kind : str
-        Name of the computation (part of the key).
-    params : mapping
-        What the result depends on besides the library (JSON-serialisable).
-    compute : callable
-        Returns a mapping of names (not ``"__key__"``) to numpy arrays or numbers.
-    directory : path, optional
-        Where entries live (default :func:`cache_dir`).
-
-    Returns
-    -------
-    dict
-        Names to numpy arrays (numbers come back as 0-d arrays).
-
-    Raises
-    ------
-    ValueError
-        If ``kind`` or ``params`` cannot form a key, or ``compute`` returns something
-        other than a mapping of arrays.
+    ``kind`` names the computation, ``params`` (JSON-serialisable) what it depends on
+    besides the library; ``compute()`` returns a mapping of names to numeric arrays or
+    numbers, which come back as arrays (numbers as 0-d arrays).
 
     Examples
     --------
-    >>> calls = []
-    >>> def total():
-    ...     calls.append(1)
-    ...     return {"sum": 6, "values": np.array([1.0, 2.0, 3.0])}
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     first = cached("total", {"n": 3}, total, directory=d)
-    ...     again = cached("total", {"n": 3}, total, directory=d)
-    >>> int(again["sum"]), again["values"].shape, len(calls)
-    (6, (3,), 1)
+    ...     first = cached("total", {"n": 3}, lambda: {"sum": 6}, directory=d)
+    >>> int(first["sum"])
+    6
     """
     material = _material(kind, params, library_fingerprint())
-    key = _digest(material)  # what cache_key gives, from the material already built
-    path = Path(directory or cache_dir()) / f"{kind}-{key[:32]}.npz"
+    path = Path(directory or cache_dir()) / f"{kind}-{_digest(material)[:32]}.npz"
     found = _read(path, material) if path.is_file() else None
     if found is not None:
         return found

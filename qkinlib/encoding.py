@@ -1,22 +1,9 @@
-"""Discretization of continuous kinematic parameters onto qubit registers.
+"""Continuous parameters on qubit registers: an :class:`Axis` per parameter, a :class:`Grid`.
 
-An :class:`Axis` is one parameter (a joint angle or a link length) on ``qubits``
-qubits, i.e. ``2**qubits`` levels. A :class:`Grid` is the Cartesian product of its
-axes; a configuration is one basis state ``|k>`` of ``Grid.num_qubits`` qubits.
-
-Bounded axes follow the paper's eq. (comp_wise_disc) and its inverse::
-
-    k = floor((z - low) / (high - low) * (2**n - 1))        z = low + k * (high - low) / (2**n - 1)
-
-so both bounds lie on the grid. Periodic axes (joint angles on ``[0, 2*pi)``) use the
-step ``(high - low) / 2**n`` instead: with the paper's ``2**n - 1`` both 0 and
-``2*pi`` would be grid points, the same physical angle twice. Index arithmetic then
-wraps exactly like integers modulo ``2**n``.
-
-Bit order is handled here and nowhere else. Axis 0 occupies the least significant
-qubits, so the flat index is ``sum_i k_i * 2**offset_i`` with ``offset_i`` the number
-of qubits of the axes before ``i``; ``Grid.bitstring`` writes qubit ``N-1`` first and
-qubit 0 last, which is Qiskit's (little-endian) order for measured counts.
+A bounded axis follows the paper's Eq. (2), ``k = floor((z - low) / (high - low) * (2**n - 1))``,
+both bounds on the grid; a periodic axis (an angle on ``[0, 2 pi)``) uses the step
+``(high - low) / 2**n`` so that 0 and ``2 pi`` are not both levels. Axis 0 takes the least
+significant qubits; bitstrings are in Qiskit's order (qubit N-1 first).
 """
 
 from __future__ import annotations
@@ -24,37 +11,29 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
-from .memory import require_memory
+from .budget import require_memory
 from .validation import array, boolean, choice, indices, instance, integer, real, text
 
 __all__ = ["Axis", "Grid"]
 
 MAX_CHUNK = 1 << 30  # configurations per chunk of a sweep
-# Values within this fraction of a step below a grid point count as that grid point,
-# so that decode -> encode is exact despite floating-point rounding.
-_SNAP = 1e-9
+_SNAP = 1e-9  # a value this fraction of a step below a level is that level (exact round trip)
 
 
 @dataclass(frozen=True)
 class Axis:
-    """One discretized parameter.
+    """One discretized parameter on ``qubits`` qubits (``2**qubits`` levels).
 
-    Parameters
-    ----------
-    name:
-        Identifier used by cases and plots (e.g. ``"theta1"``, ``"l1"``).
-    low, high:
-        Bounds of the parameter, in its unit (rad for angles, m for lengths).
-    qubits:
-        Number of qubits; the axis has ``2**qubits`` levels.
-    periodic:
-        ``True`` for an angle that wraps at ``high`` (``high`` itself is not a level).
-    unit:
-        Unit label for plots and reports.
+    Bounds ``[low, high]`` in its ``unit`` (rad, m); a ``periodic`` axis wraps at ``high``.
+
+    Examples
+    --------
+    >>> axis = Axis("l", 0.1, 2.0, 9, unit="m")
+    >>> axis.levels, round(axis.resolution, 5), int(axis.index(1.0))
+    (512, 0.00372, 242)
     """
 
     name: str
@@ -73,8 +52,8 @@ class Axis:
             raise ValueError(f"{where}: low must be < high, got low={low}, high={high}")
         qubits = integer(self.qubits, f"{where}: qubits", low=1, high=30)
         periodic = boolean(self.periodic, f"{where}: periodic")
-        if not isinstance(self.unit, str) or self.unit:  # "" is no unit
-            text(self.unit, f"{where}: unit")
+        if not isinstance(self.unit, str) or self.unit:
+            text(self.unit, f"{where}: unit")  # "" is no unit
         span = high - low
         step = span / ((1 << qubits) - (0 if periodic else 1))
         if not (math.isfinite(span) and step > 0):
@@ -103,25 +82,20 @@ class Axis:
         return self._level_values(np.arange(self.levels, dtype=float))
 
     def _level_values(self, k: np.ndarray) -> np.ndarray:
-        # A bounded axis keeps its top level at ``high`` exactly: ``low + step * (2**n - 1)``
-        # can land one rounding step above it, which ``index`` would then reject.
-        z = self.low + self.resolution * k
+        z = self.low + self.resolution * k  # clipped below: the top level is ``high`` exactly
         return z if self.periodic else np.minimum(z, self.high)
 
     def value(self, index: np.ndarray | int) -> np.ndarray:
-        """Inverse of :meth:`index`: level ``index`` -> parameter value (any array shape)."""
+        """Level ``index`` (any shape) -> parameter value."""
         k = indices(index, f"Axis {self.name!r}: index", size=self.levels)
         return self._level_values(k)
 
     def index(self, value: np.ndarray | float, *, rounding: str = "floor") -> np.ndarray:
-        """Parameter value -> level index (any array shape, dtype int64).
-
-        ``rounding="floor"`` is the paper's eq. (comp_wise_disc); ``"nearest"`` picks
-        the closest level. Periodic axes wrap the value into ``[low, high)`` first;
-        bounded axes reject values outside ``[low, high]``.
-        """
+        """Value -> level (int64; ``"floor"``: Eq. (2), ``"nearest"``); periodic axes wrap."""
         z = array(value, f"Axis {self.name!r}: value", unit=self.unit)
-        choice(rounding, "rounding", ("floor", "nearest"))
+        return self._index(z, choice(rounding, "rounding", ("floor", "nearest")))
+
+    def _index(self, z: np.ndarray, rounding: str) -> np.ndarray:
         if self.periodic:
             z = self.low + np.mod(z - self.low, self.high - self.low)
         elif z.size and (z.min() < self.low or z.max() > self.high):
@@ -136,10 +110,7 @@ class Axis:
 
 
 class Grid:
-    """Cartesian product of axes: one basis state per configuration.
-
-    ``Grid.decode(k)`` returns an array of shape ``(..., num_axes)`` of parameter
-    values for flat indices ``k`` of shape ``(...)``; ``Grid.encode`` inverts it.
+    """Cartesian product of axes: flat index ``(...)`` <-> values ``(..., num_axes)``.
 
     Examples
     --------
@@ -218,12 +189,11 @@ class Grid:
         i = self.column(name)
         return range(self.offsets[i], self.offsets[i] + self.axes[i].qubits)
 
-    def _check_index(self, index, name: str = "index") -> np.ndarray:
-        return indices(index, name, size=self.size)
-
     def split(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index -> per-axis level indices, shape ``(..., num_axes)``, int64."""
-        k = self._check_index(index)
+        return self._split(indices(index, "index", size=self.size))
+
+    def _split(self, k: np.ndarray) -> np.ndarray:
         return np.stack(
             [(k >> off) & (a.levels - 1) for a, off in zip(self.axes, self.offsets)], axis=-1
         )
@@ -247,17 +217,18 @@ class Grid:
     def decode(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index (any shape) -> parameter values, shape ``(..., num_axes)``."""
         lv = self.split(index)
-        return np.stack([a.value(lv[..., i]) for i, a in enumerate(self.axes)], axis=-1)
+        return np.stack([a._level_values(lv[..., i]) for i, a in enumerate(self.axes)], axis=-1)
 
     def encode(self, values: np.ndarray, *, rounding: str = "floor") -> np.ndarray:
-        """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (eq. comp_wise_disc)."""
+        """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (Eq. (2))."""
         z = array(values, "values")
         if z.shape[-1:] != (len(self.axes),):
             raise ValueError(f"values must have shape (..., {len(self.axes)}), got {z.shape}")
-        levels = np.stack(
-            [a.index(z[..., i], rounding=rounding) for i, a in enumerate(self.axes)], axis=-1
-        )
-        return self.join(levels)
+        choice(rounding, "rounding", ("floor", "nearest"))
+        k = np.zeros(z.shape[:-1], dtype=np.int64)
+        for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
+            k |= a._index(z[..., i], rounding) << off
+        return k
 
     def bitstring(self, index: int) -> str:
         """Flat index -> measured bitstring in Qiskit order (qubit N-1 first, qubit 0 last)."""
@@ -283,11 +254,5 @@ class Grid:
 
     def all_values(self) -> np.ndarray:
         """Every configuration, shape ``(2**N, num_axes)``; refuses grids beyond memory."""
-        # decode holds the levels, the values and one stacked copy at once: 3 arrays of this size
         require_memory(3 * self.size * len(self.axes) * 8, f"all values of {self!r}")
-        return self.decode(np.arange(self.size, dtype=np.int64))
-
-    @cached_property
-    def resolutions(self) -> dict[str, float]:
-        """Grid spacing of each axis, keyed by axis name."""
-        return {a.name: a.resolution for a in self.axes}
+        return self.decode(np.arange(self.size, dtype=np.int64))  # levels, values, stack

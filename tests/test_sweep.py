@@ -1,20 +1,24 @@
-"""One sweep function, any executor: the same counts in process, in local processes, on Dask."""
+"""One sweep function, any executor: the same counts in process, in local processes, on Dask.
 
+Progress bars come from the sweep layer only, off unless a setting turns them on: a text
+bar would leave a stderr box in every rendered page that runs it.
+"""
+
+import importlib
+import inspect
+import json
+import pkgutil
 import warnings
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from qkinlib import cases, classical, search
+import qkinlib
+from qkinlib import cases, classical, search, sweep
 from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
-from qkinlib.sweep import (
-    InProcessExecutor,
-    block_ranges,
-    check_executor,
-    local_dask_cluster,
-    map_blocks,
-)
+from qkinlib.sweep import InProcessExecutor, check_executor, local_dask_cluster, map_blocks
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
@@ -39,11 +43,11 @@ def pose_case():
 def _reference(case, eps):
     """In-process results of every sweep kind, to compare other executors against."""
     ms = search.marked_set(case, eps, structured=False, chunk_size=1 << 14)
-    return ms.indices(), classical.exhaustive(case, progress=False, chunk_size=1 << 14)
+    return ms.indices(), classical.exhaustive(case, chunk_size=1 << 14)
 
 
 def test_blocks_come_back_in_order_on_every_local_executor():
-    expected = [_span(a, b) for a, b in block_ranges(1000, 64)]
+    expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
     with ThreadPoolExecutor(2) as pool:
         assert map_blocks(_span, 1000, block_size=64, executor=pool, max_pending=3) == expected
@@ -68,37 +72,72 @@ def test_an_executor_that_is_not_an_executor_is_refused(bad):
     with pytest.raises(TypeError, match="executor"):
         search.marked_set(cases.two_dof(2), 0.1, structured=False, executor=bad)
     with pytest.raises(TypeError, match="executor"):
-        classical.exhaustive(cases.one_dof(3), executor=bad, progress=False)
+        classical.exhaustive(cases.one_dof(3), executor=bad)
     assert isinstance(check_executor(None), InProcessExecutor)
 
 
-def test_process_pool_sweeps_equal_the_single_process(pose_case):
-    eps = float(np.sort(pose_case.cost.diagonal())[50])
-    indices, best = _reference(pose_case, eps)
-    with ProcessPoolExecutor(2) as pool:
-        ms = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14, executor=pool)
-        ex = classical.exhaustive(pose_case, progress=False, chunk_size=1 << 14, executor=pool)
-        split = search.marked_set(pose_case, eps, executor=pool)
-    np.testing.assert_array_equal(ms.indices(), indices)
-    np.testing.assert_array_equal(split.indices(), indices)
-    assert (ex.grid_index, ex.marked, ex.cost) == (best.grid_index, best.marked, best.cost)
-
-
-def test_dask_cluster_sweeps_equal_the_single_process_bit_for_bit(pose_case):
-    pytest.importorskip("distributed")
+@pytest.mark.parametrize("kind", ["processes", "dask"])
+def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
     planar = cases.two_dof(3)
     eps = float(np.sort(pose_case.cost.diagonal())[50])
     indices, best = _reference(pose_case, eps)
     planar_ref = search.marked_set(planar, 0.05, structured=False, chunk_size=500).indices()
-    with local_dask_cluster(2, threads_per_worker=1) as client:  # processes, 1 thread each
-        pool = client.get_executor()
+    if kind == "dask":
+        pytest.importorskip("distributed")
+    with ProcessPoolExecutor(2) if kind == "processes" else local_dask_cluster(2) as where:
+        pool = where if kind == "processes" else where.get_executor()
         ms = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14, executor=pool)
         split = search.marked_set(pose_case, eps, executor=pool)
-        ex = classical.exhaustive(pose_case, progress=False, chunk_size=1 << 14, executor=pool)
+        ex = classical.exhaustive(pose_case, chunk_size=1 << 14, executor=pool)
         two = search.marked_set(planar, 0.05, structured=False, chunk_size=500, executor=pool)
-        workers = len(client.scheduler_info()["workers"])
-    assert workers == 2 and client.status == "closed"
-    np.testing.assert_array_equal(ms.indices(), indices)
-    np.testing.assert_array_equal(split.indices(), indices)
-    np.testing.assert_array_equal(two.indices(), planar_ref)
+        if kind == "dask":  # processes of one thread each
+            assert len(where.scheduler_info()["workers"]) == 2
+    assert kind == "processes" or where.status == "closed"
+    for got, want in ((ms, indices), (split, indices), (two, planar_ref)):
+        np.testing.assert_array_equal(got.indices(), want)
     assert (ex.grid_index, ex.marked, ex.cost) == (best.grid_index, best.marked, best.cost)
+
+
+CORE = "encoding kinematics cost problem cases budget sweep cache plotting report paper".split()
+
+
+def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, monkeypatch):
+    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
+    map_blocks(_span, 100, block_size=10)
+    assert "block" not in capsys.readouterr().err
+    with sweep.progress():
+        map_blocks(_span, 100, block_size=10, progress=False)  # the keyword is ignored
+    assert "10/10" in capsys.readouterr().err
+    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
+    map_blocks(_span, 100, block_size=10, desc="count")
+    assert "count" in capsys.readouterr().err
+    with sweep.progress(False):
+        map_blocks(_span, 100, block_size=10)
+    assert capsys.readouterr().err == ""
+
+
+def _functions(module):
+    for obj in vars(module).values():
+        if inspect.isfunction(obj):
+            yield obj
+        elif inspect.isclass(obj):
+            yield from (m for m in vars(obj).values() if inspect.isfunction(m))
+
+
+def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
+    for name in CORE:
+        for fn in _functions(importlib.import_module(f"qkinlib.{name}")):
+            keywords = {"force", "progress"} & set(inspect.signature(fn).parameters)
+            assert fn.__name__ in ("map_blocks", "imap_blocks", "require_time") or not keywords
+    for info in pkgutil.walk_packages(qkinlib.__path__, "qkinlib."):
+        for fn in _functions(importlib.import_module(info.name)):
+            default = inspect.signature(fn).parameters.get("progress")
+            assert default is None or default.default in (False, None, default.empty), fn
+
+
+def test_no_chapter_turns_a_progress_bar_on():
+    for path in sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb")):
+        for cell in json.loads(path.read_text())["cells"]:
+            source = "".join(cell["source"]).replace(" ", "")
+            assert "progress=True" not in source and "QKINLIB_PROGRESS" not in source, path.name
+            assert "sweep.progress(" not in source, path.name
