@@ -22,7 +22,7 @@ from qiskit import QuantumCircuit, qpy
 from qiskit.quantum_info import SparsePauliOp
 from qiskit.transpiler import generate_preset_pass_manager
 
-from ..memory import require_memory
+from ..budget import require_memory
 from ..validation import array, boolean, choice, indices, instance, integer
 from .backend import (
     CircuitCounts,

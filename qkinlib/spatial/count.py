@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..cost import OrientationTerm, PositionTerm
-from ..memory import require_memory
+from ..budget import require_memory
 from ..search.marked import _CACHE_ENTRIES, BlockMarkedSet, IndexBlock
 from ..sweep import imap_blocks
 from .chain import _geodesic
