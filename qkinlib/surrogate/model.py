@@ -1,83 +1,174 @@
-"""The parameterized circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2).
+"""The circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2), and its kin.
 
-One model family serves every planar case of :mod:`qkinlib.cases`. Each arm of a case
-gets its own block of wires:
-
-* **Link wires.** Link ``k`` of an arm owns two wires. Each of them uploads the
-  relative joint angles ``theta_1, ..., theta_k`` one ``RY`` after the other, so the
-  wire carries the link's absolute angle ``theta_1 + ... + theta_k`` (the serial chain
-  of the arm, read as data re-uploading on one wire). Two wires per link because a
-  Pauli-Z expectation yields one phase of ``cos``/``sin`` per wire; training sets the
-  phase offsets.
-* **Length wires.** Every link length that is a grid axis owns one wire with
-  ``RY(arccos(u))``, ``u = (2 l - low - high) / (high - low)`` the affine map of
-  ``[low, high]`` onto ``[-1, 1]``; then ``<Z> = u`` is affine in ``l``.
-  ``length_encoding="linear"`` maps ``l`` affinely onto the angle range ``[0, pi]``
-  instead (kept to show, through the Fourier floor, why it is worse).
-* **Trainable layers.** ``layers`` times: ``RY(theta)`` on every wire of the arm,
-  then a ring of ``CRY(theta)`` between neighbouring wires (identity at ``theta = 0``).
-  Entanglers stay inside an arm: an arm's position depends on its own parameters only.
-* **Readout.** Expectations of ``Z_w`` and ``Z_u Z_w`` on the arm's wires, then a
-  learned affine map to the arm's ``(x, y)`` in m.
-
-Why this design (the Fourier view of Schuld, Sweke & Meyer 2021): the output is a
-trigonometric polynomial in the encoded angles whose frequencies are bounded by the
-number of ``RY`` uploads of each input. Planar FK with the arccos encoding is
-``x + i y = sum_k (c_k + r_k cos phi_k) exp(i (theta_1 + ... + theta_k))``: frequency
-1 in each absolute link angle and in each length angle, so it lies inside the model's
-spectrum. It is exactly reachable: with the entanglers at zero and offsets 0 and
-``pi/2`` on a link's two wires, ``Z`` and ``Z_len Z`` expectations are ``cos``, ``sin``
-and ``u cos``, ``u sin`` of the link angle, and the readout forms the sum.
-
-Two evaluations of one definition:
-
-* :func:`pennylane_expectations` -- the PennyLane circuit (``default.qubit``,
-  parameter broadcasting over configurations). This is the definition.
-* :meth:`SurrogateModel.expectations` -- the same circuit in vectorized numpy
-  (every gate is real, so a real state vector; the trainable part of each arm is one
-  small orthogonal matrix), used for training and whole-grid evaluation. Tests check
-  it equals PennyLane to 1e-10.
+Per arm of a case: two wires per link, each uploading ``RY(theta_1) ... RY(theta_k)`` (the
+link's absolute angle), one wire per grid-axis link length with ``RY(arccos(u))``, ``u``
+the length mapped onto ``[-1, 1]`` (``"linear"``: onto ``[0, pi]``); ``layers`` times
+``RY(theta)`` on every wire then a ``CRY`` ring; readout ``<Z_w>``, ``<Z_u Z_w>`` and a
+learned affine map to ``(x, y)`` in m. Planar FK lies in this family exactly (the
+Fourier view of Schuld, Sweke & Meyer 2021). The numpy path (real state vectors, adjoint
+gradients) equals the PennyLane definition to 1e-10 and the Qiskit export to 1e-8.
+:class:`PaperAnsatz` is the paper's generic Fig. 3 circuit on ``|k>``, for contrast;
+:class:`LearnedStatePreparation` a depth-1 ``A = prod RY`` trained on a cost vector.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import time
+from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
 
+from .. import budget
 from ..cases import Case, PlanarArm
 from ..encoding import Grid
-from ..validation import array, choice, instance, integer, real
-from .gates import _apply, _dry, _ry, _z_signs
-from .reference import pennylane_expectations, pennylane_positions
-from .wiring import (
-    LENGTH_ENCODINGS,
-    ArmCircuit,
-    SurrogateParams,
-    _InputSpec,
-    decode_length,
-    encode_length,
-)
+from ..memory import require_memory
+from ..search import StatePreparation
+from ..validation import array, choice, indices, instance, integer, real
 
-__all__ = [
-    "LENGTH_ENCODINGS",
-    "encode_length",
-    "decode_length",
-    "ArmCircuit",
-    "SurrogateParams",
-    "SurrogateModel",
-    "build_model",
-    "pennylane_expectations",
-    "pennylane_positions",
-]
+LENGTH_ENCODINGS = ("arccos", "linear")
+CIRCUITS = ("kinematic", "fig3")
+
+
+def encode_length(length, low: float, high: float, encoding: str = "arccos") -> np.ndarray:
+    """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``.
+
+    ``"arccos"``: ``arccos((2 l - low - high) / (high - low))`` (clipped), so ``cos`` of
+    the angle is affine in ``l``; ``"linear"``: ``pi (l - low) / (high - low)``.
+
+    Examples
+    --------
+    >>> encode_length([0.5, 1.0, 1.5], 0.5, 1.5).round(4)
+    array([3.1416, 1.5708, 0.    ])
+    """
+    length = array(length, "length", unit="m")
+    low, high = real(low, "low", unit="m"), real(high, "high", unit="m")
+    if not low < high:
+        raise ValueError(f"low must be < high, got low={low}, high={high}")
+    choice(encoding, "encoding", LENGTH_ENCODINGS)
+    return _encode_length(length, low, high, encoding)
+
+
+def _encode_length(length, low, high, encoding):
+    u = (2.0 * length - low - high) / (high - low)
+    return np.arccos(np.clip(u, -1.0, 1.0)) if encoding == "arccos" else 0.5 * np.pi * (u + 1.0)
+
+
+def _decode_length(angle, low, high, encoding):
+    u = np.cos(angle) if encoding == "arccos" else 2.0 * angle / np.pi - 1.0
+    return 0.5 * (low + high) + 0.5 * (high - low) * u
+
+
+@dataclass(frozen=True)
+class ArmCircuit:
+    """Wiring of one arm's block (local wires from 0).
+
+    ``uploads[w]``: model inputs uploaded by ``RY`` on wire ``w``; ``entanglers``: the
+    ``CRY`` (control, target) pairs of a layer; ``observables``: Z strings read out;
+    ``arm``: the case's arm.
+    """
+
+    uploads: tuple[tuple[int, ...], ...]
+    entanglers: tuple[tuple[int, int], ...]
+    observables: tuple[tuple[int, ...], ...]
+    arm: PlanarArm
+
+    @property
+    def num_wires(self) -> int:
+        """Wires of the arm's block."""
+        return len(self.uploads)
+
+    @property
+    def inputs(self) -> tuple[int, ...]:
+        """Model inputs this arm reads, ascending."""
+        return tuple(sorted({i for ups in self.uploads for i in ups}))
+
+    @property
+    def params_per_layer(self) -> int:
+        """``RY`` angles on every wire, then one ``CRY`` angle per entangler."""
+        return self.num_wires + len(self.entanglers)
+
+
+@dataclass(frozen=True, eq=False)
+class SurrogateParams:
+    """Parameters per arm: ``angles[a]`` rad, ``weights[a]`` ``(2, K_a)`` m, ``bias[a]`` ``(2,)`` m.
+
+    Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``; ``angles[a]`` has shape
+    ``(layers, params_per_layer)`` (for :class:`PaperAnsatz` one ``(num_angles,)`` entry).
+
+    Examples
+    --------
+    >>> p = SurrogateParams((np.zeros((1, 6)),), (np.ones((2, 6)),), (np.zeros(2),))
+    >>> sorted(p.arrays())
+    ['angles_0', 'bias_0', 'weights_0']
+    """
+
+    angles: tuple[np.ndarray, ...]
+    weights: tuple[np.ndarray, ...]
+    bias: tuple[np.ndarray, ...]
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Flat name -> array mapping (for saving)."""
+        out = {f"angles_{a}": t for a, t in enumerate(self.angles)}
+        out |= {f"weights_{a}": w for a, w in enumerate(self.weights)}
+        return out | {f"bias_{a}": b for a, b in enumerate(self.bias)}
+
+
+@dataclass(frozen=True)
+class _InputSpec:
+    name: str
+    kind: str  # "angle" or "length"
+    low: float
+    high: float
+
+
+def _ry(t: float) -> np.ndarray:
+    c, s = np.cos(t / 2), np.sin(t / 2)
+    return np.array([[c, -s], [s, c]])
+
+
+def _dry(t: float) -> np.ndarray:
+    c, s = np.cos(t / 2), np.sin(t / 2)
+    return 0.5 * np.array([[-s, -c], [c, -s]])
+
+
+def _apply(m, gate: tuple, n: int, u: np.ndarray, derivative: bool = False) -> np.ndarray:
+    """Left-multiply ``u`` ``(2**n, d)`` by ``RY`` (gate ``(w,)``) or ``CRY`` (``(c, w)``) ``m``.
+
+    Wire 0 is the most significant bit. ``derivative``: the control's ``|0>`` part is zero.
+    """
+    t = u.reshape((2,) * n + (u.shape[-1],))
+    if len(gate) == 1:
+        return np.moveaxis(np.tensordot(m, t, axes=([1], [gate[0]])), 0, gate[0]).reshape(u.shape)
+    c, w = gate
+    out = np.zeros_like(t) if derivative else t.copy()
+    on = tuple(1 if i == c else slice(None) for i in range(n))
+    w_sub = w - (w > c)  # the target's axis once the control axis is indexed away
+    out[on] = np.moveaxis(np.tensordot(m, t[on], axes=([1], [w_sub])), 0, w_sub)
+    return out.reshape(u.shape)
+
+
+def _z_signs(n: int, observables, msb_first: bool = True) -> np.ndarray:
+    """Eigenvalues of each Z string on the basis states, ``(2**n, len(observables))``."""
+    shift = n - 1 - np.arange(n) if msb_first else np.arange(n)
+    z = 1 - 2 * ((np.arange(1 << n)[:, None] >> shift[None, :]) & 1)
+    return np.stack([np.prod(z[:, list(o)], axis=1) for o in observables], axis=1).astype(float)
+
+
+def _readout(e: np.ndarray, y: np.ndarray, ridge: float = 1e-10):
+    """Least-squares affine readout of ``y (n, 2)`` from ``e (n, K)``: weights, bias, residual."""
+    a = np.concatenate([e, np.ones((e.shape[0], 1))], axis=1)
+    gram = a.T @ a
+    coef = np.linalg.solve(gram + ridge * np.trace(gram) / len(gram) * np.eye(len(gram)), a.T @ y)
+    return coef[:-1].T, coef[-1], a @ coef - y
 
 
 class SurrogateModel:
-    """The circuit family for one case (use :func:`build_model`).
+    """The circuit family for one case (build it with :func:`build_model`).
 
-    ``inputs`` are the grid axes the model reads (all angle and length axes of the
-    case's arms, in grid order); ``arms`` the per-arm wiring; ``wire_offsets[a]`` the
-    first global wire of arm ``a``.
+    ``inputs``: the grid axes read (in grid order); ``arms``: per-arm :class:`ArmCircuit`;
+    ``wire_offsets[a]``: the first wire of arm ``a``.
 
     Examples
     --------
@@ -87,8 +178,10 @@ class SurrogateModel:
     >>> model.input_names, model.num_wires, model.param_shapes()["angles_0"]
     (('theta1', 'theta2', 'l1', 'l2'), 6, (1, 12))
     >>> params = model.init_params(np.random.default_rng(0))
-    >>> model.positions(params, case.grid, case.grid.decode(np.arange(3))).shape
-    (3, 1, 2)
+    >>> values = case.grid.decode(np.arange(3))
+    >>> p = model.positions(params, case.grid, values)
+    >>> p.shape, np.allclose(p, model.positions(params, case.grid, values, method="pennylane"))
+    ((3, 1, 2), True)
     """
 
     def __init__(self, case_name: str, inputs, arms, layers: int, length_encoding: str):
@@ -108,19 +201,18 @@ class SurrogateModel:
             f"{self.num_wires} wires, {self.layers} layer(s), lengths {self.length_encoding})"
         )
 
-    # ------------------------------------------------------------ description
     @property
     def input_names(self) -> tuple[str, ...]:
-        """Names of the grid axes the model reads, in model input order."""
+        """Names of the grid axes the model reads, in input order."""
         return tuple(s.name for s in self.inputs)
 
     @property
     def num_wires(self) -> int:
-        """Total wires of the circuit, summed over the arms' blocks."""
+        """Wires of the circuit, all arms."""
         return sum(a.num_wires for a in self.arms)
 
     def param_shapes(self) -> dict[str, tuple[int, ...]]:
-        """Expected array shapes of :class:`SurrogateParams`, keyed as in its ``arrays``."""
+        """Array shapes of :class:`SurrogateParams`, keyed as in its ``arrays()``."""
         shapes = {}
         for a, arm in enumerate(self.arms):
             shapes[f"angles_{a}"] = (self.layers, arm.params_per_layer)
@@ -129,7 +221,7 @@ class SurrogateModel:
         return shapes
 
     def spec(self) -> dict:
-        """A JSON-able description that identifies the model's shape."""
+        """A JSON-able description of the model's shape (stored with its parameters)."""
         return {
             "case": self.case_name,
             "inputs": [[s.name, s.kind, s.low, s.high] for s in self.inputs],
@@ -142,25 +234,27 @@ class SurrogateModel:
     def init_params(self, rng: np.random.Generator, scale: float = 0.1) -> SurrogateParams:
         """Circuit angles ``~ N(0, scale)`` rad (near the identity); readout zero."""
         instance(rng, "rng", np.random.Generator, "numpy.random.Generator")
-        scale = real(scale, "scale", low=0.0, unit="rad")
+        return self._init(rng, real(scale, "scale", low=0.0, unit="rad"))
+
+    def _init(self, rng, scale) -> SurrogateParams:
         return SurrogateParams(
             tuple(rng.normal(0.0, scale, (self.layers, a.params_per_layer)) for a in self.arms),
             tuple(np.zeros((2, len(a.observables))) for a in self.arms),
             tuple(np.zeros(2) for _ in self.arms),
         )
 
-    def check_params(self, params: SurrogateParams) -> None:
+    def check_params(self, params) -> None:
         """``ValueError`` unless ``params`` has this model's shapes and finite entries."""
         instance(params, "params", SurrogateParams, "qkinlib.surrogate.SurrogateParams")
         got = {k: np.shape(v) for k, v in params.arrays().items()}
-        want = self.param_shapes()
-        if got != want:
-            raise ValueError(f"params do not fit {self!r}: expected shapes {want}, got {got}")
+        if got != self.param_shapes():
+            raise ValueError(
+                f"params do not fit {self!r}: expected shapes {self.param_shapes()}, got {got}"
+            )
         if not all(np.all(np.isfinite(v)) for v in params.arrays().values()):
             raise ValueError("params must be finite")
 
-    # ------------------------------------------------------------ inputs
-    def check_grid(self, grid: Grid) -> None:
+    def check_grid(self, grid) -> None:
         """``ValueError`` unless ``grid`` has every input axis with the model's bounds."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
         missing = [s.name for s in self.inputs if s.name not in grid.names]
@@ -177,32 +271,32 @@ class SurrogateModel:
     def encode(self, grid: Grid, values) -> np.ndarray:
         """Grid configurations ``(n, num_axes)`` -> upload angles ``(n, len(inputs))`` rad."""
         self.check_grid(grid)
-        z = array(values, "values")
-        if z.ndim != 2 or z.shape[1] != len(grid.axes):
-            raise ValueError(
-                f"values must have shape (n, {len(grid.axes)}), one column per axis of the grid "
-                f"{grid!r}; got {z.shape}"
-            )
-        cols = []
-        for s in self.inputs:
-            v = z[:, grid.column(s.name)]
-            cols.append(
-                v if s.kind == "angle" else encode_length(v, s.low, s.high, self.length_encoding)
-            )
-        return np.stack(cols, axis=1)
+        return self._encode(grid, _values(grid, values))
+
+    def _encode(self, grid, z):
+        cols = [z[:, grid.column(s.name)] for s in self.inputs]
+        return np.stack(
+            [
+                c if s.kind == "angle" else _encode_length(c, s.low, s.high, self.length_encoding)
+                for c, s in zip(cols, self.inputs)
+            ],
+            axis=1,
+        )
 
     def decode_inputs(self, phi) -> np.ndarray:
-        """Upload angles ``(n, len(inputs))`` -> parameter values (rad / m) in input order."""
+        """Upload angles ``(n, len(inputs))`` -> parameter values (rad / m), input order."""
         phi = np.asarray(phi, dtype=float)
-        cols = [
-            phi[:, i]
-            if s.kind == "angle"
-            else decode_length(phi[:, i], s.low, s.high, self.length_encoding)
-            for i, s in enumerate(self.inputs)
-        ]
-        return np.stack(cols, axis=1)
+        return np.stack(
+            [
+                phi[:, i]
+                if s.kind == "angle"
+                else _decode_length(phi[:, i], s.low, s.high, self.length_encoding)
+                for i, s in enumerate(self.inputs)
+            ],
+            axis=1,
+        )
 
-    # ------------------------------------------------------------ fast path
+    # ---------------------------------------------------------------- numpy path
     def _gates(self, arm_index: int, angles) -> list[tuple[tuple, float]]:
         arm = self.arms[arm_index]
         out = []
@@ -218,40 +312,23 @@ class SurrogateModel:
             prefix.append(_apply(_ry(theta), gate, n, prefix[-1]))
         return prefix
 
-    def arm_unitary(self, arm_index: int, angles) -> np.ndarray:
-        """Trainable part of arm ``arm_index`` as a real orthogonal matrix ``(2**w, 2**w)``."""
-        return self._prefixes(arm_index, angles)[-1]
-
-    def arm_input_state(self, arm_index: int, phi) -> np.ndarray:
-        """Product state after the uploads, shape ``(n, 2**w)`` (real)."""
-        arm = self.arms[arm_index]
+    def arm_forward(self, arm_index: int, angles, phi):
+        """Expectations ``(n, K)`` of an arm at upload angles ``phi``, and a cache for backward."""
         phi = np.asarray(phi, dtype=float)
-        state = np.ones((phi.shape[0], 1))
-        for ups in arm.uploads:
+        psi0 = np.ones((phi.shape[0], 1))
+        for ups in self.arms[arm_index].uploads:
             a = phi[:, list(ups)].sum(axis=1)  # successive RY on one wire add their angles
             q = np.stack([np.cos(a / 2), np.sin(a / 2)], axis=1)
-            state = (state[:, :, None] * q[:, None, :]).reshape(phi.shape[0], -1)
-        return state
-
-    def arm_forward(self, arm_index: int, angles, phi):
-        """Expectations ``(n, num_observables)`` of an arm, and a cache for :meth:`arm_backward`."""
-        psi0 = self.arm_input_state(arm_index, phi)
+            psi0 = (psi0[:, :, None] * q[:, None, :]).reshape(phi.shape[0], -1)
         prefix = self._prefixes(arm_index, angles)
         psi = psi0 @ prefix[-1].T
         return (psi * psi) @ self._signs[arm_index], (arm_index, angles, psi0, psi, prefix)
 
     def arm_backward(self, cache, d_expectations) -> np.ndarray:
-        """Gradient ``(layers, params_per_layer)`` of a loss w.r.t. the arm's circuit angles.
-
-        ``d_expectations``: ``dL/d expectations``, shape ``(n, num_observables)``.
-        Adjoint differentiation on the trainable matrix ``U = G_J ... G_1``:
-        ``dL/dU = lambda^T psi_0`` with ``lambda = dL/dpsi``, then
-        ``dL/dtheta_j = <G_{j+1}^T ... G_J^T dL/dU, G_j' G_{j-1} ... G_1>``.
-        """
+        """Adjoint gradient ``(layers, params_per_layer)`` given ``dL/de`` ``(n, K)``."""
         arm_index, angles, psi0, psi, prefix = cache
         n = self.arms[arm_index].num_wires
-        lam = 2.0 * psi * (np.asarray(d_expectations) @ self._signs[arm_index].T)
-        back = lam.T @ psi0
+        back = (2.0 * psi * (np.asarray(d_expectations) @ self._signs[arm_index].T)).T @ psi0
         gates = self._gates(arm_index, angles)
         grad = np.empty(len(gates))
         for j in range(len(gates) - 1, -1, -1):
@@ -260,47 +337,220 @@ class SurrogateModel:
             back = _apply(_ry(theta).T, gate, n, back)
         return grad.reshape(self.layers, -1)
 
-    def arm_expectations(self, arm_index: int, angles, phi) -> np.ndarray:
-        """Expectations of arm ``arm_index``'s observables, shape ``(n, num_observables)``."""
-        return self.arm_forward(arm_index, angles, phi)[0]
+    def _loss_grad(self, x, phi, y):
+        """Mini-batch loss (m^2) and its gradient w.r.t. the flat angles, readouts solved."""
+        splits = np.cumsum([self.layers * a.params_per_layer for a in self.arms])[:-1]
+        total, grads, arms = 0.0, [], len(self.arms)
+        for a, theta in enumerate(np.split(x, splits)):
+            e, cache = self.arm_forward(a, theta, phi)
+            w, _, r = _readout(e, y[:, a])
+            total += np.mean(np.sum(r * r, axis=1)) / arms
+            grads.append(self.arm_backward(cache, 2.0 * r @ w / (len(phi) * arms)).ravel())
+        return total, np.concatenate(grads)
 
-    def arm_loss_gradient(self, arm_index: int, angles, phi, d_expectations) -> np.ndarray:
-        """:meth:`arm_forward` then :meth:`arm_backward`: the gradient at ``phi``."""
-        return self.arm_backward(self.arm_forward(arm_index, angles, phi)[1], d_expectations)
+    def _unflatten(self, x) -> tuple[np.ndarray, ...]:
+        splits = np.cumsum([self.layers * a.params_per_layer for a in self.arms])[:-1]
+        return tuple(t.reshape(self.layers, -1) for t in np.split(x, splits))
 
-    def split_by_arm(self, flat: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Columns ``(n, all observables)`` -> per arm ``(n, that arm's observables)``."""
+    def _features(self, angles, phi) -> list[np.ndarray]:
+        return [self.arm_forward(a, angles[a], phi)[0] for a in range(len(self.arms))]
+
+    def expectations(self, params, phi, method: str = "numpy") -> tuple[np.ndarray, ...]:
+        """Per arm, the Z-string expectations ``(n, K_a)`` at upload angles ``phi`` ``(n, inputs)``.
+
+        ``method``: ``"numpy"`` (fast path), ``"pennylane"`` (the defining circuit,
+        ``default.qubit``) or ``"qiskit"`` (the export, ``StatevectorEstimator``).
+        """
+        self.check_params(params)
+        choice(method, "method", ("numpy", "pennylane", "qiskit"))
+        phi = array(phi, "phi", unit="rad")
+        if phi.ndim != 2 or phi.shape[1] != len(self.inputs):
+            raise ValueError(f"phi must have shape (n, {len(self.inputs)}), got {phi.shape}")
+        return self._expect(params, phi, method)
+
+    def _expect(self, params, phi, method):
+        if method == "numpy":
+            return tuple(self._features(params.angles, phi))
+        if method == "pennylane":
+            raw = _pennylane_qnode(self, params)(phi)
+            flat = np.stack([np.broadcast_to(np.asarray(r, float), (len(phi),)) for r in raw], 1)
+        else:
+            exported = _export(self, params)
+            flat = _estimate(exported, exported.feature_observables, phi)
         bounds = np.cumsum([0] + [len(arm.observables) for arm in self.arms])
         return tuple(flat[:, a:b] for a, b in zip(bounds[:-1], bounds[1:]))
 
-    def expectations(self, params: SurrogateParams, phi) -> tuple[np.ndarray, ...]:
-        """Per arm, the observables' expectations ``(n, num_observables)`` at upload angles phi."""
-        return tuple(self.arm_expectations(a, params.angles[a], phi) for a in range(len(self.arms)))
+    def positions_from_encoded(self, params, phi) -> np.ndarray:
+        """End effectors ``(n, arms, 2)`` m at upload angles ``phi`` (numpy path, unchecked)."""
+        e = self._features(params.angles, phi)
+        return np.stack([e[a] @ params.weights[a].T + params.bias[a] for a in range(len(e))], 1)
 
-    def positions_from_encoded(self, params: SurrogateParams, phi) -> np.ndarray:
-        """Predicted end effectors ``(n, arms, 2)`` m at upload angles ``phi (n, len(inputs))``."""
-        e = self.expectations(params, phi)
-        return np.stack(
-            [e[a] @ params.weights[a].T + params.bias[a] for a in range(len(self.arms))], axis=1
-        )
+    def positions(self, params, grid: Grid, values, method: str = "numpy") -> np.ndarray:
+        """Predicted end effectors ``(n, arms, 2)`` m of configurations ``values (n, num_axes)``.
 
-    def positions(self, params: SurrogateParams, grid: Grid, values) -> np.ndarray:
-        """Predicted end effectors ``(n, arms, 2)`` m of grid configurations ``(n, num_axes)``."""
+        ``method`` as in :meth:`expectations`; ``"qiskit"`` measures the readout
+        observables of :func:`to_qiskit` (the affine map folded in).
+        """
+        phi = self.encode(grid, values)
         self.check_params(params)
-        return self.positions_from_encoded(params, self.encode(grid, values))
+        choice(method, "method", ("numpy", "pennylane", "qiskit"))
+        if method == "qiskit":
+            exported = _export(self, params)
+            return _estimate(exported, exported.observables, phi).reshape(-1, len(self.arms), 2)
+        e = self._expect(params, phi, method)
+        return np.stack([e[a] @ params.weights[a].T + params.bias[a] for a in range(len(e))], 1)
 
 
-def check_model_case(model: SurrogateModel, case: Case) -> None:
-    """``ValueError`` unless ``model`` was built for a case like ``case`` (axes, arms)."""
-    try:
-        model.check_grid(case.grid)
-    except ValueError as exc:
-        raise ValueError(f"case {case.name!r} does not fit the model: {exc}") from None
-    if tuple(a.arm for a in model.arms) != tuple(case.arms):
+def _values(grid: Grid, values) -> np.ndarray:
+    z = array(values, "values")
+    if z.ndim != 2 or z.shape[1] != len(grid.axes):
         raise ValueError(
-            f"case {case.name!r} does not fit the model built for {model.case_name!r}: "
-            f"its arms {case.arms} differ from the model's {tuple(a.arm for a in model.arms)}"
+            f"values must have shape (n, {len(grid.axes)}), one column per axis of the grid "
+            f"{grid!r}; got {z.shape}"
         )
+    return z
+
+
+_X = np.array([[0, 1], [1, 0]], dtype=complex)
+_Y = np.array([[0, -1j], [1j, 0]])
+
+
+@dataclass(frozen=True)
+class PaperAnsatz:
+    """The paper's Fig. 3 circuit on the ``num_qubits`` grid qubits: ``|psi_k'> = U(theta)|k>``.
+
+    ``layers`` times ``RX(theta)`` then ``RY(theta)`` on every qubit and a ``CNOT`` ring;
+    readout: every ``Z_q`` and ``Z_p Z_q`` and an affine map per arm (as in
+    :class:`SurrogateModel`, so the two differ only in the circuit). It sees ``k`` only as
+    a bit pattern. Gradients: adjoint, ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
+    Build it with ``build_model(case, circuit="fig3")``.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> a = build_model(cases.two_dof(2), circuit="fig3", layers=3)
+    >>> a.num_qubits, a.num_angles, len(a.observables)
+    (8, 48, 36)
+    """
+
+    case_name: str
+    num_qubits: int
+    layers: int
+    arms: int
+
+    @property
+    def observables(self) -> tuple[tuple[int, ...], ...]:
+        """The Z strings read out: every ``Z_q``, then every ``Z_p Z_q``."""
+        n = self.num_qubits
+        return tuple((q,) for q in range(n)) + tuple(combinations(range(n), 2))
+
+    @property
+    def num_angles(self) -> int:
+        """Trainable rotation angles, ``2 N layers``."""
+        return 2 * self.num_qubits * self.layers
+
+    def check_grid(self, grid) -> None:
+        """``ValueError`` unless ``grid`` has the ansatz's number of qubits."""
+        instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
+        if grid.num_qubits != self.num_qubits:
+            raise ValueError(
+                f"grid {grid!r} has {grid.num_qubits} qubits, the ansatz {self.num_qubits}"
+            )
+
+    def check_params(self, params) -> None:
+        """``ValueError`` unless ``params`` fits (one angle vector, one readout per arm)."""
+        instance(params, "params", SurrogateParams, "qkinlib.surrogate.SurrogateParams")
+        k = len(self.observables)
+        want = [(self.num_angles,)] + [(2, k), (2,)] * self.arms
+        got = [np.shape(params.angles[0])] if len(params.angles) == 1 else [None]
+        got += [s for w, b in zip(params.weights, params.bias) for s in (np.shape(w), np.shape(b))]
+        if got != want or not all(np.all(np.isfinite(v)) for v in params.arrays().values()):
+            raise ValueError(f"params do not fit {self!r}: expected finite arrays of shapes {want}")
+
+    def encode(self, grid: Grid, values) -> np.ndarray:
+        """Configurations ``(n, num_axes)`` -> their flat grid indices ``k`` ``(n,)``."""
+        return grid.encode(values, rounding="nearest")
+
+    def _gates(self):
+        n = self.num_qubits
+        for layer in range(self.layers):
+            for j, pauli in enumerate((_X, _Y)):
+                for q in range(n):
+                    yield ("rot", q, pauli, (2 * layer + j) * n + q)
+            for q in range(n if n > 2 else n - 1):
+                yield ("cx", (q, (q + 1) % n), None, None)
+
+    def _apply(self, psi: np.ndarray, gate, theta, inverse=False) -> np.ndarray:
+        """One gate on states ``psi`` ``(2**N, n)``; qubit ``q`` is bit ``q`` of the row."""
+        kind, q, pauli, i = gate
+        if kind == "cx":
+            rows = np.arange(1 << self.num_qubits)
+            return psi[np.where(rows >> q[0] & 1, rows ^ (1 << q[1]), rows)]
+        t = -theta[i] if inverse else theta[i]
+        m = np.cos(t / 2) * np.eye(2) - 1j * np.sin(t / 2) * pauli
+        v = psi.reshape(1 << (self.num_qubits - 1 - q), 2, -1)
+        out = np.empty_like(v)
+        out[:, 0] = m[0, 0] * v[:, 0] + m[0, 1] * v[:, 1]
+        out[:, 1] = m[1, 0] * v[:, 0] + m[1, 1] * v[:, 1]
+        return out.reshape(psi.shape)
+
+    def forward_backward(self, theta, index, d_of_e):
+        """Expectations ``(n, K)`` of ``U|k>`` and ``dL/dtheta`` for ``dL/de = d_of_e(e)``.
+
+        ``d_of_e=None``: expectations only.
+        """
+        theta = np.asarray(theta, dtype=float)
+        gates = list(self._gates())
+        psi = np.zeros((1 << self.num_qubits, len(index)), dtype=complex)
+        psi[np.asarray(index), np.arange(len(index))] = 1.0
+        states = []
+        for gate in gates:
+            psi = self._apply(psi, gate, theta)
+            states.append(psi)
+        signs = _z_signs(self.num_qubits, self.observables, msb_first=False)
+        e = (np.abs(psi) ** 2).T @ signs
+        if d_of_e is None:
+            return e, None
+        lam = psi * (signs @ np.asarray(d_of_e(e)).T) * 2.0
+        grad = np.zeros(self.num_angles)
+        for gate, after in zip(reversed(gates), reversed(states)):
+            kind, q, pauli, i = gate
+            if kind == "rot":
+                p_psi = self._apply(after, ("rot", q, pauli, 0), np.array([np.pi]))  # -i P psi
+                grad[i] = np.sum(np.real(np.conj(lam) * p_psi)) / 2.0
+            lam = self._apply(lam, gate, theta, inverse=True)
+        return e, grad
+
+    def _init(self, rng, scale) -> SurrogateParams:
+        k = len(self.observables)
+        zeros = tuple(np.zeros((2, k)) for _ in range(self.arms))
+        bias = tuple(np.zeros(2) for _ in range(self.arms))
+        return SurrogateParams((rng.normal(0.0, scale, self.num_angles),), zeros, bias)
+
+    def _loss_grad(self, x, k, y):
+        losses = []
+
+        def d_of_e(e):
+            d_e = np.zeros_like(e)
+            for a in range(self.arms):
+                w, _, r = _readout(e, y[:, a])
+                losses.append(np.mean(np.sum(r * r, axis=1)) / self.arms)
+                d_e += 2.0 * r @ w / (len(k) * self.arms)
+            return d_e
+
+        grad = self.forward_backward(x, k, d_of_e)[1]
+        return sum(losses), grad
+
+    def _unflatten(self, x) -> tuple[np.ndarray, ...]:
+        return (x,)
+
+    def _features(self, angles, k) -> list[np.ndarray]:
+        return [self.forward_backward(angles[0], np.asarray(k, np.int64), None)[0]] * self.arms
+
+    def positions_from_encoded(self, params, k) -> np.ndarray:
+        """End effectors ``(n, arms, 2)`` m at grid indices ``k`` (unchecked)."""
+        e = self._features(params.angles, k)[0]
+        return np.stack([e @ w.T + b for w, b in zip(params.weights, params.bias)], axis=1)
 
 
 _NOT_GIVEN = object()  # check_surrogate's defaults: a None passed in is checked (and refused)
@@ -309,37 +559,41 @@ _NOT_GIVEN = object()  # check_surrogate's defaults: a None passed in is checked
 def check_surrogate(model, params=_NOT_GIVEN, case=_NOT_GIVEN) -> SurrogateModel:
     """``model`` if it is a :class:`SurrogateModel`, with ``params`` and ``case`` that fit it.
 
-    ``params`` (if given, even as ``None``) must have the model's shapes
-    (:meth:`SurrogateModel.check_params`), ``case`` (if given) is a
-    :class:`qkinlib.cases.Case` the model reads (:func:`check_model_case`).
-    ``TypeError`` for a wrong type, ``ValueError`` otherwise.
+    ``TypeError`` for a wrong type, ``ValueError`` otherwise (``params`` is checked if
+    given, even as ``None``).
 
     Examples
     --------
     >>> from qkinlib import cases
-    >>> case = cases.one_dof(2)
-    >>> model = build_model(case)
-    >>> check_surrogate(model, model.init_params(np.random.default_rng(0)), case) is model
+    >>> model = build_model(cases.one_dof(2))
+    >>> check_surrogate(model, model.init_params(np.random.default_rng(0))) is model
     True
     >>> check_surrogate("model")
     Traceback (most recent call last):
     ...
     TypeError: model must be a qkinlib.surrogate.SurrogateModel, got str 'model'
-    >>> check_surrogate(model, None)  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    TypeError: params must be a qkinlib.surrogate.SurrogateParams, got None...
     """
     instance(model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
     if params is not _NOT_GIVEN:
         model.check_params(params)
     if case is not _NOT_GIVEN:
-        instance(case, "case", Case, "qkinlib.cases.Case")
-        check_model_case(model, case)
+        _check_case(model, case)
     return model
 
 
-# ---------------------------------------------------------------- construction
+def _check_case(model, case) -> None:
+    """``case`` is a Case whose grid (and, for a SurrogateModel, arms) ``model`` reads."""
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    try:
+        model.check_grid(case.grid)
+    except ValueError as exc:
+        raise ValueError(f"case {case.name!r} does not fit the model: {exc}") from None
+    arms = tuple(a.arm for a in model.arms) if isinstance(model, SurrogateModel) else None
+    if arms is not None and arms != tuple(case.arms):
+        raise ValueError(
+            f"case {case.name!r} does not fit the model built for {model.case_name!r}: "
+            f"its arms {case.arms} differ from the model's {arms}"
+        )
 
 
 def _arm_circuit(arm: PlanarArm, names: tuple[str, ...]) -> ArmCircuit:
@@ -354,13 +608,15 @@ def _arm_circuit(arm: PlanarArm, names: tuple[str, ...]) -> ArmCircuit:
     return ArmCircuit(tuple(uploads), ring, observables, arm)
 
 
-def build_model(case: Case, *, layers: int = 1, length_encoding: str = "arccos") -> SurrogateModel:
-    """The surrogate circuit family for ``case`` (any case built from :class:`PlanarArm` s).
+def build_model(
+    case: Case, *, layers: int = 1, length_encoding: str = "arccos", circuit: str = "kinematic"
+):
+    """The surrogate circuit family for ``case`` (its arms are :class:`PlanarArm` s).
 
-    ``layers``: trainable layers (``RY`` on every wire + ``CRY`` ring), >= 1;
-    ``length_encoding``: ``"arccos"`` (default, FK exactly in the spectrum) or ``"linear"``.
-    Two wires per link and one per link length that is a grid axis, per arm; at most
-    10 wires per arm and 24 in all (``ValueError`` otherwise).
+    ``layers``: trainable layers, 1 to 32; ``length_encoding``: ``"arccos"`` (FK exactly
+    in the spectrum) or ``"linear"``; ``circuit``: ``"kinematic"`` (a
+    :class:`SurrogateModel`, at most 10 wires per arm and 24 in all) or ``"fig3"`` (the
+    paper's generic :class:`PaperAnsatz`, at most 12 grid qubits).
 
     Examples
     --------
@@ -372,9 +628,19 @@ def build_model(case: Case, *, layers: int = 1, length_encoding: str = "arccos")
     [4, 4]
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
-    layers = integer(layers, "layers", low=1, high=8)
+    layers = integer(layers, "layers", low=1, high=32)
     choice(length_encoding, "length_encoding", LENGTH_ENCODINGS)
+    choice(circuit, "circuit", CIRCUITS)
     grid = case.grid
+    if circuit == "fig3":
+        if grid.num_qubits > 12:
+            raise ValueError(
+                f"case {case.name!r} has {grid.num_qubits} grid qubits; the generic ansatz is "
+                f"simulated on at most 12 (use fewer qubits per parameter)"
+            )
+        return PaperAnsatz(case.name, grid.num_qubits, layers, len(case.arms))
+    if layers > 8:
+        raise ValueError(f"layers must be <= 8 for circuit='kinematic', got {layers}")
     used_angles = {a for arm in case.arms for a in arm.angles}
     used_lengths = {x for arm in case.arms for x in arm.lengths if isinstance(x, str)}
     for name in used_angles | used_lengths:
@@ -387,12 +653,290 @@ def build_model(case: Case, *, layers: int = 1, length_encoding: str = "arccos")
             specs.append(_InputSpec(ax.name, "angle", ax.low, ax.high))
         elif ax.name in used_lengths:
             specs.append(_InputSpec(ax.name, "length", ax.low, ax.high))
-    names = tuple(s.name for s in specs)
-    arms = [_arm_circuit(arm, names) for arm in case.arms]
-    total = sum(a.num_wires for a in arms)
-    if total > 24 or max(a.num_wires for a in arms) > 10:
+    arms = [_arm_circuit(arm, tuple(s.name for s in specs)) for arm in case.arms]
+    if sum(a.num_wires for a in arms) > 24 or max(a.num_wires for a in arms) > 10:
         raise ValueError(
             f"case {case.name!r} needs {[a.num_wires for a in arms]} wires per arm; the surrogate "
             f"supports at most 10 per arm and 24 in all"
         )
-    return SurrogateModel(case.name, specs, arms, int(layers), length_encoding)
+    return SurrogateModel(case.name, specs, arms, layers, length_encoding)
+
+
+# ---------------------------------------------------------------- PennyLane and Qiskit
+
+
+def _pennylane_qnode(model: SurrogateModel, params: SurrogateParams):
+    """The defining circuit (``default.qubit``, broadcast over rows of ``phi``)."""
+    import pennylane as qml
+
+    @qml.qnode(qml.device("default.qubit", wires=model.num_wires))
+    def circuit(phi):
+        for a, arm in enumerate(model.arms):
+            off = model.wire_offsets[a]
+            for w, ups in enumerate(arm.uploads):
+                for i in ups:
+                    qml.RY(phi[..., i], wires=off + w)
+            for layer in params.angles[a]:
+                for w in range(arm.num_wires):
+                    qml.RY(layer[w], wires=off + w)
+                for j, (c, t) in enumerate(arm.entanglers):
+                    qml.CRY(layer[arm.num_wires + j], wires=[off + c, off + t])
+        out = []
+        for a, arm in enumerate(model.arms):
+            for obs in arm.observables:
+                op = qml.Z(model.wire_offsets[a] + obs[0])
+                for w in obs[1:]:
+                    op = op @ qml.Z(model.wire_offsets[a] + w)
+                out.append(qml.expval(op))
+        return out
+
+    return circuit
+
+
+@dataclass(frozen=True, eq=False)
+class QiskitSurrogate:
+    """A trained surrogate as a Qiskit circuit (inputs free) with its observables.
+
+    ``inputs``: the circuit's Parameters in model input order; ``feature_observables``:
+    every arm's Z strings; ``observables``: the readouts x, y of arm 0, x, y of arm 1, ...
+    (``sum_k W[c, k] P_k + b[c] I``: their expectation values are positions in m).
+    """
+
+    circuit: object
+    inputs: tuple
+    feature_observables: tuple
+    observables: tuple
+    model: SurrogateModel
+    params: SurrogateParams
+
+    def parameter_values(self, phi) -> np.ndarray:
+        """Upload angles ``(n, len(inputs))`` reordered to ``circuit.parameters`` order."""
+        order = [self.inputs.index(p) for p in self.circuit.parameters]
+        return np.asarray(phi, dtype=float)[:, order]
+
+    def bound(self, grid: Grid, value):
+        """The circuit for one configuration ``value`` ``(num_axes,)``, every angle bound."""
+        value = array(value, "value")
+        if value.shape != (len(grid.axes),):
+            raise ValueError(f"value must have shape ({len(grid.axes)},), got {value.shape}")
+        phi = self.model.encode(grid, value[None])[0]
+        return _circuit(self.model, self.params, [float(x) for x in phi])
+
+
+def _circuit(model: SurrogateModel, params: SurrogateParams, phi):
+    from qiskit import QuantumCircuit
+
+    qc = QuantumCircuit(model.num_wires, name=f"U_QML_{model.case_name}")
+    for a, arm in enumerate(model.arms):
+        off = model.wire_offsets[a]
+        for w, ups in enumerate(arm.uploads):
+            for i in ups:
+                qc.ry(phi[i], off + w)
+        append_trained_layers(qc, arm, params.angles[a], off)
+    return qc
+
+
+def append_trained_layers(qc, arm: ArmCircuit, angles, offset: int) -> None:
+    """Append one arm's trained layers to ``qc``: ``RY`` on each wire, then the ``CRY`` ring.
+
+    ``angles``: the arm's ``(layers, params_per_layer)`` angles (rad); arm wire ``w`` is
+    qubit ``offset + w``.
+
+    Examples
+    --------
+    >>> from qiskit import QuantumCircuit
+    >>> from qkinlib import cases
+    >>> model = build_model(cases.one_dof(2))
+    >>> qc = QuantumCircuit(model.num_wires)
+    >>> append_trained_layers(qc, model.arms[0], np.zeros((1, 6)), 0)
+    >>> dict(qc.count_ops())
+    {'ry': 3, 'cry': 3}
+    """
+    for layer in angles:
+        for w in range(arm.num_wires):
+            qc.ry(float(layer[w]), offset + w)
+        for j, (c, t) in enumerate(arm.entanglers):
+            qc.cry(float(layer[arm.num_wires + j]), offset + c, offset + t)
+
+
+def to_qiskit(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
+    """Export the trained circuit (angles bound, inputs free) and its observables to Qiskit.
+
+    ``.bound(grid, value)`` of the result binds one configuration (what hardware runs).
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.two_dof(2)
+    >>> exported = to_qiskit(*load_pretrained(case))
+    >>> exported.circuit.num_qubits, exported.circuit.num_parameters, len(exported.observables)
+    (6, 4, 2)
+    >>> exported.bound(case.grid, case.grid.decode(np.array([5]))[0]).num_parameters
+    0
+    """
+    check_surrogate(model, params)
+    return _export(model, params)
+
+
+def _export(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
+    from qiskit.circuit import ParameterVector
+    from qiskit.quantum_info import SparsePauliOp
+
+    phi = ParameterVector("phi", len(model.inputs))
+    n = model.num_wires
+    features, readouts = [], []
+    for a, arm in enumerate(model.arms):
+        off = model.wire_offsets[a]
+        strings = [("Z" * len(o), [off + w for w in o]) for o in arm.observables]
+        features += [SparsePauliOp.from_sparse_list([(s, q, 1.0)], n) for s, q in strings]
+        for c in range(2):
+            terms = [(s, q, float(params.weights[a][c, k])) for k, (s, q) in enumerate(strings)]
+            terms.append(("", [], float(params.bias[a][c])))
+            readouts.append(SparsePauliOp.from_sparse_list(terms, n).simplify(atol=0.0))
+    qc = _circuit(model, params, phi)
+    return QiskitSurrogate(qc, tuple(phi), tuple(features), tuple(readouts), model, params)
+
+
+def _estimate(exported: QiskitSurrogate, observables, phi) -> np.ndarray:
+    from qiskit.primitives import StatevectorEstimator
+
+    pub = (exported.circuit, [[o] for o in observables], exported.parameter_values(phi))
+    evs = StatevectorEstimator().run([pub]).result()[0].data.evs
+    return np.asarray(evs, dtype=float).T  # (n, len(observables))
+
+
+# ---------------------------------------------------------------- learned state preparation
+
+
+def _product_distribution(p1: np.ndarray) -> np.ndarray:
+    """Distribution over ``2**N`` indices from per-qubit ``P(bit q = 1)`` (qubit 0: LSB)."""
+    out = np.ones(1)
+    for p in p1:
+        out = np.kron(np.array([1.0 - p, p]), out)
+    return out
+
+
+def _conditional_means(cost: np.ndarray, p1: np.ndarray) -> tuple[float, np.ndarray]:
+    """``E[cost]`` and ``E[cost | bit q = b]`` ``(N, 2)`` under the product distribution."""
+    n = p1.size
+    partial, t = [None] * n, cost
+    for q in range(n - 1, -1, -1):  # t holds qubits q..0, qubit q most significant
+        partial[q] = t.reshape(2, -1)
+        t = (1.0 - p1[q]) * partial[q][0] + p1[q] * partial[q][1]
+    out, lower = np.empty((n, 2)), np.ones(1)
+    for q in range(n):
+        out[q] = partial[q] @ lower
+        lower = np.kron(np.array([1.0 - p1[q], p1[q]]), lower)
+    return float(t[0]), out
+
+
+@dataclass(frozen=True, eq=False)
+class LearnedStatePreparation:
+    """``A = prod_q RY(angles[q])`` on the grid's qubits (qubit ``q``: bit ``q`` of the index).
+
+    ``temperature`` (cost units), ``history`` (free energy per step), ``wall_time`` (s).
+    """
+
+    grid: Grid
+    angles: np.ndarray
+    temperature: float
+    history: np.ndarray
+    wall_time: float
+
+    def qubit_probabilities(self) -> np.ndarray:
+        """``P(bit q = 1) = sin^2(angles[q] / 2)``, shape ``(N,)``."""
+        return np.sin(self.angles / 2) ** 2
+
+    def probabilities(self) -> np.ndarray:
+        """``|<x|A|0>|^2`` for every flat index, shape ``(2**N,)``."""
+        require_memory(8 * self.grid.size, f"the distribution of {self.grid.num_qubits} qubits")
+        return _product_distribution(self.qubit_probabilities())
+
+    def amplitudes(self) -> np.ndarray:
+        """``A|0>`` (real, non-negative), shape ``(2**N,)``."""
+        return np.sqrt(self.probabilities())
+
+    def good_probability(self, marked) -> float:
+        """``a = sum_{x marked} P(x)`` for a mask ``(2**N,)`` or marked flat indices."""
+        if isinstance(marked, np.ndarray) and marked.dtype == bool:
+            if marked.shape != (self.grid.size,):
+                raise ValueError(f"marked: a mask must have shape ({self.grid.size},)")
+            marked = np.flatnonzero(marked)
+        m = indices(marked, "marked", size=self.grid.size, ndim=1)
+        bits = (m[:, None] >> np.arange(self.grid.num_qubits)) & 1
+        p1 = self.qubit_probabilities()
+        return float(np.sum(np.prod(np.where(bits == 1, p1, 1.0 - p1), axis=1)))
+
+    def circuit(self):
+        """Depth-1 Qiskit circuit: ``RY(angles[q])`` on qubit ``q``."""
+        from qiskit import QuantumCircuit
+
+        qc = QuantumCircuit(self.grid.num_qubits, name="A_learned")
+        for q, beta in enumerate(self.angles):
+            qc.ry(float(beta), q)
+        return qc
+
+    def to_search(self) -> StatePreparation:
+        """For ``qkinlib.search.grover(..., state_preparation=...)`` (per-axis marginals)."""
+        p1 = self.qubit_probabilities()
+        marginals = [
+            _product_distribution(p1[list(self.grid.qubit_indices(a.name))]) for a in self.grid.axes
+        ]
+        prep = StatePreparation.product(self.grid, marginals, name="learned_ry")
+        return dataclasses.replace(prep, qc=self.circuit())
+
+
+def learn_state_preparation(
+    cost, grid: Grid, *, temperature: float, steps: int = 300, learning_rate: float = 0.1, seed=0
+) -> LearnedStatePreparation:
+    """Train ``A = prod RY(beta_q)`` on ``cost`` ``(2**N,)`` (grid index order) by Adam.
+
+    Minimizes the mean-field free energy ``F = E_A[cost] / T - H(A)``: the product
+    distribution nearest the Boltzmann one ``exp(-cost / T)``. Lower ``temperature``
+    (cost units, > 0) concentrates ``A`` on low cost. Starts at ``beta = pi/2`` plus
+    ``N(0, 0.01)`` noise from ``seed``. Amplitude amplification from ``A`` needs
+    ``~ pi / (4 sqrt(a))`` iterations, ``a`` the marked probability under ``A``.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained, surrogate_cost
+    >>> case = cases.one_dof(2)
+    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> prep = learn_state_preparation(cost, case.grid, temperature=0.5, steps=100, seed=0)
+    >>> prep.qubit_probabilities().round(2)  # P(bit q = 1)
+    array([0.6 , 0.13, 0.71, 0.02])
+    >>> round(prep.good_probability(cost <= 0.3), 3)  # uniform: 1/16 = 0.0625
+    0.365
+    """
+    instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
+    c = array(cost, "cost")
+    if c.shape != (grid.size,):
+        raise ValueError(f"cost must have shape ({grid.size},) (one per grid point), got {c.shape}")
+    temperature = real(temperature, "temperature", low=0.0, low_open=True, unit="cost units")
+    steps = integer(steps, "steps", low=1)
+    learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
+    seed = integer(seed, "seed", low=0)
+    budget.require_time(
+        steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE),
+        f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states",
+        force=False,
+    )
+    n, clip = grid.num_qubits, 1e-12  # clip keeps log p finite at p -> 0 or 1
+    shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
+    beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)
+    m, v, history = np.zeros(n), np.zeros(n), np.empty(steps)
+    t0 = time.perf_counter()
+    for s in range(steps):
+        p1 = np.clip(np.sin(beta / 2) ** 2, clip, 1 - clip)
+        energy, conditional = _conditional_means(shifted, p1)
+        history[s] = energy + np.sum(p1 * np.log(p1) + (1 - p1) * np.log(1 - p1))
+        g = (conditional[:, 1] - conditional[:, 0] + np.log(p1 / (1 - p1))) * 0.5 * np.sin(beta)
+        m = 0.9 * m + 0.1 * g
+        v = 0.999 * v + 0.001 * g * g
+        beta = beta - learning_rate * (m / (1 - 0.9 ** (s + 1))) / (
+            np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8
+        )
+    beta = np.arccos(np.cos(beta))  # same P in [0, pi]: non-negative amplitudes, like sqrt(P)
+    return LearnedStatePreparation(grid, beta, temperature, history, time.perf_counter() - t0)

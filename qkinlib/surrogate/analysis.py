@@ -1,0 +1,432 @@
+"""A trained surrogate against the analytic model: whole-grid sweeps, errors, oracles, spectra.
+
+The Fourier view (Schuld, Sweke & Meyer 2021): a circuit uploading input ``phi_i``
+through ``K_i`` gates ``RY(phi_i)`` computes a trigonometric polynomial with integer
+frequencies ``|omega_i| <= K_i``; with the arccos length encoding planar FK is one too
+(degree 1 in every encoded angle), inside the model's spectrum.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from itertools import product
+
+import numpy as np
+
+from .. import budget
+from ..cases import Case
+from ..kinematics import planar_fk
+from ..memory import require_memory
+from ..sweep import check_executor, imap_blocks
+from ..validation import indices as check_indices
+from ..validation import instance, integer, real
+from .model import SurrogateModel, SurrogateParams, _check_case
+
+DEFAULT_CHUNK = 1 << 16
+
+
+@dataclass(frozen=True)
+class Accuracy:
+    """Position error at ``points`` configurations, all arms pooled: RMSE, max and mean (m)."""
+
+    points: int
+    rmse: float
+    max_error: float
+    mean_error: float
+
+
+@dataclass(frozen=True)
+class OracleConfusion:
+    """The surrogate's oracle ``cost <= epsilon`` (m^2) against the analytic one, all points.
+
+    ``surrogate_only``: false marks; ``analytic_only``: missed solutions.
+    """
+
+    epsilon: float
+    both: int
+    surrogate_only: int
+    analytic_only: int
+    neither: int
+
+    @property
+    def size(self) -> int:
+        """Grid points compared."""
+        return self.both + self.surrogate_only + self.analytic_only + self.neither
+
+    @property
+    def agreement(self) -> float:
+        """Fraction of grid points on which the two oracles agree."""
+        return (self.both + self.neither) / self.size
+
+    @property
+    def analytic_marked(self) -> int:
+        """Grid points the analytic oracle marks."""
+        return self.both + self.analytic_only
+
+    @property
+    def surrogate_marked(self) -> int:
+        """Grid points the surrogate's oracle marks."""
+        return self.both + self.surrogate_only
+
+    @property
+    def recall(self) -> float:
+        """Fraction of analytic solutions the surrogate marks (nan if none)."""
+        return self.both / self.analytic_marked if self.analytic_marked else float("nan")
+
+    @property
+    def precision(self) -> float:
+        """Fraction of the surrogate's marks that are solutions (nan if it marks none)."""
+        return self.both / self.surrogate_marked if self.surrogate_marked else float("nan")
+
+
+def _check(case, model, params) -> None:
+    """The case, a model for it (a SurrogateModel, or any object with its sweep interface)."""
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    for method in ("check_grid", "check_params", "encode", "positions_from_encoded"):
+        if not callable(getattr(model, method, None)):
+            raise TypeError(
+                f"model must be a qkinlib.surrogate.SurrogateModel (or have its {method}), "
+                f"got {type(model).__name__}"
+            )
+    _check_case(model, case)
+    model.check_params(params)
+
+
+def _predict(case, model, params, start: int, stop: int):
+    values = case.grid.decode(np.arange(start, stop, dtype=np.int64))
+    trusted = isinstance(model, SurrogateModel)
+    phi = model._encode(case.grid, values) if trusted else model.encode(case.grid, values)
+    return values, model.positions_from_encoded(params, phi)
+
+
+def _require_sweep(case, model, params) -> None:
+    """Refuse a whole-grid evaluation estimated beyond the time budget."""
+    if case.grid.size <= 1 << 22:
+        return
+    rate = budget.measured_rate(lambda: _predict(case, model, params, 0, 4096), 4096)
+    budget.require_time(
+        case.grid.size / rate,
+        f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points",
+        force=False,
+        hint="use fewer qubits per parameter or evaluate held-out points with accuracy()",
+    )
+
+
+def _chunk(chunk_size) -> int:
+    return integer(chunk_size, "chunk_size", low=1, high=1 << 26)
+
+
+def predict_grid(
+    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = DEFAULT_CHUNK
+) -> np.ndarray:
+    """The surrogate's end effector for every grid configuration, ``(2**N, arms, 2)`` m.
+
+    ``model`` (built for ``case``) and ``params`` are evaluated in batches of
+    ``chunk_size`` grid points; a sweep beyond the time budget is refused.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.two_dof(2)
+    >>> p = predict_grid(case, *load_pretrained(case), chunk_size=100)
+    >>> p.shape, bool(np.abs(p - case.end_effectors(case.grid.all_values())).max() < 1e-5)
+    ((256, 1, 2), True)
+    """
+    chunk_size = _chunk(chunk_size)
+    _check(case, model, params)
+    require_memory(case.grid.size * 16 * len(case.arms), f"the positions over {case.grid!r}")
+    _require_sweep(case, model, params)
+    out = np.empty((case.grid.size, len(case.arms), 2))
+    for block in case.grid.chunks(chunk_size):
+        out[block.start : block.stop] = _predict(case, model, params, block.start, block.stop)[1]
+    return out
+
+
+def _cost_chunks(case, model, params, chunk_size) -> Iterator[tuple[int, np.ndarray]]:
+    for block in case.grid.chunks(chunk_size):
+        _, predicted = _predict(case, model, params, block.start, block.stop)
+        yield block.start, case.cost_from_positions(predicted)
+
+
+def surrogate_cost(
+    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = DEFAULT_CHUNK
+) -> np.ndarray:
+    """The cost Hamiltonian diagonal (m^2, ``(2**N,)``) with the surrogate in place of FK.
+
+    ``case.cost_from_positions`` of the surrogate's end effectors: the oracle's input.
+    Arguments as in :func:`predict_grid`.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.one_dof(2)
+    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> exact = case.position_cost(case.grid.all_values())
+    >>> cost.shape, bool(np.abs(cost - exact).max() < 1e-6)
+    ((16,), True)
+    """
+    chunk_size = _chunk(chunk_size)
+    _check(case, model, params)
+    require_memory(case.grid.size * 8, f"the surrogate cost diagonal over {case.grid!r}")
+    _require_sweep(case, model, params)
+    out = np.empty(case.grid.size)
+    for start, cost in _cost_chunks(case, model, params, chunk_size):
+        out[start : start + cost.size] = cost
+    return out
+
+
+def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices) -> Accuracy:
+    """Position error against analytic FK at grid ``indices`` ``(n,)``, ``n >= 1`` (m).
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.two_dof(3)
+    >>> acc = accuracy(case, *load_pretrained(case), np.arange(0, case.grid.size, 8))
+    >>> acc.points, acc.rmse < 1e-5, acc.max_error < 1e-5
+    (512, True, True)
+    """
+    _check(case, model, params)
+    idx = check_indices(indices, "indices", size=case.grid.size, ndim=1, min_size=1)
+    values = case.grid.decode(idx)
+    phi = model._encode(case.grid, values) if isinstance(model, SurrogateModel) else idx
+    err = np.linalg.norm(
+        model.positions_from_encoded(params, phi) - case.end_effectors(values), axis=-1
+    )
+    rmse = float(np.sqrt(np.mean(err**2)))
+    return Accuracy(int(idx.size), rmse, float(err.max()), float(err.mean()))
+
+
+@dataclass(frozen=True)
+class _ConfusionBlock:
+    """Counts ``[both, surrogate_only, analytic_only, neither]`` of one block (picklable)."""
+
+    case: Case
+    model: object
+    params: object
+    epsilon: float
+
+    def __call__(self, start: int, stop: int) -> np.ndarray:
+        values, predicted = _predict(self.case, self.model, self.params, start, stop)
+        s = self.case.cost_from_positions(predicted) <= self.epsilon
+        a = self.case.position_cost(values) <= self.epsilon
+        return np.array(
+            [np.sum(s & a), np.sum(s & ~a), np.sum(~s & a), np.sum(~s & ~a)], dtype=np.int64
+        )
+
+
+def oracle_confusion(
+    case: Case,
+    model: SurrogateModel,
+    params: SurrogateParams,
+    *,
+    epsilon: float | None = None,
+    chunk_size: int = DEFAULT_CHUNK,
+    executor: Executor | None = None,
+) -> OracleConfusion:
+    """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
+
+    ``epsilon`` (m^2) defaults to ``case.epsilon``; the grid is swept in blocks of
+    ``chunk_size`` by :func:`qkinlib.sweep.imap_blocks` on ``executor`` (``None``: here).
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.two_dof(3)
+    >>> c = oracle_confusion(case, *load_pretrained(case), epsilon=0.01)
+    >>> c.size, c.both, c.surrogate_only, c.analytic_only, c.agreement
+    (4096, 10, 0, 0, 1.0)
+    """
+    _check(case, model, params)
+    eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, unit="m^2")
+    chunk_size = _chunk(chunk_size)
+    executor = check_executor(executor)
+    _require_sweep(case, model, params)
+    counts = np.zeros(4, dtype=np.int64)
+    block = _ConfusionBlock(case, model, params, float(eps))
+    for part in imap_blocks(block, case.grid.size, block_size=chunk_size, executor=executor):
+        counts += part
+    return OracleConfusion(float(eps), *(int(c) for c in counts))
+
+
+# ---------------------------------------------------------------- Fourier view
+
+
+@dataclass(frozen=True, eq=False)
+class FourierSeries:
+    """``p(phi) = Re sum_j coefficients[j] exp(i frequencies[j] . phi)`` of one arm (m).
+
+    ``variables``: the arm's inputs (axes of ``phi``, encoded angles, rad);
+    ``frequencies`` ``(F, d)`` integers; ``coefficients`` ``(F, 2)`` complex (x, y).
+    """
+
+    variables: tuple[str, ...]
+    degrees: tuple[int, ...]
+    frequencies: np.ndarray
+    coefficients: np.ndarray
+
+    def __call__(self, phi) -> np.ndarray:
+        """Evaluate at encoded angles ``phi`` ``(n, d)`` -> ``(n, 2)`` m."""
+        phi = np.asarray(phi, dtype=float)
+        return np.real(np.exp(1j * phi @ self.frequencies.T) @ self.coefficients)
+
+    def support(self, tol: float = 1e-9) -> np.ndarray:
+        """Frequencies with a coefficient above ``tol`` m, ``(S, d)``."""
+        return self.frequencies[np.max(np.abs(self.coefficients), axis=1) > tol]
+
+
+@dataclass(frozen=True, eq=False)
+class SpectrumComparison:
+    """One arm's model and FK spectra (m), on one frequency grid.
+
+    ``coefficient_distance``: ``sqrt(sum |c_model - c_fk|^2)``, the RMS position
+    difference over the torus of encoded angles; ``leakage``: its part outside the FK
+    support; ``fk_support`` / ``model_support``: frequencies above ``1e-9`` m.
+    """
+
+    model_series: FourierSeries
+    fk_series: FourierSeries
+    coefficient_distance: float
+    leakage: float
+    fk_support: int
+    model_support: int
+
+
+@dataclass(frozen=True, eq=False)
+class FourierAnalysis:
+    """The least-squares floor of the model's spectrum and, per arm, model vs FK spectra.
+
+    ``features``: real Fourier features per arm; ``train_rmse``: the best any model of
+    this spectrum does on the training points (m, arms pooled); ``test_rmse``: that fit
+    on held-out points; ``spectra``: per arm (``None`` unless ``length_encoding="arccos"``:
+    only then is FK a finite trigonometric polynomial).
+    """
+
+    features: tuple[int, ...]
+    train_rmse: float
+    test_rmse: float
+    spectra: tuple[SpectrumComparison, ...] | None
+
+
+def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
+    """``K_i``: the ``RY`` uploads of each of the arm's inputs (``arms[arm].inputs`` order)."""
+    circuit = model.arms[arm]
+    return tuple(sum(ups.count(i) for ups in circuit.uploads) for i in circuit.inputs)
+
+
+def _series(function, model: SurrogateModel, arm: int) -> FourierSeries:
+    """Exact coefficients of ``function(phi) -> (n, 2)`` by an FFT over ``2 K_i + 1`` angles."""
+    inputs, degrees = model.arms[arm].inputs, _degrees(model, arm)
+    sizes = [2 * k + 1 for k in degrees]
+    axes = [2 * np.pi * np.arange(s) / s for s in sizes]
+    mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(inputs))
+    phi = np.zeros((mesh.shape[0], len(model.inputs)))
+    phi[:, list(inputs)] = mesh
+    coeff = np.fft.fftn(function(phi).reshape(*sizes, 2), axes=tuple(range(len(sizes))))
+    freqs = np.array(
+        list(product(*[np.fft.fftfreq(s, 1.0 / s).round().astype(int) for s in sizes]))
+    )
+    names = tuple(model.input_names[i] for i in inputs)
+    return FourierSeries(
+        names, degrees, freqs.reshape(-1, len(sizes)), coeff.reshape(-1, 2) / mesh.shape[0]
+    )
+
+
+def _fk_series(model: SurrogateModel, arm: int) -> FourierSeries:
+    planar, names = model.arms[arm].arm, model.input_names
+
+    def fk(phi):
+        z = model.decode_inputs(phi)
+        q = np.stack([z[:, names.index(a)] for a in planar.angles], axis=1)
+        lengths = [
+            z[:, names.index(x)] if isinstance(x, str) else np.full(len(z), float(x))
+            for x in planar.lengths
+        ]
+        return planar_fk(q, np.stack(lengths, axis=1), base=planar.base)
+
+    return _series(fk, model, arm)
+
+
+def _compare(model_series: FourierSeries, fk_series: FourierSeries, tol: float = 1e-9):
+    diff = model_series.coefficients - fk_series.coefficients
+    outside = np.max(np.abs(fk_series.coefficients), axis=1) <= tol
+    return SpectrumComparison(
+        model_series,
+        fk_series,
+        float(np.sqrt(np.sum(np.abs(diff) ** 2))),
+        float(np.sqrt(np.sum(np.abs(model_series.coefficients[outside]) ** 2))),
+        int(np.sum(~outside)),
+        int(model_series.support(tol).shape[0]),
+    )
+
+
+def _features(phi: np.ndarray, degrees) -> np.ndarray:
+    """Real features ``1, cos(omega . phi), sin(omega . phi)``, ``|omega_i| <= degrees[i]``.
+
+    One of each pair ``+-omega``: ``prod(2 K_i + 1)`` columns.
+    """
+    freqs = np.array(list(product(*[range(-k, k + 1) for k in degrees]))).reshape(-1, len(degrees))
+    nonzero = freqs[np.any(freqs != 0, axis=1)]
+    half = nonzero[nonzero[np.arange(len(nonzero)), np.argmax(nonzero != 0, axis=1)] > 0]
+    arg = phi @ half.T
+    return np.concatenate([np.ones((phi.shape[0], 1)), np.cos(arg), np.sin(arg)], axis=1)
+
+
+def fourier_analysis(
+    case: Case, model: SurrogateModel, params: SurrogateParams, train_indices, test_indices
+) -> FourierAnalysis:
+    """The Fourier view of a trained ``model``: least-squares floor and spectra against FK.
+
+    The floor fits every arm's ``(x, y)`` by linear least squares on the model's own
+    Fourier features at ``train_indices``: any model of this spectrum is one such
+    combination, so none does better there. The spectra are exact (FFT) coefficients of
+    the model's and of FK's position in the encoded angles.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import load_pretrained
+    >>> case = cases.two_dof(2)
+    >>> model, params = load_pretrained(case)
+    >>> f = fourier_analysis(case, model, params, np.arange(0, 256, 2), np.arange(1, 256, 2))
+    >>> f.features, f.train_rmse < 1e-9  # (2*4+1)(2*2+1)(2*1+1)(2*1+1); FK is in the span
+    ((405,), True)
+    >>> s = f.spectra[0]
+    >>> s.fk_support, s.coefficient_distance < 1e-5, s.leakage < 1e-5
+    (12, True, True)
+    """
+    instance(model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
+    _check(case, model, params)
+    sets = []
+    for name, idx in (("train_indices", train_indices), ("test_indices", test_indices)):
+        idx = check_indices(idx, name, size=case.grid.size, ndim=1, min_size=1)
+        values = case.grid.decode(idx)
+        sets.append((model._encode(case.grid, values), case.end_effectors(values)))
+    (phi_tr, y_tr), (phi_te, y_te) = sets
+    features, sq_tr, sq_te, arms = [], 0.0, 0.0, len(model.arms)
+    for a, circuit in enumerate(model.arms):
+        cols, degrees = list(circuit.inputs), _degrees(model, a)
+        require_memory(8 * 2 * len(phi_tr) * int(np.prod([2 * k + 1 for k in degrees])), "features")
+        f_tr, f_te = _features(phi_tr[:, cols], degrees), _features(phi_te[:, cols], degrees)
+        coef, *_ = np.linalg.lstsq(f_tr, y_tr[:, a], rcond=None)
+        sq_tr += np.mean(np.sum((f_tr @ coef - y_tr[:, a]) ** 2, axis=1))
+        sq_te += np.mean(np.sum((f_te @ coef - y_te[:, a]) ** 2, axis=1))
+        features.append(f_tr.shape[1])
+    spectra = None
+    if model.length_encoding == "arccos" or all(s.kind == "angle" for s in model.inputs):
+        spectra = tuple(
+            _compare(
+                _series(lambda phi, a=a: model.positions_from_encoded(params, phi)[:, a], model, a),
+                _fk_series(model, a),
+            )
+            for a in range(arms)
+        )
+    return FourierAnalysis(
+        tuple(features), float(np.sqrt(sq_tr / arms)), float(np.sqrt(sq_te / arms)), spectra
+    )

@@ -1,0 +1,263 @@
+"""Training a surrogate against analytic FK, and its parameter files.
+
+The loss is the paper's ``L(theta) = mean ||p_QML - f_FK||^2`` (m^2, averaged over points
+and arms). Adam (step cosine-decayed to 1/100) updates the circuit angles on mini-batches;
+the affine readout is solved exactly by least squares on every batch and the gradient
+taken at that optimum (variable projection), then refitted on the whole training set.
+The same loop trains the paper's generic ansatz (``build_model(case, circuit="fig3")``).
+Parameter files (``.npz``, read with ``allow_pickle=False``) store the model's shape too.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import budget
+from ..cases import Case
+from ..memory import require_memory
+from ..validation import indices as check_indices
+from ..validation import instance, integer, real
+from ..validation import path as check_path
+from .model import PaperAnsatz, SurrogateModel, SurrogateParams, _check_case, _readout, build_model
+
+PARAMS_DIR = Path(__file__).parent / "params"
+_SECONDS_PER_AMPLITUDE_GATE = 2e-7  # one gate on one amplitude of one point, forward + backward
+
+
+@dataclass(frozen=True, eq=False)
+class TrainingResult:
+    """Outcome of :func:`train`.
+
+    ``loss_history[s]``: mini-batch loss (m^2) before step ``s``; ``train_rmse``: position
+    RMSE (m) on the training set with the final readout; ``wall_time`` in s;
+    ``train_indices`` / ``test_indices``: grid indices trained on / held out.
+    """
+
+    model: SurrogateModel | PaperAnsatz
+    params: SurrogateParams
+    loss_history: np.ndarray
+    train_rmse: float
+    wall_time: float
+    steps: int
+    batch_size: int
+    learning_rate: float
+    seed: int
+    train_indices: np.ndarray
+    test_indices: np.ndarray
+
+    def save(self, path=None, **metadata) -> Path:
+        """Write the parameters, the model's shape and JSON-able ``metadata`` to an ``.npz``.
+
+        ``path`` defaults to the shipped file of the case (what :func:`load_pretrained`
+        reads). Only for a :class:`SurrogateModel`.
+        """
+        instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
+        target = PARAMS_DIR / f"{self.model.case_name}.npz" if path is None else None
+        target = target or check_path(path, "path")
+        if target.suffix != ".npz":
+            raise ValueError(f"path: parameter files end in .npz, got {target.name!r}")
+        try:
+            text = json.dumps(metadata)
+        except TypeError as exc:
+            raise TypeError(f"metadata must be JSON-serialisable: {exc}") from None
+        spec = json.dumps(self.model.spec())
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            np.savez(target, spec=spec, metadata=text, **self.params.arrays())
+        except OSError as exc:
+            why = exc.strerror or exc
+            raise ValueError(f"path {str(target)!r} cannot be written: {why}") from None
+        return target
+
+
+def _split(grid, train_size: int, test_size: int, seed: int):
+    """Disjoint random grid indices: ``train_size`` to train on, ``test_size`` held out."""
+    total = train_size + test_size
+    require_memory(8 * min(grid.size, 4 * total), f"train_size + test_size = {total} indices")
+    rng = np.random.default_rng(seed)
+    if grid.size <= 1 << 24:
+        pick = rng.permutation(grid.size)[:total]
+    else:  # collisions are rare; draw a few extra and keep the first unique ones
+        draw = rng.integers(0, grid.size, size=2 * total, dtype=np.int64)
+        _, first = np.unique(draw, return_index=True)
+        pick = draw[np.sort(first)][:total]
+    pick = pick.astype(np.int64)
+    return pick[:train_size], pick[train_size:]
+
+
+def _require_training(model, points: int, steps: int, batch: int) -> None:
+    """Refuse training beyond memory (``points`` configurations) or the time budget."""
+    if isinstance(model, SurrogateModel):
+        widest = max(1 << a.num_wires for a in model.arms)
+        work = sum(model.layers * a.params_per_layer * (1 << a.num_wires) for a in model.arms)
+    else:
+        widest = 1 << model.num_qubits
+        work = model.num_angles * widest
+    require_memory(
+        points * (4 * 8 * widest + 16 * 8 + 64), f"training on train_size={points} configurations"
+    )
+    seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
+    what = f"training with steps={steps} on {points} configurations"
+    budget.require_time(seconds, what, force=False)
+
+
+def train(
+    model: SurrogateModel | PaperAnsatz,
+    case: Case,
+    *,
+    train_size: int = 4096,
+    test_size: int = 0,
+    indices=None,
+    seed: int = 0,
+    steps: int = 1500,
+    batch_size: int = 256,
+    learning_rate: float = 0.05,
+    init_scale: float = 0.1,
+) -> TrainingResult:
+    """Train ``model`` (of :func:`build_model`) against analytic FK on grid points of ``case``.
+
+    Parameters
+    ----------
+    model : SurrogateModel or PaperAnsatz
+        Built for ``case`` (same axes and bounds, same arms).
+    case : qkinlib.cases.Case
+    train_size, test_size : int
+        Random disjoint grid points to train on (at most the grid less ``test_size``)
+        and to hold out (``result.test_indices``), drawn from ``seed``.
+    indices : array_like of int, optional
+        The grid points to train on instead (then ``test_size`` must be 0).
+    seed : int
+        Seeds the choice of points, the initial angles ``N(0, init_scale)`` rad and the
+        mini-batches.
+    steps, batch_size, learning_rate : int, int, float
+        Adam steps, points per step (at most the training set), initial step size.
+
+    Training estimated beyond memory or the time budget of :mod:`qkinlib.budget` is
+    refused before it starts.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> case = cases.one_dof(2)
+    >>> r = train(build_model(case), case, train_size=12, test_size=4, steps=20, seed=0)
+    >>> r.train_indices.shape, r.test_indices.shape, r.batch_size
+    ((12,), (4,), 12)
+    >>> bool(r.loss_history[-1] < r.loss_history[0])
+    True
+    """
+    instance(model, "model", (SurrogateModel, PaperAnsatz), "qkinlib.surrogate.SurrogateModel")
+    _check_case(model, case)
+    if isinstance(model, PaperAnsatz) and model.arms != len(case.arms):
+        raise ValueError(
+            f"the ansatz has {model.arms} arm(s); case {case.name!r} needs {len(case.arms)}"
+        )
+    seed = integer(seed, "seed", low=0)
+    steps = integer(steps, "steps", low=1)
+    batch_size = integer(batch_size, "batch_size", low=1, high=1 << 31)
+    learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
+    init_scale = real(init_scale, "init_scale", low=0.0, unit="rad")
+    test_size = integer(test_size, "test_size", low=0, high=max(case.grid.size - 2, 0))
+    if indices is None:
+        train_size = integer(train_size, "train_size", low=2, high=1 << 62)
+        n = min(train_size, case.grid.size - test_size)
+        _require_training(model, n, 1, 1)
+        indices, test = _split(case.grid, n, test_size, seed)
+    elif test_size:
+        raise ValueError("test_size: give indices or test_size, not both")
+    else:
+        test = np.empty(0, dtype=np.int64)
+    idx = check_indices(indices, "indices", size=case.grid.size, ndim=1, min_size=2)
+    batch = min(batch_size, len(idx))
+    _require_training(model, len(idx), steps, batch)
+    values = case.grid.decode(idx)
+    y = case.end_effectors(values)
+    phi = model._encode(case.grid, values) if isinstance(model, SurrogateModel) else idx
+    rng = np.random.default_rng(seed)
+    start = model._init(rng, init_scale)
+
+    def loss_grad(x):
+        pick = rng.choice(len(idx), size=batch, replace=False)
+        return model._loss_grad(x, phi[pick], y[pick])
+
+    t0 = time.perf_counter()
+    x0 = np.concatenate([t.ravel() for t in start.angles])
+    x, history = _adam(loss_grad, x0, steps, learning_rate)
+    angles = model._unflatten(x)
+    weights, bias, sq = [], [], 0.0
+    for a, e in enumerate(model._features(angles, phi)):
+        w, b, r = _readout(e, y[:, a])
+        weights.append(w)
+        bias.append(b)
+        sq += np.mean(np.sum(r * r, axis=1)) / len(y[0])
+    params = SurrogateParams(angles, tuple(weights), tuple(bias))
+    wall = time.perf_counter() - t0
+    rmse = float(np.sqrt(sq))
+    return TrainingResult(
+        model, params, history, rmse, wall, steps, batch, learning_rate, seed, idx, test
+    )
+
+
+def _adam(grad_fn, x0, steps, lr):
+    """Adam with a cosine-decayed step (lr -> lr/100); ``grad_fn(x) -> (loss, grad)``."""
+    b1, b2, eps = 0.9, 0.999, 1e-8
+    x, m, v = x0.copy(), np.zeros_like(x0), np.zeros_like(x0)
+    history = np.empty(steps)
+    for s in range(steps):
+        loss, g = grad_fn(x)
+        history[s] = loss
+        m = b1 * m + (1 - b1) * g
+        v = b2 * v + (1 - b2) * g * g
+        rate = lr * (0.01 + 0.99 * 0.5 * (1 + np.cos(np.pi * s / steps)))
+        x -= rate * (m / (1 - b1 ** (s + 1))) / (np.sqrt(v / (1 - b2 ** (s + 1))) + eps)
+    return x, history
+
+
+def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arccos", path=None):
+    """``(model, params)`` for ``case`` from its stored parameter file.
+
+    ``path`` defaults to the shipped ``params/<case.name>.npz`` (trained on a coarser grid;
+    the model is continuous in its inputs, so they serve any grid with the same bounds).
+    ``layers`` and ``length_encoding`` as in :func:`build_model`; a file of a model of
+    another shape (or no file) is a ``ValueError``.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> from qkinlib.surrogate import accuracy
+    >>> case = cases.two_dof(2)
+    >>> model, params = load_pretrained(case)
+    >>> acc = accuracy(case, model, params, np.arange(case.grid.size))
+    >>> acc.points, acc.max_error < 1e-5
+    (256, True)
+    """
+    model = build_model(case, layers=layers, length_encoding=length_encoding)
+    p = PARAMS_DIR / f"{case.name}.npz" if path is None else check_path(path, "path")
+    if not p.is_file():
+        raise ValueError(f"path {str(p)!r} is not a parameter file (no such file)")
+    try:
+        with np.load(p, allow_pickle=False) as f:
+            stored = json.loads(str(f["spec"]))
+            arrays = {k: np.array(f[k]) for k in f.files if k not in ("spec", "metadata")}
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"path {str(p)!r} is not a parameter file of train(): {exc}") from None
+    want = model.spec()
+    if stored != want:
+        diff = sorted(k for k in set(stored) | set(want) if stored.get(k) != want.get(k))
+        raise ValueError(
+            f"{p.name} holds parameters of another model shape (differs in {diff}): "
+            f"file {[stored.get(k) for k in diff]} vs model {[want.get(k) for k in diff]}"
+        )
+    arms = range(len(model.arms))
+    try:
+        params = SurrogateParams(
+            *(tuple(arrays[f"{k}_{a}"] for a in arms) for k in ("angles", "weights", "bias"))
+        )
+    except KeyError as missing:
+        raise ValueError(f"{p.name} lacks the array {missing}") from None
+    model.check_params(params)
+    return model, params
