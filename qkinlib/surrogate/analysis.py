@@ -8,7 +8,6 @@ frequencies ``|omega_i| <= K_i``; with the arccos length encoding planar FK is o
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from itertools import product
@@ -39,10 +38,7 @@ class Accuracy:
 
 @dataclass(frozen=True)
 class OracleConfusion:
-    """The surrogate's oracle ``cost <= epsilon`` (m^2) against the analytic one, all points.
-
-    ``surrogate_only``: false marks; ``analytic_only``: missed solutions.
-    """
+    """The surrogate's oracle ``cost <= epsilon`` (m^2) against the analytic one: 4 counts."""
 
     epsilon: float
     both: int
@@ -86,10 +82,8 @@ def _check(case, model, params) -> None:
     instance(case, "case", Case, "qkinlib.cases.Case")
     for method in ("check_grid", "check_params", "encode", "positions_from_encoded"):
         if not callable(getattr(model, method, None)):
-            raise TypeError(
-                f"model must be a qkinlib.surrogate.SurrogateModel (or have its {method}), "
-                f"got {type(model).__name__}"
-            )
+            what = f"a qkinlib.surrogate.SurrogateModel (or have its {method})"
+            raise TypeError(f"model must be {what}, got {type(model).__name__}")
     _check_case(model, case)
     model.check_params(params)
 
@@ -114,8 +108,17 @@ def _require_sweep(case, model, params) -> None:
     )
 
 
-def _chunk(chunk_size) -> int:
-    return integer(chunk_size, "chunk_size", low=1, high=1 << 26)
+def _sweep(case, model, params, chunk_size, cost: bool) -> np.ndarray:
+    chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 26)
+    _check(case, model, params)
+    shape = (case.grid.size,) if cost else (case.grid.size, len(case.arms), 2)
+    require_memory(8 * int(np.prod(shape)), f"the surrogate's predictions over {case.grid!r}")
+    _require_sweep(case, model, params)
+    out = np.empty(shape)
+    for block in case.grid.chunks(chunk_size):
+        p = _predict(case, model, params, block.start, block.stop)[1]
+        out[block.start : block.stop] = case.cost_from_positions(p) if cost else p
+    return out
 
 
 def predict_grid(
@@ -123,8 +126,7 @@ def predict_grid(
 ) -> np.ndarray:
     """The surrogate's end effector for every grid configuration, ``(2**N, arms, 2)`` m.
 
-    ``model`` (built for ``case``) and ``params`` are evaluated in batches of
-    ``chunk_size`` grid points; a sweep beyond the time budget is refused.
+    Evaluated in batches of ``chunk_size`` grid points; beyond the time budget, refused.
 
     Examples
     --------
@@ -135,20 +137,7 @@ def predict_grid(
     >>> p.shape, bool(np.abs(p - case.end_effectors(case.grid.all_values())).max() < 1e-5)
     ((256, 1, 2), True)
     """
-    chunk_size = _chunk(chunk_size)
-    _check(case, model, params)
-    require_memory(case.grid.size * 16 * len(case.arms), f"the positions over {case.grid!r}")
-    _require_sweep(case, model, params)
-    out = np.empty((case.grid.size, len(case.arms), 2))
-    for block in case.grid.chunks(chunk_size):
-        out[block.start : block.stop] = _predict(case, model, params, block.start, block.stop)[1]
-    return out
-
-
-def _cost_chunks(case, model, params, chunk_size) -> Iterator[tuple[int, np.ndarray]]:
-    for block in case.grid.chunks(chunk_size):
-        _, predicted = _predict(case, model, params, block.start, block.stop)
-        yield block.start, case.cost_from_positions(predicted)
+    return _sweep(case, model, params, chunk_size, cost=False)
 
 
 def surrogate_cost(
@@ -156,8 +145,7 @@ def surrogate_cost(
 ) -> np.ndarray:
     """The cost Hamiltonian diagonal (m^2, ``(2**N,)``) with the surrogate in place of FK.
 
-    ``case.cost_from_positions`` of the surrogate's end effectors: the oracle's input.
-    Arguments as in :func:`predict_grid`.
+    ``case.cost_from_positions`` of :func:`predict_grid`, in batches: the oracle's input.
 
     Examples
     --------
@@ -165,18 +153,10 @@ def surrogate_cost(
     >>> from qkinlib.surrogate import load_pretrained
     >>> case = cases.one_dof(2)
     >>> cost = surrogate_cost(case, *load_pretrained(case))
-    >>> exact = case.position_cost(case.grid.all_values())
-    >>> cost.shape, bool(np.abs(cost - exact).max() < 1e-6)
-    ((16,), True)
+    >>> bool(np.abs(cost - case.position_cost(case.grid.all_values())).max() < 1e-6)
+    True
     """
-    chunk_size = _chunk(chunk_size)
-    _check(case, model, params)
-    require_memory(case.grid.size * 8, f"the surrogate cost diagonal over {case.grid!r}")
-    _require_sweep(case, model, params)
-    out = np.empty(case.grid.size)
-    for start, cost in _cost_chunks(case, model, params, chunk_size):
-        out[start : start + cost.size] = cost
-    return out
+    return _sweep(case, model, params, chunk_size, cost=True)
 
 
 def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices) -> Accuracy:
@@ -195,11 +175,9 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
     idx = check_indices(indices, "indices", size=case.grid.size, ndim=1, min_size=1)
     values = case.grid.decode(idx)
     phi = model._encode(case.grid, values) if isinstance(model, SurrogateModel) else idx
-    err = np.linalg.norm(
-        model.positions_from_encoded(params, phi) - case.end_effectors(values), axis=-1
-    )
-    rmse = float(np.sqrt(np.mean(err**2)))
-    return Accuracy(int(idx.size), rmse, float(err.max()), float(err.mean()))
+    p = model.positions_from_encoded(params, phi)
+    err = np.linalg.norm(p - case.end_effectors(values), axis=-1)
+    return Accuracy(idx.size, float(np.sqrt(np.mean(err**2))), float(err.max()), float(err.mean()))
 
 
 @dataclass(frozen=True)
@@ -245,7 +223,7 @@ def oracle_confusion(
     """
     _check(case, model, params)
     eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, unit="m^2")
-    chunk_size = _chunk(chunk_size)
+    chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 26)
     executor = check_executor(executor)
     _require_sweep(case, model, params)
     counts = np.zeros(4, dtype=np.int64)
@@ -255,43 +233,18 @@ def oracle_confusion(
     return OracleConfusion(float(eps), *(int(c) for c in counts))
 
 
-# ---------------------------------------------------------------- Fourier view
-
-
-@dataclass(frozen=True, eq=False)
-class FourierSeries:
-    """``p(phi) = Re sum_j coefficients[j] exp(i frequencies[j] . phi)`` of one arm (m).
-
-    ``variables``: the arm's inputs (axes of ``phi``, encoded angles, rad);
-    ``frequencies`` ``(F, d)`` integers; ``coefficients`` ``(F, 2)`` complex (x, y).
-    """
-
-    variables: tuple[str, ...]
-    degrees: tuple[int, ...]
-    frequencies: np.ndarray
-    coefficients: np.ndarray
-
-    def __call__(self, phi) -> np.ndarray:
-        """Evaluate at encoded angles ``phi`` ``(n, d)`` -> ``(n, 2)`` m."""
-        phi = np.asarray(phi, dtype=float)
-        return np.real(np.exp(1j * phi @ self.frequencies.T) @ self.coefficients)
-
-    def support(self, tol: float = 1e-9) -> np.ndarray:
-        """Frequencies with a coefficient above ``tol`` m, ``(S, d)``."""
-        return self.frequencies[np.max(np.abs(self.coefficients), axis=1) > tol]
-
-
 @dataclass(frozen=True, eq=False)
 class SpectrumComparison:
-    """One arm's model and FK spectra (m), on one frequency grid.
+    """One arm's exact Fourier coefficients ``(F, 2)`` (m) of the model and of FK.
 
-    ``coefficient_distance``: ``sqrt(sum |c_model - c_fk|^2)``, the RMS position
-    difference over the torus of encoded angles; ``leakage``: its part outside the FK
-    support; ``fk_support`` / ``model_support``: frequencies above ``1e-9`` m.
+    ``p(phi) = Re sum_j c[j] exp(i frequencies[j] . phi)``; the distance is the RMS
+    position difference over the torus of encoded angles, ``leakage`` its part outside
+    the FK support; supports count coefficients above 1e-9 m.
     """
 
-    model_series: FourierSeries
-    fk_series: FourierSeries
+    frequencies: np.ndarray
+    model_coefficients: np.ndarray
+    fk_coefficients: np.ndarray
     coefficient_distance: float
     leakage: float
     fk_support: int
@@ -300,12 +253,9 @@ class SpectrumComparison:
 
 @dataclass(frozen=True, eq=False)
 class FourierAnalysis:
-    """The least-squares floor of the model's spectrum and, per arm, model vs FK spectra.
+    """Least-squares floor (m, pooled) of the model's spectrum; per arm spectra vs FK.
 
-    ``features``: real Fourier features per arm; ``train_rmse``: the best any model of
-    this spectrum does on the training points (m, arms pooled); ``test_rmse``: that fit
-    on held-out points; ``spectra``: per arm (``None`` unless ``length_encoding="arccos"``:
-    only then is FK a finite trigonometric polynomial).
+    ``spectra`` is ``None`` for linear lengths (FK is then no finite Fourier series).
     """
 
     features: tuple[int, ...]
@@ -315,62 +265,50 @@ class FourierAnalysis:
 
 
 def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
-    """``K_i``: the ``RY`` uploads of each of the arm's inputs (``arms[arm].inputs`` order)."""
-    circuit = model.arms[arm]
-    return tuple(sum(ups.count(i) for ups in circuit.uploads) for i in circuit.inputs)
+    """``K_i``: the ``RY`` uploads of each input the arm reads (ascending input order)."""
+    uploads = model.arms[arm].uploads
+    return tuple(sum(u.count(i) for u in uploads) for i in _inputs(model, arm))
 
 
-def _series(function, model: SurrogateModel, arm: int) -> FourierSeries:
-    """Exact coefficients of ``function(phi) -> (n, 2)`` by an FFT over ``2 K_i + 1`` angles."""
-    inputs, degrees = model.arms[arm].inputs, _degrees(model, arm)
-    sizes = [2 * k + 1 for k in degrees]
+def _inputs(model: SurrogateModel, arm: int) -> list[int]:
+    return sorted({i for ups in model.arms[arm].uploads for i in ups})
+
+
+def _series(function, model: SurrogateModel, arm: int):
+    """Frequencies and exact coefficients of ``function(phi) -> (n, 2)`` (FFT, ``2 K + 1``)."""
+    inputs, sizes = _inputs(model, arm), [2 * k + 1 for k in _degrees(model, arm)]
     axes = [2 * np.pi * np.arange(s) / s for s in sizes]
     mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(inputs))
     phi = np.zeros((mesh.shape[0], len(model.inputs)))
-    phi[:, list(inputs)] = mesh
+    phi[:, inputs] = mesh
     coeff = np.fft.fftn(function(phi).reshape(*sizes, 2), axes=tuple(range(len(sizes))))
-    freqs = np.array(
-        list(product(*[np.fft.fftfreq(s, 1.0 / s).round().astype(int) for s in sizes]))
-    )
-    names = tuple(model.input_names[i] for i in inputs)
-    return FourierSeries(
-        names, degrees, freqs.reshape(-1, len(sizes)), coeff.reshape(-1, 2) / mesh.shape[0]
-    )
+    freqs = product(*[np.fft.fftfreq(s, 1.0 / s).round().astype(int) for s in sizes])
+    return np.array(list(freqs)).reshape(-1, len(sizes)), coeff.reshape(-1, 2) / mesh.shape[0]
 
 
-def _fk_series(model: SurrogateModel, arm: int) -> FourierSeries:
-    planar, names = model.arms[arm].arm, model.input_names
-
-    def fk(phi):
-        z = model.decode_inputs(phi)
-        q = np.stack([z[:, names.index(a)] for a in planar.angles], axis=1)
-        lengths = [
-            z[:, names.index(x)] if isinstance(x, str) else np.full(len(z), float(x))
-            for x in planar.lengths
-        ]
-        return planar_fk(q, np.stack(lengths, axis=1), base=planar.base)
-
-    return _series(fk, model, arm)
+def _fk(model: SurrogateModel, arm: int, phi) -> np.ndarray:
+    """Analytic FK of arm ``arm`` at encoded inputs ``phi``, ``(n, 2)`` m."""
+    planar, names, z = model.arms[arm].arm, model.input_names, model.decode_inputs(phi)
+    q = np.stack([z[:, names.index(a)] for a in planar.angles], axis=1)
+    lengths = [
+        z[:, names.index(x)] if isinstance(x, str) else np.full_like(z[:, 0], x)
+        for x in planar.lengths
+    ]
+    return planar_fk(q, np.stack(lengths, axis=1), base=planar.base)
 
 
-def _compare(model_series: FourierSeries, fk_series: FourierSeries, tol: float = 1e-9):
-    diff = model_series.coefficients - fk_series.coefficients
-    outside = np.max(np.abs(fk_series.coefficients), axis=1) <= tol
-    return SpectrumComparison(
-        model_series,
-        fk_series,
-        float(np.sqrt(np.sum(np.abs(diff) ** 2))),
-        float(np.sqrt(np.sum(np.abs(model_series.coefficients[outside]) ** 2))),
-        int(np.sum(~outside)),
-        int(model_series.support(tol).shape[0]),
-    )
+def _spectrum(model: SurrogateModel, params: SurrogateParams, arm: int) -> SpectrumComparison:
+    freqs, c_model = _series(lambda p: model.positions_from_encoded(params, p)[:, arm], model, arm)
+    _, c_fk = _series(lambda phi: _fk(model, arm, phi), model, arm)
+    outside = np.max(np.abs(c_fk), axis=1) <= 1e-9
+    distance = float(np.sqrt(np.sum(np.abs(c_model - c_fk) ** 2)))
+    leakage = float(np.sqrt(np.sum(np.abs(c_model[outside]) ** 2)))
+    supports = int(np.sum(~outside)), int(np.sum(np.max(np.abs(c_model), axis=1) > 1e-9))
+    return SpectrumComparison(freqs, c_model, c_fk, distance, leakage, *supports)
 
 
 def _features(phi: np.ndarray, degrees) -> np.ndarray:
-    """Real features ``1, cos(omega . phi), sin(omega . phi)``, ``|omega_i| <= degrees[i]``.
-
-    One of each pair ``+-omega``: ``prod(2 K_i + 1)`` columns.
-    """
+    """Real features ``1, cos(w . phi), sin(w . phi)``, ``|w_i| <= degrees[i]``, one per ``+-w``."""
     freqs = np.array(list(product(*[range(-k, k + 1) for k in degrees]))).reshape(-1, len(degrees))
     nonzero = freqs[np.any(freqs != 0, axis=1)]
     half = nonzero[nonzero[np.arange(len(nonzero)), np.argmax(nonzero != 0, axis=1)] > 0]
@@ -384,9 +322,8 @@ def fourier_analysis(
     """The Fourier view of a trained ``model``: least-squares floor and spectra against FK.
 
     The floor fits every arm's ``(x, y)`` by linear least squares on the model's own
-    Fourier features at ``train_indices``: any model of this spectrum is one such
-    combination, so none does better there. The spectra are exact (FFT) coefficients of
-    the model's and of FK's position in the encoded angles.
+    Fourier features at ``train_indices`` (and scores it on ``test_indices``): every model
+    of this spectrum is such a combination, so none does better on those points.
 
     Examples
     --------
@@ -410,23 +347,15 @@ def fourier_analysis(
         sets.append((model._encode(case.grid, values), case.end_effectors(values)))
     (phi_tr, y_tr), (phi_te, y_te) = sets
     features, sq_tr, sq_te, arms = [], 0.0, 0.0, len(model.arms)
-    for a, circuit in enumerate(model.arms):
-        cols, degrees = list(circuit.inputs), _degrees(model, a)
-        require_memory(8 * 2 * len(phi_tr) * int(np.prod([2 * k + 1 for k in degrees])), "features")
+    for a in range(arms):
+        cols, degrees = _inputs(model, a), _degrees(model, a)
+        require_memory(16 * len(phi_tr) * int(np.prod([2 * k + 1 for k in degrees])), "features")
         f_tr, f_te = _features(phi_tr[:, cols], degrees), _features(phi_te[:, cols], degrees)
         coef, *_ = np.linalg.lstsq(f_tr, y_tr[:, a], rcond=None)
         sq_tr += np.mean(np.sum((f_tr @ coef - y_tr[:, a]) ** 2, axis=1))
         sq_te += np.mean(np.sum((f_te @ coef - y_te[:, a]) ** 2, axis=1))
         features.append(f_tr.shape[1])
-    spectra = None
-    if model.length_encoding == "arccos" or all(s.kind == "angle" for s in model.inputs):
-        spectra = tuple(
-            _compare(
-                _series(lambda phi, a=a: model.positions_from_encoded(params, phi)[:, a], model, a),
-                _fk_series(model, a),
-            )
-            for a in range(arms)
-        )
-    return FourierAnalysis(
-        tuple(features), float(np.sqrt(sq_tr / arms)), float(np.sqrt(sq_te / arms)), spectra
-    )
+    finite = model.length_encoding == "arccos" or all(s.kind == "angle" for s in model.inputs)
+    spectra = tuple(_spectrum(model, params, a) for a in range(arms)) if finite else None
+    rmse_tr, rmse_te = float(np.sqrt(sq_tr / arms)), float(np.sqrt(sq_te / arms))
+    return FourierAnalysis(tuple(features), rmse_tr, rmse_te, spectra)

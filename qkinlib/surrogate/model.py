@@ -1,14 +1,10 @@
 """The circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2), and its kin.
 
-Per arm of a case: two wires per link, each uploading ``RY(theta_1) ... RY(theta_k)`` (the
-link's absolute angle), one wire per grid-axis link length with ``RY(arccos(u))``, ``u``
-the length mapped onto ``[-1, 1]`` (``"linear"``: onto ``[0, pi]``); ``layers`` times
-``RY(theta)`` on every wire then a ``CRY`` ring; readout ``<Z_w>``, ``<Z_u Z_w>`` and a
-learned affine map to ``(x, y)`` in m. Planar FK lies in this family exactly (the
-Fourier view of Schuld, Sweke & Meyer 2021). The numpy path (real state vectors, adjoint
-gradients) equals the PennyLane definition to 1e-10 and the Qiskit export to 1e-8.
-:class:`PaperAnsatz` is the paper's generic Fig. 3 circuit on ``|k>``, for contrast;
-:class:`LearnedStatePreparation` a depth-1 ``A = prod RY`` trained on a cost vector.
+Per arm: two wires per link uploading ``RY(theta_1) ... RY(theta_k)`` (the link's absolute
+angle), one wire per grid-axis length with ``RY(arccos(u))`` (``u``: the length on
+``[-1, 1]``), ``layers`` of ``RY`` on every wire and a ``CRY`` ring, then ``<Z_w>``,
+``<Z_u Z_w>`` and an affine readout to ``(x, y)`` m: planar FK lies in this family exactly.
+Also the paper's generic Fig. 3 ansatz, the Qiskit export and a learned ``A = prod RY``.
 """
 
 from __future__ import annotations
@@ -25,29 +21,23 @@ from ..cases import Case, PlanarArm
 from ..encoding import Grid
 from ..memory import require_memory
 from ..search import StatePreparation
-from ..validation import array, choice, indices, instance, integer, real
+from ..validation import array, choice, instance, integer, real
 
 LENGTH_ENCODINGS = ("arccos", "linear")
-CIRCUITS = ("kinematic", "fig3")
+METHODS = ("numpy", "pennylane", "qiskit")
 
 
 def encode_length(length, low: float, high: float, encoding: str = "arccos") -> np.ndarray:
-    """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``.
+    """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``, ``low < high`` (m).
 
     ``"arccos"``: ``arccos((2 l - low - high) / (high - low))`` (clipped), so ``cos`` of
     the angle is affine in ``l``; ``"linear"``: ``pi (l - low) / (high - low)``.
-
-    Examples
-    --------
-    >>> encode_length([0.5, 1.0, 1.5], 0.5, 1.5).round(4)
-    array([3.1416, 1.5708, 0.    ])
     """
     length = array(length, "length", unit="m")
     low, high = real(low, "low", unit="m"), real(high, "high", unit="m")
     if not low < high:
         raise ValueError(f"low must be < high, got low={low}, high={high}")
-    choice(encoding, "encoding", LENGTH_ENCODINGS)
-    return _encode_length(length, low, high, encoding)
+    return _encode_length(length, low, high, choice(encoding, "encoding", LENGTH_ENCODINGS))
 
 
 def _encode_length(length, low, high, encoding):
@@ -62,12 +52,7 @@ def _decode_length(angle, low, high, encoding):
 
 @dataclass(frozen=True)
 class ArmCircuit:
-    """Wiring of one arm's block (local wires from 0).
-
-    ``uploads[w]``: model inputs uploaded by ``RY`` on wire ``w``; ``entanglers``: the
-    ``CRY`` (control, target) pairs of a layer; ``observables``: Z strings read out;
-    ``arm``: the case's arm.
-    """
+    """One arm's block: inputs uploaded per wire, ``CRY`` pairs, Z strings read, the arm."""
 
     uploads: tuple[tuple[int, ...], ...]
     entanglers: tuple[tuple[int, int], ...]
@@ -76,26 +61,28 @@ class ArmCircuit:
 
     @property
     def num_wires(self) -> int:
-        """Wires of the arm's block."""
+        """Wires of the block."""
         return len(self.uploads)
-
-    @property
-    def inputs(self) -> tuple[int, ...]:
-        """Model inputs this arm reads, ascending."""
-        return tuple(sorted({i for ups in self.uploads for i in ups}))
 
     @property
     def params_per_layer(self) -> int:
         """``RY`` angles on every wire, then one ``CRY`` angle per entangler."""
         return self.num_wires + len(self.entanglers)
 
+    def gates(self, angles) -> list[tuple[tuple, float]]:
+        """``((wire,), theta)`` for ``RY``, ``((control, target), theta)`` for ``CRY``, in order."""
+        out = []
+        for layer in np.asarray(angles, dtype=float).reshape(-1, self.params_per_layer):
+            out += [((w,), layer[w]) for w in range(self.num_wires)]
+            out += [(pair, layer[self.num_wires + j]) for j, pair in enumerate(self.entanglers)]
+        return out
+
 
 @dataclass(frozen=True, eq=False)
 class SurrogateParams:
-    """Parameters per arm: ``angles[a]`` rad, ``weights[a]`` ``(2, K_a)`` m, ``bias[a]`` ``(2,)`` m.
+    """Per arm: circuit ``angles`` (rad), readout ``weights`` ``(2, K)`` and ``bias`` (m).
 
-    Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``; ``angles[a]`` has shape
-    ``(layers, params_per_layer)`` (for :class:`PaperAnsatz` one ``(num_angles,)`` entry).
+    Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``.
 
     Examples
     --------
@@ -123,26 +110,18 @@ class _InputSpec:
     high: float
 
 
-def _ry(t: float) -> np.ndarray:
+def _ry(t: float, derivative: bool = False) -> np.ndarray:
     c, s = np.cos(t / 2), np.sin(t / 2)
-    return np.array([[c, -s], [s, c]])
-
-
-def _dry(t: float) -> np.ndarray:
-    c, s = np.cos(t / 2), np.sin(t / 2)
-    return 0.5 * np.array([[-s, -c], [c, -s]])
+    return 0.5 * np.array([[-s, -c], [c, -s]]) if derivative else np.array([[c, -s], [s, c]])
 
 
 def _apply(m, gate: tuple, n: int, u: np.ndarray, derivative: bool = False) -> np.ndarray:
-    """Left-multiply ``u`` ``(2**n, d)`` by ``RY`` (gate ``(w,)``) or ``CRY`` (``(c, w)``) ``m``.
-
-    Wire 0 is the most significant bit. ``derivative``: the control's ``|0>`` part is zero.
-    """
-    t = u.reshape((2,) * n + (u.shape[-1],))
+    """Block ``m`` of ``RY`` (gate ``(w,)``) or ``CRY`` (``(c, w)``) times ``u`` ``(2**n, d)``."""
+    t = u.reshape((2,) * n + (u.shape[-1],))  # wire 0 is the most significant bit
     if len(gate) == 1:
         return np.moveaxis(np.tensordot(m, t, axes=([1], [gate[0]])), 0, gate[0]).reshape(u.shape)
     c, w = gate
-    out = np.zeros_like(t) if derivative else t.copy()
+    out = np.zeros_like(t) if derivative else t.copy()  # derivative: the |0> control part is 0
     on = tuple(1 if i == c else slice(None) for i in range(n))
     w_sub = w - (w > c)  # the target's axis once the control axis is indexed away
     out[on] = np.moveaxis(np.tensordot(m, t[on], axes=([1], [w_sub])), 0, w_sub)
@@ -156,6 +135,10 @@ def _z_signs(n: int, observables, msb_first: bool = True) -> np.ndarray:
     return np.stack([np.prod(z[:, list(o)], axis=1) for o in observables], axis=1).astype(float)
 
 
+def _zstrings(n: int) -> tuple[tuple[int, ...], ...]:
+    return tuple((w,) for w in range(n)) + tuple(combinations(range(n), 2))
+
+
 def _readout(e: np.ndarray, y: np.ndarray, ridge: float = 1e-10):
     """Least-squares affine readout of ``y (n, 2)`` from ``e (n, K)``: weights, bias, residual."""
     a = np.concatenate([e, np.ones((e.shape[0], 1))], axis=1)
@@ -164,11 +147,42 @@ def _readout(e: np.ndarray, y: np.ndarray, ridge: float = 1e-10):
     return coef[:-1].T, coef[-1], a @ coef - y
 
 
-class SurrogateModel:
-    """The circuit family for one case (build it with :func:`build_model`).
+class _Readout:
+    """What both circuits share: parameter shapes and checks, the affine readout."""
 
-    ``inputs``: the grid axes read (in grid order); ``arms``: per-arm :class:`ArmCircuit`;
-    ``wire_offsets[a]``: the first wire of arm ``a``.
+    def init_params(self, rng: np.random.Generator, scale: float = 0.1) -> SurrogateParams:
+        """Circuit angles ``~ N(0, scale)`` rad (near the identity); readout zero."""
+        instance(rng, "rng", np.random.Generator, "numpy.random.Generator")
+        return self._init(rng, real(scale, "scale", low=0.0, unit="rad"))
+
+    def _init(self, rng, scale) -> SurrogateParams:
+        shapes = self.param_shapes()
+        parts = [[rng.normal(0.0, scale, v) for k, v in shapes.items() if k[0] == "a"]]
+        parts += [[np.zeros(v) for k, v in shapes.items() if k[0] == c] for c in "wb"]
+        return SurrogateParams(*(tuple(p) for p in parts))
+
+    def _unflatten(self, x) -> tuple[np.ndarray, ...]:
+        shapes = [v for k, v in self.param_shapes().items() if k[0] == "a"]
+        parts = np.split(x, np.cumsum([np.prod(v) for v in shapes])[:-1])
+        return tuple(t.reshape(v) for t, v in zip(parts, shapes))
+
+    def check_params(self, params) -> None:
+        """``ValueError`` unless ``params`` has this model's shapes and finite entries."""
+        instance(params, "params", SurrogateParams, "qkinlib.surrogate.SurrogateParams")
+        got, want = {k: np.shape(v) for k, v in params.arrays().items()}, self.param_shapes()
+        if got != want:
+            raise ValueError(f"params do not fit {self!r}: expected shapes {want}, got {got}")
+        if not all(np.all(np.isfinite(v)) for v in params.arrays().values()):
+            raise ValueError("params must be finite")
+
+    def positions_from_encoded(self, params, phi) -> np.ndarray:
+        """End effectors ``(n, arms, 2)`` m at encoded inputs ``phi`` (numpy path, unchecked)."""
+        e = self._features(params.angles, phi)
+        return np.stack([x @ w.T + b for x, w, b in zip(e, params.weights, params.bias)], 1)
+
+
+class SurrogateModel(_Readout):
+    """The circuit family for one case (:func:`build_model`), arm by arm (``arms``).
 
     Examples
     --------
@@ -177,22 +191,17 @@ class SurrogateModel:
     >>> model = build_model(case)
     >>> model.input_names, model.num_wires, model.param_shapes()["angles_0"]
     (('theta1', 'theta2', 'l1', 'l2'), 6, (1, 12))
-    >>> params = model.init_params(np.random.default_rng(0))
-    >>> values = case.grid.decode(np.arange(3))
+    >>> params, values = model.init_params(np.random.default_rng(0)), case.grid.decode([0, 1])
     >>> p = model.positions(params, case.grid, values)
     >>> p.shape, np.allclose(p, model.positions(params, case.grid, values, method="pennylane"))
-    ((3, 1, 2), True)
+    ((2, 1, 2), True)
     """
 
     def __init__(self, case_name: str, inputs, arms, layers: int, length_encoding: str):
-        self.case_name = case_name
+        self.case_name, self.layers, self.length_encoding = case_name, layers, length_encoding
         self.inputs: tuple[_InputSpec, ...] = tuple(inputs)
         self.arms: tuple[ArmCircuit, ...] = tuple(arms)
-        self.layers = int(layers)
-        self.length_encoding = length_encoding
-        self.wire_offsets = tuple(
-            int(x) for x in np.cumsum([0] + [a.num_wires for a in self.arms[:-1]])
-        )
+        self.wire_offsets = tuple(int(x) for x in np.cumsum([0] + [a.num_wires for a in arms])[:-1])
         self._signs = [_z_signs(a.num_wires, a.observables) for a in self.arms]
 
     def __repr__(self) -> str:
@@ -213,12 +222,9 @@ class SurrogateModel:
 
     def param_shapes(self) -> dict[str, tuple[int, ...]]:
         """Array shapes of :class:`SurrogateParams`, keyed as in its ``arrays()``."""
-        shapes = {}
-        for a, arm in enumerate(self.arms):
-            shapes[f"angles_{a}"] = (self.layers, arm.params_per_layer)
-            shapes[f"weights_{a}"] = (2, len(arm.observables))
-            shapes[f"bias_{a}"] = (2,)
-        return shapes
+        shapes = {f"angles_{a}": (self.layers, m.params_per_layer) for a, m in enumerate(self.arms)}
+        shapes |= {f"weights_{a}": (2, len(m.observables)) for a, m in enumerate(self.arms)}
+        return shapes | {f"bias_{a}": (2,) for a in range(len(self.arms))}
 
     def spec(self) -> dict:
         """A JSON-able description of the model's shape (stored with its parameters)."""
@@ -230,29 +236,6 @@ class SurrogateModel:
             "wires_per_arm": [a.num_wires for a in self.arms],
             "shapes": {k: list(v) for k, v in self.param_shapes().items()},
         }
-
-    def init_params(self, rng: np.random.Generator, scale: float = 0.1) -> SurrogateParams:
-        """Circuit angles ``~ N(0, scale)`` rad (near the identity); readout zero."""
-        instance(rng, "rng", np.random.Generator, "numpy.random.Generator")
-        return self._init(rng, real(scale, "scale", low=0.0, unit="rad"))
-
-    def _init(self, rng, scale) -> SurrogateParams:
-        return SurrogateParams(
-            tuple(rng.normal(0.0, scale, (self.layers, a.params_per_layer)) for a in self.arms),
-            tuple(np.zeros((2, len(a.observables))) for a in self.arms),
-            tuple(np.zeros(2) for _ in self.arms),
-        )
-
-    def check_params(self, params) -> None:
-        """``ValueError`` unless ``params`` has this model's shapes and finite entries."""
-        instance(params, "params", SurrogateParams, "qkinlib.surrogate.SurrogateParams")
-        got = {k: np.shape(v) for k, v in params.arrays().items()}
-        if got != self.param_shapes():
-            raise ValueError(
-                f"params do not fit {self!r}: expected shapes {self.param_shapes()}, got {got}"
-            )
-        if not all(np.all(np.isfinite(v)) for v in params.arrays().values()):
-            raise ValueError("params must be finite")
 
     def check_grid(self, grid) -> None:
         """``ValueError`` unless ``grid`` has every input axis with the model's bounds."""
@@ -271,44 +254,29 @@ class SurrogateModel:
     def encode(self, grid: Grid, values) -> np.ndarray:
         """Grid configurations ``(n, num_axes)`` -> upload angles ``(n, len(inputs))`` rad."""
         self.check_grid(grid)
-        return self._encode(grid, _values(grid, values))
+        z = array(values, "values")
+        if z.ndim != 2 or z.shape[1] != len(grid.axes):
+            raise ValueError(f"values must have shape (n, {len(grid.axes)}), got {z.shape}")
+        return self._encode(grid, z)
 
     def _encode(self, grid, z):
-        cols = [z[:, grid.column(s.name)] for s in self.inputs]
-        return np.stack(
-            [
-                c if s.kind == "angle" else _encode_length(c, s.low, s.high, self.length_encoding)
-                for c, s in zip(cols, self.inputs)
-            ],
-            axis=1,
-        )
+        return self._lengths([z[:, grid.column(s.name)] for s in self.inputs], _encode_length)
 
     def decode_inputs(self, phi) -> np.ndarray:
         """Upload angles ``(n, len(inputs))`` -> parameter values (rad / m), input order."""
-        phi = np.asarray(phi, dtype=float)
-        return np.stack(
-            [
-                phi[:, i]
-                if s.kind == "angle"
-                else _decode_length(phi[:, i], s.low, s.high, self.length_encoding)
-                for i, s in enumerate(self.inputs)
-            ],
-            axis=1,
-        )
+        return self._lengths(np.asarray(phi, dtype=float).T, _decode_length)
 
-    # ---------------------------------------------------------------- numpy path
-    def _gates(self, arm_index: int, angles) -> list[tuple[tuple, float]]:
-        arm = self.arms[arm_index]
-        out = []
-        for layer in np.asarray(angles, dtype=float).reshape(self.layers, arm.params_per_layer):
-            out += [((w,), layer[w]) for w in range(arm.num_wires)]
-            out += [(pair, layer[arm.num_wires + j]) for j, pair in enumerate(arm.entanglers)]
-        return out
+    def _lengths(self, cols, f):
+        enc = self.length_encoding
+        cols = [
+            c if s.kind == "angle" else f(c, s.low, s.high, enc) for c, s in zip(cols, self.inputs)
+        ]
+        return np.stack(cols, axis=1)
 
     def _prefixes(self, arm_index: int, angles) -> list[np.ndarray]:
         n = self.arms[arm_index].num_wires
         prefix = [np.eye(1 << n)]
-        for gate, theta in self._gates(arm_index, angles):
+        for gate, theta in self.arms[arm_index].gates(angles):
             prefix.append(_apply(_ry(theta), gate, n, prefix[-1]))
         return prefix
 
@@ -329,86 +297,45 @@ class SurrogateModel:
         arm_index, angles, psi0, psi, prefix = cache
         n = self.arms[arm_index].num_wires
         back = (2.0 * psi * (np.asarray(d_expectations) @ self._signs[arm_index].T)).T @ psi0
-        gates = self._gates(arm_index, angles)
+        gates = self.arms[arm_index].gates(angles)
         grad = np.empty(len(gates))
         for j in range(len(gates) - 1, -1, -1):
             gate, theta = gates[j]
-            grad[j] = np.sum(back * _apply(_dry(theta), gate, n, prefix[j], derivative=True))
+            grad[j] = np.sum(back * _apply(_ry(theta, True), gate, n, prefix[j], True))
             back = _apply(_ry(theta).T, gate, n, back)
         return grad.reshape(self.layers, -1)
 
     def _loss_grad(self, x, phi, y):
         """Mini-batch loss (m^2) and its gradient w.r.t. the flat angles, readouts solved."""
-        splits = np.cumsum([self.layers * a.params_per_layer for a in self.arms])[:-1]
         total, grads, arms = 0.0, [], len(self.arms)
-        for a, theta in enumerate(np.split(x, splits)):
+        for a, theta in enumerate(self._unflatten(x)):
             e, cache = self.arm_forward(a, theta, phi)
             w, _, r = _readout(e, y[:, a])
             total += np.mean(np.sum(r * r, axis=1)) / arms
             grads.append(self.arm_backward(cache, 2.0 * r @ w / (len(phi) * arms)).ravel())
         return total, np.concatenate(grads)
 
-    def _unflatten(self, x) -> tuple[np.ndarray, ...]:
-        splits = np.cumsum([self.layers * a.params_per_layer for a in self.arms])[:-1]
-        return tuple(t.reshape(self.layers, -1) for t in np.split(x, splits))
-
     def _features(self, angles, phi) -> list[np.ndarray]:
         return [self.arm_forward(a, angles[a], phi)[0] for a in range(len(self.arms))]
-
-    def expectations(self, params, phi, method: str = "numpy") -> tuple[np.ndarray, ...]:
-        """Per arm, the Z-string expectations ``(n, K_a)`` at upload angles ``phi`` ``(n, inputs)``.
-
-        ``method``: ``"numpy"`` (fast path), ``"pennylane"`` (the defining circuit,
-        ``default.qubit``) or ``"qiskit"`` (the export, ``StatevectorEstimator``).
-        """
-        self.check_params(params)
-        choice(method, "method", ("numpy", "pennylane", "qiskit"))
-        phi = array(phi, "phi", unit="rad")
-        if phi.ndim != 2 or phi.shape[1] != len(self.inputs):
-            raise ValueError(f"phi must have shape (n, {len(self.inputs)}), got {phi.shape}")
-        return self._expect(params, phi, method)
-
-    def _expect(self, params, phi, method):
-        if method == "numpy":
-            return tuple(self._features(params.angles, phi))
-        if method == "pennylane":
-            raw = _pennylane_qnode(self, params)(phi)
-            flat = np.stack([np.broadcast_to(np.asarray(r, float), (len(phi),)) for r in raw], 1)
-        else:
-            exported = _export(self, params)
-            flat = _estimate(exported, exported.feature_observables, phi)
-        bounds = np.cumsum([0] + [len(arm.observables) for arm in self.arms])
-        return tuple(flat[:, a:b] for a, b in zip(bounds[:-1], bounds[1:]))
-
-    def positions_from_encoded(self, params, phi) -> np.ndarray:
-        """End effectors ``(n, arms, 2)`` m at upload angles ``phi`` (numpy path, unchecked)."""
-        e = self._features(params.angles, phi)
-        return np.stack([e[a] @ params.weights[a].T + params.bias[a] for a in range(len(e))], 1)
 
     def positions(self, params, grid: Grid, values, method: str = "numpy") -> np.ndarray:
         """Predicted end effectors ``(n, arms, 2)`` m of configurations ``values (n, num_axes)``.
 
-        ``method`` as in :meth:`expectations`; ``"qiskit"`` measures the readout
-        observables of :func:`to_qiskit` (the affine map folded in).
+        ``method``: ``"numpy"`` (the fast path), ``"pennylane"`` (the defining circuit on
+        ``default.qubit``) or ``"qiskit"`` (the readout observables of :func:`to_qiskit` on
+        ``StatevectorEstimator``).
         """
         phi = self.encode(grid, values)
         self.check_params(params)
-        choice(method, "method", ("numpy", "pennylane", "qiskit"))
-        if method == "qiskit":
-            exported = _export(self, params)
-            return _estimate(exported, exported.observables, phi).reshape(-1, len(self.arms), 2)
-        e = self._expect(params, phi, method)
-        return np.stack([e[a] @ params.weights[a].T + params.bias[a] for a in range(len(e))], 1)
-
-
-def _values(grid: Grid, values) -> np.ndarray:
-    z = array(values, "values")
-    if z.ndim != 2 or z.shape[1] != len(grid.axes):
-        raise ValueError(
-            f"values must have shape (n, {len(grid.axes)}), one column per axis of the grid "
-            f"{grid!r}; got {z.shape}"
-        )
-    return z
+        if choice(method, "method", METHODS) == "qiskit":
+            return _estimate(_export(self, params), phi).reshape(-1, len(self.arms), 2)
+        if method == "numpy":
+            return self.positions_from_encoded(params, phi)
+        raw = _pennylane_qnode(self, params)(phi)
+        flat = np.stack([np.broadcast_to(np.asarray(r, float), (len(phi),)) for r in raw], 1)
+        bounds = np.cumsum([0] + [len(arm.observables) for arm in self.arms])
+        e = [flat[:, a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+        return np.stack([x @ w.T + b for x, w, b in zip(e, params.weights, params.bias)], 1)
 
 
 _X = np.array([[0, 1], [1, 0]], dtype=complex)
@@ -416,14 +343,12 @@ _Y = np.array([[0, -1j], [1j, 0]])
 
 
 @dataclass(frozen=True)
-class PaperAnsatz:
-    """The paper's Fig. 3 circuit on the ``num_qubits`` grid qubits: ``|psi_k'> = U(theta)|k>``.
+class PaperAnsatz(_Readout):
+    """The paper's Fig. 3 circuit ``|psi_k'> = U(theta)|k>`` on the ``num_qubits`` grid qubits.
 
-    ``layers`` times ``RX(theta)`` then ``RY(theta)`` on every qubit and a ``CNOT`` ring;
-    readout: every ``Z_q`` and ``Z_p Z_q`` and an affine map per arm (as in
-    :class:`SurrogateModel`, so the two differ only in the circuit). It sees ``k`` only as
-    a bit pattern. Gradients: adjoint, ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
-    Build it with ``build_model(case, circuit="fig3")``.
+    ``layers`` times ``RX`` then ``RY`` on every qubit and a ``CNOT`` ring; the readout of
+    :class:`SurrogateModel` (every ``Z_q``, ``Z_p Z_q``). It sees ``k`` only as bits.
+    Adjoint gradients: ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
 
     Examples
     --------
@@ -441,8 +366,7 @@ class PaperAnsatz:
     @property
     def observables(self) -> tuple[tuple[int, ...], ...]:
         """The Z strings read out: every ``Z_q``, then every ``Z_p Z_q``."""
-        n = self.num_qubits
-        return tuple((q,) for q in range(n)) + tuple(combinations(range(n), 2))
+        return _zstrings(self.num_qubits)
 
     @property
     def num_angles(self) -> int:
@@ -453,19 +377,13 @@ class PaperAnsatz:
         """``ValueError`` unless ``grid`` has the ansatz's number of qubits."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
         if grid.num_qubits != self.num_qubits:
-            raise ValueError(
-                f"grid {grid!r} has {grid.num_qubits} qubits, the ansatz {self.num_qubits}"
-            )
+            raise ValueError(f"grid {grid!r} has {grid.num_qubits} qubits, not {self.num_qubits}")
 
-    def check_params(self, params) -> None:
-        """``ValueError`` unless ``params`` fits (one angle vector, one readout per arm)."""
-        instance(params, "params", SurrogateParams, "qkinlib.surrogate.SurrogateParams")
-        k = len(self.observables)
-        want = [(self.num_angles,)] + [(2, k), (2,)] * self.arms
-        got = [np.shape(params.angles[0])] if len(params.angles) == 1 else [None]
-        got += [s for w, b in zip(params.weights, params.bias) for s in (np.shape(w), np.shape(b))]
-        if got != want or not all(np.all(np.isfinite(v)) for v in params.arrays().values()):
-            raise ValueError(f"params do not fit {self!r}: expected finite arrays of shapes {want}")
+    def param_shapes(self) -> dict[str, tuple[int, ...]]:
+        """One angle vector, then a readout per arm (keys as in ``SurrogateParams.arrays()``)."""
+        shapes = {"angles_0": (self.num_angles,)}
+        shapes |= {f"weights_{a}": (2, len(self.observables)) for a in range(self.arms)}
+        return shapes | {f"bias_{a}": (2,) for a in range(self.arms)}
 
     def encode(self, grid: Grid, values) -> np.ndarray:
         """Configurations ``(n, num_axes)`` -> their flat grid indices ``k`` ``(n,)``."""
@@ -494,16 +412,12 @@ class PaperAnsatz:
         out[:, 1] = m[1, 0] * v[:, 0] + m[1, 1] * v[:, 1]
         return out.reshape(psi.shape)
 
-    def forward_backward(self, theta, index, d_of_e):
-        """Expectations ``(n, K)`` of ``U|k>`` and ``dL/dtheta`` for ``dL/de = d_of_e(e)``.
-
-        ``d_of_e=None``: expectations only.
-        """
+    def forward_backward(self, theta, index, d_of_e=None):
+        """Expectations ``(n, K)`` of ``U|k>``; ``dL/dtheta`` for ``dL/de = d_of_e(e)``."""
         theta = np.asarray(theta, dtype=float)
-        gates = list(self._gates())
+        gates, states = list(self._gates()), []
         psi = np.zeros((1 << self.num_qubits, len(index)), dtype=complex)
         psi[np.asarray(index), np.arange(len(index))] = 1.0
-        states = []
         for gate in gates:
             psi = self._apply(psi, gate, theta)
             states.append(psi)
@@ -521,12 +435,6 @@ class PaperAnsatz:
             lam = self._apply(lam, gate, theta, inverse=True)
         return e, grad
 
-    def _init(self, rng, scale) -> SurrogateParams:
-        k = len(self.observables)
-        zeros = tuple(np.zeros((2, k)) for _ in range(self.arms))
-        bias = tuple(np.zeros(2) for _ in range(self.arms))
-        return SurrogateParams((rng.normal(0.0, scale, self.num_angles),), zeros, bias)
-
     def _loss_grad(self, x, k, y):
         losses = []
 
@@ -541,38 +449,15 @@ class PaperAnsatz:
         grad = self.forward_backward(x, k, d_of_e)[1]
         return sum(losses), grad
 
-    def _unflatten(self, x) -> tuple[np.ndarray, ...]:
-        return (x,)
-
     def _features(self, angles, k) -> list[np.ndarray]:
-        return [self.forward_backward(angles[0], np.asarray(k, np.int64), None)[0]] * self.arms
-
-    def positions_from_encoded(self, params, k) -> np.ndarray:
-        """End effectors ``(n, arms, 2)`` m at grid indices ``k`` (unchecked)."""
-        e = self._features(params.angles, k)[0]
-        return np.stack([e @ w.T + b for w, b in zip(params.weights, params.bias)], axis=1)
+        return [self.forward_backward(angles[0], np.asarray(k, np.int64))[0]] * self.arms
 
 
 _NOT_GIVEN = object()  # check_surrogate's defaults: a None passed in is checked (and refused)
 
 
 def check_surrogate(model, params=_NOT_GIVEN, case=_NOT_GIVEN) -> SurrogateModel:
-    """``model`` if it is a :class:`SurrogateModel`, with ``params`` and ``case`` that fit it.
-
-    ``TypeError`` for a wrong type, ``ValueError`` otherwise (``params`` is checked if
-    given, even as ``None``).
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> model = build_model(cases.one_dof(2))
-    >>> check_surrogate(model, model.init_params(np.random.default_rng(0))) is model
-    True
-    >>> check_surrogate("model")
-    Traceback (most recent call last):
-    ...
-    TypeError: model must be a qkinlib.surrogate.SurrogateModel, got str 'model'
-    """
+    """``model`` if a :class:`SurrogateModel`, with ``params`` and ``case`` (if given) that fit."""
     instance(model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
     if params is not _NOT_GIVEN:
         model.check_params(params)
@@ -582,7 +467,7 @@ def check_surrogate(model, params=_NOT_GIVEN, case=_NOT_GIVEN) -> SurrogateModel
 
 
 def _check_case(model, case) -> None:
-    """``case`` is a Case whose grid (and, for a SurrogateModel, arms) ``model`` reads."""
+    """``case`` is a Case whose grid (and arms) ``model`` reads."""
     instance(case, "case", Case, "qkinlib.cases.Case")
     try:
         model.check_grid(case.grid)
@@ -594,18 +479,18 @@ def _check_case(model, case) -> None:
             f"case {case.name!r} does not fit the model built for {model.case_name!r}: "
             f"its arms {case.arms} differ from the model's {arms}"
         )
+    if isinstance(model, PaperAnsatz) and model.arms != len(case.arms):
+        raise ValueError(f"case {case.name!r} has {len(case.arms)} arm(s), the ansatz {model.arms}")
 
 
 def _arm_circuit(arm: PlanarArm, names: tuple[str, ...]) -> ArmCircuit:
     uploads = []
     for k in range(len(arm.angles)):
-        chain = tuple(names.index(a) for a in arm.angles[: k + 1])
-        uploads += [chain, chain]
+        uploads += [tuple(names.index(a) for a in arm.angles[: k + 1])] * 2
     uploads += [(names.index(x),) for x in arm.lengths if isinstance(x, str)]
     n = len(uploads)
     ring = tuple((w, (w + 1) % n) for w in range(n)) if n > 2 else ((0, 1),)
-    observables = tuple((w,) for w in range(n)) + tuple(combinations(range(n), 2))
-    return ArmCircuit(tuple(uploads), ring, observables, arm)
+    return ArmCircuit(tuple(uploads), ring, _zstrings(n), arm)
 
 
 def build_model(
@@ -613,10 +498,10 @@ def build_model(
 ):
     """The surrogate circuit family for ``case`` (its arms are :class:`PlanarArm` s).
 
-    ``layers``: trainable layers, 1 to 32; ``length_encoding``: ``"arccos"`` (FK exactly
-    in the spectrum) or ``"linear"``; ``circuit``: ``"kinematic"`` (a
-    :class:`SurrogateModel`, at most 10 wires per arm and 24 in all) or ``"fig3"`` (the
-    paper's generic :class:`PaperAnsatz`, at most 12 grid qubits).
+    ``layers``: trainable layers; ``length_encoding``: ``"arccos"`` (FK exactly in the
+    spectrum) or ``"linear"``; ``circuit``: ``"kinematic"`` (a :class:`SurrogateModel`,
+    at most 8 layers, 10 wires per arm and 24 in all) or ``"fig3"`` (the paper's generic
+    :class:`PaperAnsatz`, at most 32 layers and 12 grid qubits).
 
     Examples
     --------
@@ -628,31 +513,28 @@ def build_model(
     [4, 4]
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
-    layers = integer(layers, "layers", low=1, high=32)
+    fig3 = choice(circuit, "circuit", ("kinematic", "fig3")) == "fig3"
+    layers = integer(layers, "layers", low=1, high=32 if fig3 else 8)
     choice(length_encoding, "length_encoding", LENGTH_ENCODINGS)
-    choice(circuit, "circuit", CIRCUITS)
     grid = case.grid
-    if circuit == "fig3":
-        if grid.num_qubits > 12:
-            raise ValueError(
-                f"case {case.name!r} has {grid.num_qubits} grid qubits; the generic ansatz is "
-                f"simulated on at most 12 (use fewer qubits per parameter)"
-            )
+    if fig3 and grid.num_qubits > 12:
+        raise ValueError(
+            f"case {case.name!r} has {grid.num_qubits} grid qubits; the generic ansatz is "
+            f"simulated on at most 12 (use fewer qubits per parameter)"
+        )
+    if fig3:
         return PaperAnsatz(case.name, grid.num_qubits, layers, len(case.arms))
-    if layers > 8:
-        raise ValueError(f"layers must be <= 8 for circuit='kinematic', got {layers}")
     used_angles = {a for arm in case.arms for a in arm.angles}
     used_lengths = {x for arm in case.arms for x in arm.lengths if isinstance(x, str)}
     for name in used_angles | used_lengths:
         grid.axis(name)  # ValueError naming a missing axis
     specs = []
     for ax in grid.axes:
-        if ax.name in used_angles:
-            if not ax.periodic:
-                raise ValueError(f"joint angle axis {ax.name!r} must be periodic")
-            specs.append(_InputSpec(ax.name, "angle", ax.low, ax.high))
-        elif ax.name in used_lengths:
-            specs.append(_InputSpec(ax.name, "length", ax.low, ax.high))
+        if ax.name in used_angles and not ax.periodic:
+            raise ValueError(f"joint angle axis {ax.name!r} must be periodic")
+        if ax.name in used_angles | used_lengths:
+            kind = "angle" if ax.name in used_angles else "length"
+            specs.append(_InputSpec(ax.name, kind, ax.low, ax.high))
     arms = [_arm_circuit(arm, tuple(s.name for s in specs)) for arm in case.arms]
     if sum(a.num_wires for a in arms) > 24 or max(a.num_wires for a in arms) > 10:
         raise ValueError(
@@ -662,31 +544,24 @@ def build_model(
     return SurrogateModel(case.name, specs, arms, layers, length_encoding)
 
 
-# ---------------------------------------------------------------- PennyLane and Qiskit
-
-
 def _pennylane_qnode(model: SurrogateModel, params: SurrogateParams):
     """The defining circuit (``default.qubit``, broadcast over rows of ``phi``)."""
     import pennylane as qml
 
     @qml.qnode(qml.device("default.qubit", wires=model.num_wires))
     def circuit(phi):
-        for a, arm in enumerate(model.arms):
-            off = model.wire_offsets[a]
+        out = []
+        for arm, off, angles in zip(model.arms, model.wire_offsets, params.angles):
             for w, ups in enumerate(arm.uploads):
                 for i in ups:
                     qml.RY(phi[..., i], wires=off + w)
-            for layer in params.angles[a]:
-                for w in range(arm.num_wires):
-                    qml.RY(layer[w], wires=off + w)
-                for j, (c, t) in enumerate(arm.entanglers):
-                    qml.CRY(layer[arm.num_wires + j], wires=[off + c, off + t])
-        out = []
-        for a, arm in enumerate(model.arms):
+            for gate, theta in arm.gates(angles):
+                (qml.RY if len(gate) == 1 else qml.CRY)(theta, wires=[off + w for w in gate])
+        for arm, off in zip(model.arms, model.wire_offsets):
             for obs in arm.observables:
-                op = qml.Z(model.wire_offsets[a] + obs[0])
+                op = qml.Z(off + obs[0])
                 for w in obs[1:]:
-                    op = op @ qml.Z(model.wire_offsets[a] + w)
+                    op = op @ qml.Z(off + w)
                 out.append(qml.expval(op))
         return out
 
@@ -695,24 +570,13 @@ def _pennylane_qnode(model: SurrogateModel, params: SurrogateParams):
 
 @dataclass(frozen=True, eq=False)
 class QiskitSurrogate:
-    """A trained surrogate as a Qiskit circuit (inputs free) with its observables.
-
-    ``inputs``: the circuit's Parameters in model input order; ``feature_observables``:
-    every arm's Z strings; ``observables``: the readouts x, y of arm 0, x, y of arm 1, ...
-    (``sum_k W[c, k] P_k + b[c] I``: their expectation values are positions in m).
-    """
+    """The circuit (free ``inputs``) and readouts ``sum_k W[c, k] Z_k + b[c] I`` (m) per arm."""
 
     circuit: object
     inputs: tuple
-    feature_observables: tuple
     observables: tuple
     model: SurrogateModel
     params: SurrogateParams
-
-    def parameter_values(self, phi) -> np.ndarray:
-        """Upload angles ``(n, len(inputs))`` reordered to ``circuit.parameters`` order."""
-        order = [self.inputs.index(p) for p in self.circuit.parameters]
-        return np.asarray(phi, dtype=float)[:, order]
 
     def bound(self, grid: Grid, value):
         """The circuit for one configuration ``value`` ``(num_axes,)``, every angle bound."""
@@ -727,40 +591,22 @@ def _circuit(model: SurrogateModel, params: SurrogateParams, phi):
     from qiskit import QuantumCircuit
 
     qc = QuantumCircuit(model.num_wires, name=f"U_QML_{model.case_name}")
-    for a, arm in enumerate(model.arms):
-        off = model.wire_offsets[a]
+    for arm, off, angles in zip(model.arms, model.wire_offsets, params.angles):
         for w, ups in enumerate(arm.uploads):
             for i in ups:
                 qc.ry(phi[i], off + w)
-        append_trained_layers(qc, arm, params.angles[a], off)
+        append_trained_layers(qc, arm, angles, off)
     return qc
 
 
 def append_trained_layers(qc, arm: ArmCircuit, angles, offset: int) -> None:
-    """Append one arm's trained layers to ``qc``: ``RY`` on each wire, then the ``CRY`` ring.
-
-    ``angles``: the arm's ``(layers, params_per_layer)`` angles (rad); arm wire ``w`` is
-    qubit ``offset + w``.
-
-    Examples
-    --------
-    >>> from qiskit import QuantumCircuit
-    >>> from qkinlib import cases
-    >>> model = build_model(cases.one_dof(2))
-    >>> qc = QuantumCircuit(model.num_wires)
-    >>> append_trained_layers(qc, model.arms[0], np.zeros((1, 6)), 0)
-    >>> dict(qc.count_ops())
-    {'ry': 3, 'cry': 3}
-    """
-    for layer in angles:
-        for w in range(arm.num_wires):
-            qc.ry(float(layer[w]), offset + w)
-        for j, (c, t) in enumerate(arm.entanglers):
-            qc.cry(float(layer[arm.num_wires + j]), offset + c, offset + t)
+    """Append an arm's trained layers (``angles`` rad) to ``qc``, its wire 0 on ``offset``."""
+    for gate, theta in arm.gates(angles):
+        (qc.ry if len(gate) == 1 else qc.cry)(float(theta), *[offset + w for w in gate])
 
 
 def to_qiskit(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
-    """Export the trained circuit (angles bound, inputs free) and its observables to Qiskit.
+    """The trained circuit (inputs free) and its readout observables in Qiskit.
 
     ``.bound(grid, value)`` of the result binds one configuration (what hardware runs).
 
@@ -783,30 +629,25 @@ def _export(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
     from qiskit.circuit import ParameterVector
     from qiskit.quantum_info import SparsePauliOp
 
-    phi = ParameterVector("phi", len(model.inputs))
-    n = model.num_wires
-    features, readouts = [], []
+    phi, n, readouts = ParameterVector("phi", len(model.inputs)), model.num_wires, []
     for a, arm in enumerate(model.arms):
         off = model.wire_offsets[a]
         strings = [("Z" * len(o), [off + w for w in o]) for o in arm.observables]
-        features += [SparsePauliOp.from_sparse_list([(s, q, 1.0)], n) for s, q in strings]
         for c in range(2):
             terms = [(s, q, float(params.weights[a][c, k])) for k, (s, q) in enumerate(strings)]
             terms.append(("", [], float(params.bias[a][c])))
             readouts.append(SparsePauliOp.from_sparse_list(terms, n).simplify(atol=0.0))
     qc = _circuit(model, params, phi)
-    return QiskitSurrogate(qc, tuple(phi), tuple(features), tuple(readouts), model, params)
+    return QiskitSurrogate(qc, tuple(phi), tuple(readouts), model, params)
 
 
-def _estimate(exported: QiskitSurrogate, observables, phi) -> np.ndarray:
+def _estimate(exported: QiskitSurrogate, phi) -> np.ndarray:
+    """The readouts' expectation values ``(n, 2 arms)`` m at upload angles ``phi``."""
     from qiskit.primitives import StatevectorEstimator
 
-    pub = (exported.circuit, [[o] for o in observables], exported.parameter_values(phi))
-    evs = StatevectorEstimator().run([pub]).result()[0].data.evs
-    return np.asarray(evs, dtype=float).T  # (n, len(observables))
-
-
-# ---------------------------------------------------------------- learned state preparation
+    order = [exported.inputs.index(p) for p in exported.circuit.parameters]
+    pub = (exported.circuit, [[o] for o in exported.observables], np.asarray(phi)[:, order])
+    return np.asarray(StatevectorEstimator().run([pub]).result()[0].data.evs, dtype=float).T
 
 
 def _product_distribution(p1: np.ndarray) -> np.ndarray:
@@ -833,10 +674,7 @@ def _conditional_means(cost: np.ndarray, p1: np.ndarray) -> tuple[float, np.ndar
 
 @dataclass(frozen=True, eq=False)
 class LearnedStatePreparation:
-    """``A = prod_q RY(angles[q])`` on the grid's qubits (qubit ``q``: bit ``q`` of the index).
-
-    ``temperature`` (cost units), ``history`` (free energy per step), ``wall_time`` (s).
-    """
+    """``A = prod_q RY(angles[q])``, qubit ``q`` bit ``q`` of the index; ``history``: ``F``."""
 
     grid: Grid
     angles: np.ndarray
@@ -853,38 +691,28 @@ class LearnedStatePreparation:
         require_memory(8 * self.grid.size, f"the distribution of {self.grid.num_qubits} qubits")
         return _product_distribution(self.qubit_probabilities())
 
-    def amplitudes(self) -> np.ndarray:
-        """``A|0>`` (real, non-negative), shape ``(2**N,)``."""
-        return np.sqrt(self.probabilities())
-
     def good_probability(self, marked) -> float:
-        """``a = sum_{x marked} P(x)`` for a mask ``(2**N,)`` or marked flat indices."""
-        if isinstance(marked, np.ndarray) and marked.dtype == bool:
-            if marked.shape != (self.grid.size,):
-                raise ValueError(f"marked: a mask must have shape ({self.grid.size},)")
-            marked = np.flatnonzero(marked)
-        m = indices(marked, "marked", size=self.grid.size, ndim=1)
-        bits = (m[:, None] >> np.arange(self.grid.num_qubits)) & 1
+        """``a = sum_{x marked} P(x)`` for a boolean mask ``marked`` ``(2**N,)``."""
+        marked = np.asarray(marked)
+        if marked.shape != (self.grid.size,) or marked.dtype != bool:
+            raise ValueError(f"marked must be a boolean mask of shape ({self.grid.size},)")
+        bits = (np.flatnonzero(marked)[:, None] >> np.arange(self.grid.num_qubits)) & 1
         p1 = self.qubit_probabilities()
         return float(np.sum(np.prod(np.where(bits == 1, p1, 1.0 - p1), axis=1)))
 
-    def circuit(self):
-        """Depth-1 Qiskit circuit: ``RY(angles[q])`` on qubit ``q``."""
+    def to_search(self) -> StatePreparation:
+        """For ``qkinlib.search.grover(..., state_preparation=...)``: marginals, ``RY`` circuit."""
         from qiskit import QuantumCircuit
 
         qc = QuantumCircuit(self.grid.num_qubits, name="A_learned")
         for q, beta in enumerate(self.angles):
             qc.ry(float(beta), q)
-        return qc
-
-    def to_search(self) -> StatePreparation:
-        """For ``qkinlib.search.grover(..., state_preparation=...)`` (per-axis marginals)."""
         p1 = self.qubit_probabilities()
-        marginals = [
-            _product_distribution(p1[list(self.grid.qubit_indices(a.name))]) for a in self.grid.axes
-        ]
-        prep = StatePreparation.product(self.grid, marginals, name="learned_ry")
-        return dataclasses.replace(prep, qc=self.circuit())
+        bits = [list(self.grid.qubit_indices(a.name)) for a in self.grid.axes]
+        prep = StatePreparation.product(
+            self.grid, [_product_distribution(p1[b]) for b in bits], name="learned_ry"
+        )
+        return dataclasses.replace(prep, qc=qc)
 
 
 def learn_state_preparation(
@@ -892,11 +720,9 @@ def learn_state_preparation(
 ) -> LearnedStatePreparation:
     """Train ``A = prod RY(beta_q)`` on ``cost`` ``(2**N,)`` (grid index order) by Adam.
 
-    Minimizes the mean-field free energy ``F = E_A[cost] / T - H(A)``: the product
-    distribution nearest the Boltzmann one ``exp(-cost / T)``. Lower ``temperature``
-    (cost units, > 0) concentrates ``A`` on low cost. Starts at ``beta = pi/2`` plus
-    ``N(0, 0.01)`` noise from ``seed``. Amplitude amplification from ``A`` needs
-    ``~ pi / (4 sqrt(a))`` iterations, ``a`` the marked probability under ``A``.
+    Minimizes ``F = E_A[cost] / T - H(A)`` (the product distribution nearest
+    ``exp(-cost / T)``); lower ``temperature`` (cost units) concentrates ``A`` on low cost.
+    Starts at ``beta = pi/2`` plus ``N(0, 0.01)`` noise from ``seed``.
 
     Examples
     --------
@@ -918,11 +744,9 @@ def learn_state_preparation(
     steps = integer(steps, "steps", low=1)
     learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
     seed = integer(seed, "seed", low=0)
-    budget.require_time(
-        steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE),
-        f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states",
-        force=False,
-    )
+    seconds = steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE)
+    what = f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states"
+    budget.require_time(seconds, what, force=False)
     n, clip = grid.num_qubits, 1e-12  # clip keeps log p finite at p -> 0 or 1
     shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
     beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)
@@ -933,10 +757,8 @@ def learn_state_preparation(
         energy, conditional = _conditional_means(shifted, p1)
         history[s] = energy + np.sum(p1 * np.log(p1) + (1 - p1) * np.log(1 - p1))
         g = (conditional[:, 1] - conditional[:, 0] + np.log(p1 / (1 - p1))) * 0.5 * np.sin(beta)
-        m = 0.9 * m + 0.1 * g
-        v = 0.999 * v + 0.001 * g * g
-        beta = beta - learning_rate * (m / (1 - 0.9 ** (s + 1))) / (
-            np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8
-        )
+        m, v = 0.9 * m + 0.1 * g, 0.999 * v + 0.001 * g * g
+        rms = np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8
+        beta = beta - learning_rate * (m / (1 - 0.9 ** (s + 1))) / rms
     beta = np.arccos(np.cos(beta))  # same P in [0, pi]: non-negative amplitudes, like sqrt(P)
     return LearnedStatePreparation(grid, beta, temperature, history, time.perf_counter() - t0)

@@ -1,11 +1,8 @@
 """Training a surrogate against analytic FK, and its parameter files.
 
-The loss is the paper's ``L(theta) = mean ||p_QML - f_FK||^2`` (m^2, averaged over points
-and arms). Adam (step cosine-decayed to 1/100) updates the circuit angles on mini-batches;
-the affine readout is solved exactly by least squares on every batch and the gradient
-taken at that optimum (variable projection), then refitted on the whole training set.
-The same loop trains the paper's generic ansatz (``build_model(case, circuit="fig3")``).
-Parameter files (``.npz``, read with ``allow_pickle=False``) store the model's shape too.
+The loss is the paper's ``L(theta) = mean ||p_QML - f_FK||^2`` (m^2). Adam (cosine-decayed
+step) updates the circuit angles on mini-batches, the affine readout solved by least
+squares on every batch (variable projection) and refitted on the whole training set.
 """
 
 from __future__ import annotations
@@ -31,12 +28,7 @@ _SECONDS_PER_AMPLITUDE_GATE = 2e-7  # one gate on one amplitude of one point, fo
 
 @dataclass(frozen=True, eq=False)
 class TrainingResult:
-    """Outcome of :func:`train`.
-
-    ``loss_history[s]``: mini-batch loss (m^2) before step ``s``; ``train_rmse``: position
-    RMSE (m) on the training set with the final readout; ``wall_time`` in s;
-    ``train_indices`` / ``test_indices``: grid indices trained on / held out.
-    """
+    """Outcome of :func:`train`: ``loss_history`` (m^2 per step), ``train_rmse`` (m), etc."""
 
     model: SurrogateModel | PaperAnsatz
     params: SurrogateParams
@@ -51,11 +43,7 @@ class TrainingResult:
     test_indices: np.ndarray
 
     def save(self, path=None, **metadata) -> Path:
-        """Write the parameters, the model's shape and JSON-able ``metadata`` to an ``.npz``.
-
-        ``path`` defaults to the shipped file of the case (what :func:`load_pretrained`
-        reads). Only for a :class:`SurrogateModel`.
-        """
+        """Write params, model shape and JSON ``metadata`` (default: the shipped ``.npz``)."""
         instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
         target = PARAMS_DIR / f"{self.model.case_name}.npz" if path is None else None
         target = target or check_path(path, "path")
@@ -65,13 +53,9 @@ class TrainingResult:
             text = json.dumps(metadata)
         except TypeError as exc:
             raise TypeError(f"metadata must be JSON-serialisable: {exc}") from None
+        target.parent.mkdir(parents=True, exist_ok=True)
         spec = json.dumps(self.model.spec())
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            np.savez(target, spec=spec, metadata=text, **self.params.arrays())
-        except OSError as exc:
-            why = exc.strerror or exc
-            raise ValueError(f"path {str(target)!r} cannot be written: {why}") from None
+        np.savez(target, spec=spec, metadata=text, **self.params.arrays())
         return target
 
 
@@ -98,9 +82,8 @@ def _require_training(model, points: int, steps: int, batch: int) -> None:
     else:
         widest = 1 << model.num_qubits
         work = model.num_angles * widest
-    require_memory(
-        points * (4 * 8 * widest + 16 * 8 + 64), f"training on train_size={points} configurations"
-    )
+    what = f"training on train_size={points} configurations"
+    require_memory(points * (4 * 8 * widest + 16 * 8 + 64), what)
     seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
     what = f"training with steps={steps} on {points} configurations"
     budget.require_time(seconds, what, force=False)
@@ -119,26 +102,13 @@ def train(
     learning_rate: float = 0.05,
     init_scale: float = 0.1,
 ) -> TrainingResult:
-    """Train ``model`` (of :func:`build_model`) against analytic FK on grid points of ``case``.
+    """Train ``model`` (of :func:`build_model` for ``case``) against analytic FK.
 
-    Parameters
-    ----------
-    model : SurrogateModel or PaperAnsatz
-        Built for ``case`` (same axes and bounds, same arms).
-    case : qkinlib.cases.Case
-    train_size, test_size : int
-        Random disjoint grid points to train on (at most the grid less ``test_size``)
-        and to hold out (``result.test_indices``), drawn from ``seed``.
-    indices : array_like of int, optional
-        The grid points to train on instead (then ``test_size`` must be 0).
-    seed : int
-        Seeds the choice of points, the initial angles ``N(0, init_scale)`` rad and the
-        mini-batches.
-    steps, batch_size, learning_rate : int, int, float
-        Adam steps, points per step (at most the training set), initial step size.
-
-    Training estimated beyond memory or the time budget of :mod:`qkinlib.budget` is
-    refused before it starts.
+    It trains on ``train_size`` random grid points (at most the grid less ``test_size``)
+    and holds out ``test_size`` others (``result.test_indices``), or trains on
+    ``indices``. ``seed`` seeds the points, the initial angles ``N(0, init_scale)`` rad
+    and the Adam mini-batches of ``batch_size``. Beyond memory or the time budget of
+    :mod:`qkinlib.budget`, refused before it starts.
 
     Examples
     --------
@@ -152,16 +122,13 @@ def train(
     """
     instance(model, "model", (SurrogateModel, PaperAnsatz), "qkinlib.surrogate.SurrogateModel")
     _check_case(model, case)
-    if isinstance(model, PaperAnsatz) and model.arms != len(case.arms):
-        raise ValueError(
-            f"the ansatz has {model.arms} arm(s); case {case.name!r} needs {len(case.arms)}"
-        )
     seed = integer(seed, "seed", low=0)
     steps = integer(steps, "steps", low=1)
     batch_size = integer(batch_size, "batch_size", low=1, high=1 << 31)
     learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
     init_scale = real(init_scale, "init_scale", low=0.0, unit="rad")
     test_size = integer(test_size, "test_size", low=0, high=max(case.grid.size - 2, 0))
+    test = np.empty(0, dtype=np.int64)
     if indices is None:
         train_size = integer(train_size, "train_size", low=2, high=1 << 62)
         n = min(train_size, case.grid.size - test_size)
@@ -169,8 +136,6 @@ def train(
         indices, test = _split(case.grid, n, test_size, seed)
     elif test_size:
         raise ValueError("test_size: give indices or test_size, not both")
-    else:
-        test = np.empty(0, dtype=np.int64)
     idx = check_indices(indices, "indices", size=case.grid.size, ndim=1, min_size=2)
     batch = min(batch_size, len(idx))
     _require_training(model, len(idx), steps, batch)
@@ -185,45 +150,32 @@ def train(
         return model._loss_grad(x, phi[pick], y[pick])
 
     t0 = time.perf_counter()
-    x0 = np.concatenate([t.ravel() for t in start.angles])
-    x, history = _adam(loss_grad, x0, steps, learning_rate)
+    x = np.concatenate([t.ravel() for t in start.angles])
+    m, v, history = np.zeros_like(x), np.zeros_like(x), np.empty(steps)
+    for s in range(steps):  # Adam, the step cosine-decayed from lr to lr / 100
+        history[s], g = loss_grad(x)
+        m = 0.9 * m + (1 - 0.9) * g
+        v = 0.999 * v + (1 - 0.999) * g * g
+        rate = learning_rate * (0.01 + 0.99 * 0.5 * (1 + np.cos(np.pi * s / steps)))
+        x -= rate * (m / (1 - 0.9 ** (s + 1))) / (np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8)
     angles = model._unflatten(x)
-    weights, bias, sq = [], [], 0.0
-    for a, e in enumerate(model._features(angles, phi)):
-        w, b, r = _readout(e, y[:, a])
-        weights.append(w)
-        bias.append(b)
-        sq += np.mean(np.sum(r * r, axis=1)) / len(y[0])
-    params = SurrogateParams(angles, tuple(weights), tuple(bias))
-    wall = time.perf_counter() - t0
-    rmse = float(np.sqrt(sq))
+    readouts = [_readout(e, y[:, a]) for a, e in enumerate(model._features(angles, phi))]
+    sq = 0.0
+    for _, _, r in readouts:
+        sq += np.mean(np.sum(r * r, axis=1)) / len(readouts)
+    params = SurrogateParams(angles, *(tuple(r[i] for r in readouts) for i in (0, 1)))
     return TrainingResult(
-        model, params, history, rmse, wall, steps, batch, learning_rate, seed, idx, test
-    )
-
-
-def _adam(grad_fn, x0, steps, lr):
-    """Adam with a cosine-decayed step (lr -> lr/100); ``grad_fn(x) -> (loss, grad)``."""
-    b1, b2, eps = 0.9, 0.999, 1e-8
-    x, m, v = x0.copy(), np.zeros_like(x0), np.zeros_like(x0)
-    history = np.empty(steps)
-    for s in range(steps):
-        loss, g = grad_fn(x)
-        history[s] = loss
-        m = b1 * m + (1 - b1) * g
-        v = b2 * v + (1 - b2) * g * g
-        rate = lr * (0.01 + 0.99 * 0.5 * (1 + np.cos(np.pi * s / steps)))
-        x -= rate * (m / (1 - b1 ** (s + 1))) / (np.sqrt(v / (1 - b2 ** (s + 1))) + eps)
-    return x, history
+        model, params, history, float(np.sqrt(sq)), time.perf_counter() - t0,
+        steps, batch, learning_rate, seed, idx, test,
+    )  # fmt: skip
 
 
 def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arccos", path=None):
-    """``(model, params)`` for ``case`` from its stored parameter file.
+    """``(model, params)`` for ``case`` from its parameter file (``ValueError`` if absent).
 
-    ``path`` defaults to the shipped ``params/<case.name>.npz`` (trained on a coarser grid;
-    the model is continuous in its inputs, so they serve any grid with the same bounds).
-    ``layers`` and ``length_encoding`` as in :func:`build_model`; a file of a model of
-    another shape (or no file) is a ``ValueError``.
+    ``path`` defaults to the shipped ``params/<case.name>.npz`` (the model is continuous,
+    so they serve any grid with the same bounds); ``layers`` and ``length_encoding`` as
+    in :func:`build_model`, matching the stored model.
 
     Examples
     --------
@@ -237,8 +189,6 @@ def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arcc
     """
     model = build_model(case, layers=layers, length_encoding=length_encoding)
     p = PARAMS_DIR / f"{case.name}.npz" if path is None else check_path(path, "path")
-    if not p.is_file():
-        raise ValueError(f"path {str(p)!r} is not a parameter file (no such file)")
     try:
         with np.load(p, allow_pickle=False) as f:
             stored = json.loads(str(f["spec"]))
@@ -253,11 +203,7 @@ def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arcc
             f"file {[stored.get(k) for k in diff]} vs model {[want.get(k) for k in diff]}"
         )
     arms = range(len(model.arms))
-    try:
-        params = SurrogateParams(
-            *(tuple(arrays[f"{k}_{a}"] for a in arms) for k in ("angles", "weights", "bias"))
-        )
-    except KeyError as missing:
-        raise ValueError(f"{p.name} lacks the array {missing}") from None
+    parts = [[arrays.get(f"{k}_{a}") for a in arms] for k in ("angles", "weights", "bias")]
+    params = SurrogateParams(*(tuple(p) for p in parts))
     model.check_params(params)
     return model, params
