@@ -72,7 +72,7 @@ class ArmCircuit:
     def gates(self, angles) -> list[tuple[tuple, float]]:
         """``((wire,), theta)`` for ``RY``, ``((control, target), theta)`` for ``CRY``, in order."""
         out = []
-        for layer in np.asarray(angles, dtype=float).reshape(-1, self.params_per_layer):
+        for layer in angles.reshape(-1, self.params_per_layer):  # ndarray or autograd box
             out += [((w,), layer[w]) for w in range(self.num_wires)]
             out += [(pair, layer[self.num_wires + j]) for j, pair in enumerate(self.entanglers)]
         return out
