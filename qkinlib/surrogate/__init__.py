@@ -1,10 +1,7 @@
 """The QML surrogate of forward kinematics (Section III.B.2).
 
-:func:`build_model` gives the circuit, :func:`train` fits it to analytic FK and
-:func:`load_pretrained` reads the parameters shipped in ``params/`` (written by
-``benchmarks/surrogate_accuracy.py --write-params``; the model is continuous, so they
-serve every resolution of a case). The rest compares it with the analytic model, exports
-it to Qiskit and learns a start state for amplitude amplification on its cost.
+:func:`load_pretrained` reads parameters shipped in ``params/`` (from
+``benchmarks/surrogate_accuracy.py --write-params``); they serve every resolution of a case.
 """
 
 from .analysis import accuracy, fourier_analysis, oracle_confusion, predict_grid, surrogate_cost

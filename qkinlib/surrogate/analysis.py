@@ -1,15 +1,14 @@
 """A trained surrogate against the analytic model: whole-grid sweeps, errors, oracles, spectra.
 
-The Fourier view (Schuld, Sweke & Meyer 2021): a circuit uploading input ``phi_i``
-through ``K_i`` gates ``RY(phi_i)`` computes a trigonometric polynomial with integer
-frequencies ``|omega_i| <= K_i``; with the arccos length encoding planar FK is one too
-(degree 1 in every encoded angle), inside the model's spectrum.
+Fourier view (Schuld, Sweke & Meyer 2021): ``K_i`` uploads ``RY(phi_i)`` give frequencies
+``|omega_i| <= K_i``; with arccos lengths planar FK is such a polynomial (degree 1).
 """
 
 from __future__ import annotations
 
 from concurrent.futures import Executor
 from dataclasses import dataclass
+from functools import partial
 from itertools import product
 
 import numpy as np
@@ -23,7 +22,7 @@ from ..validation import indices as check_indices
 from ..validation import instance, integer, real
 from .model import SurrogateModel, SurrogateParams, _check_case
 
-DEFAULT_CHUNK = 1 << 16
+CHUNK = 1 << 16  # grid points per batch of the sweeps
 
 
 @dataclass(frozen=True)
@@ -62,11 +61,6 @@ class OracleConfusion:
         return self.both + self.analytic_only
 
     @property
-    def surrogate_marked(self) -> int:
-        """Grid points the surrogate's oracle marks."""
-        return self.both + self.surrogate_only
-
-    @property
     def recall(self) -> float:
         """Fraction of analytic solutions the surrogate marks (nan if none)."""
         return self.both / self.analytic_marked if self.analytic_marked else float("nan")
@@ -74,7 +68,8 @@ class OracleConfusion:
     @property
     def precision(self) -> float:
         """Fraction of the surrogate's marks that are solutions (nan if it marks none)."""
-        return self.both / self.surrogate_marked if self.surrogate_marked else float("nan")
+        marked = self.both + self.surrogate_only
+        return self.both / marked if marked else float("nan")
 
 
 def _check(case, model, params) -> None:
@@ -96,7 +91,6 @@ def _predict(case, model, params, start: int, stop: int):
 
 
 def _require_sweep(case, model, params) -> None:
-    """Refuse a whole-grid evaluation estimated beyond the time budget."""
     if case.grid.size <= 1 << 22:
         return
     rate = budget.measured_rate(lambda: _predict(case, model, params, 0, 4096), 4096)
@@ -122,7 +116,7 @@ def _sweep(case, model, params, chunk_size, cost: bool) -> np.ndarray:
 
 
 def predict_grid(
-    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = DEFAULT_CHUNK
+    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = CHUNK
 ) -> np.ndarray:
     """The surrogate's end effector for every grid configuration, ``(2**N, arms, 2)`` m.
 
@@ -141,7 +135,7 @@ def predict_grid(
 
 
 def surrogate_cost(
-    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = DEFAULT_CHUNK
+    case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = CHUNK
 ) -> np.ndarray:
     """The cost Hamiltonian diagonal (m^2, ``(2**N,)``) with the surrogate in place of FK.
 
@@ -180,22 +174,11 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
     return Accuracy(idx.size, float(np.sqrt(np.mean(err**2))), float(err.max()), float(err.mean()))
 
 
-@dataclass(frozen=True)
-class _ConfusionBlock:
-    """Counts ``[both, surrogate_only, analytic_only, neither]`` of one block (picklable)."""
-
-    case: Case
-    model: object
-    params: object
-    epsilon: float
-
-    def __call__(self, start: int, stop: int) -> np.ndarray:
-        values, predicted = _predict(self.case, self.model, self.params, start, stop)
-        s = self.case.cost_from_positions(predicted) <= self.epsilon
-        a = self.case.position_cost(values) <= self.epsilon
-        return np.array(
-            [np.sum(s & a), np.sum(s & ~a), np.sum(~s & a), np.sum(~s & ~a)], dtype=np.int64
-        )
+def _confusion(case, model, params, eps, start: int, stop: int) -> np.ndarray:
+    """Counts ``[both, surrogate_only, analytic_only, neither]`` of one block."""
+    values, predicted = _predict(case, model, params, start, stop)
+    s, a = case.cost_from_positions(predicted) <= eps, case.position_cost(values) <= eps
+    return np.array([np.sum(s & a), np.sum(s & ~a), np.sum(~s & a), np.sum(~s & ~a)], np.int64)
 
 
 def oracle_confusion(
@@ -204,7 +187,7 @@ def oracle_confusion(
     params: SurrogateParams,
     *,
     epsilon: float | None = None,
-    chunk_size: int = DEFAULT_CHUNK,
+    chunk_size: int = CHUNK,
     executor: Executor | None = None,
 ) -> OracleConfusion:
     """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
@@ -227,7 +210,7 @@ def oracle_confusion(
     executor = check_executor(executor)
     _require_sweep(case, model, params)
     counts = np.zeros(4, dtype=np.int64)
-    block = _ConfusionBlock(case, model, params, float(eps))
+    block = partial(_confusion, case, model, params, float(eps))
     for part in imap_blocks(block, case.grid.size, block_size=chunk_size, executor=executor):
         counts += part
     return OracleConfusion(float(eps), *(int(c) for c in counts))

@@ -1,16 +1,15 @@
 """The circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2), and its kin.
 
-Per arm: two wires per link uploading ``RY(theta_1) ... RY(theta_k)`` (the link's absolute
-angle), one wire per grid-axis length with ``RY(arccos(u))`` (``u``: the length on
-``[-1, 1]``), ``layers`` of ``RY`` on every wire and a ``CRY`` ring, then ``<Z_w>``,
-``<Z_u Z_w>`` and an affine readout to ``(x, y)`` m: planar FK lies in this family exactly.
-Also the paper's generic Fig. 3 ansatz, the Qiskit export and a learned ``A = prod RY``.
+Per arm: ``RY`` uploads of each link's absolute angle (two wires per link) and of each
+``arccos``-encoded length, ``layers`` of ``RY`` and a ``CRY`` ring, ``Z``/``ZZ`` readout and
+an affine map to ``(x, y)`` m. Also the Fig. 3 ansatz, the Qiskit export, a learned ``A``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import time
+from collections import namedtuple
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -30,8 +29,7 @@ METHODS = ("numpy", "pennylane", "qiskit")
 def encode_length(length, low: float, high: float, encoding: str = "arccos") -> np.ndarray:
     """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``, ``low < high`` (m).
 
-    ``"arccos"``: ``arccos((2 l - low - high) / (high - low))`` (clipped), so ``cos`` of
-    the angle is affine in ``l``; ``"linear"``: ``pi (l - low) / (high - low)``.
+    ``"arccos"``: ``cos`` of the angle is affine in the length; ``"linear"``: the angle is.
     """
     length = array(length, "length", unit="m")
     low, high = real(low, "low", unit="m"), real(high, "high", unit="m")
@@ -83,12 +81,6 @@ class SurrogateParams:
     """Per arm: circuit ``angles`` (rad), readout ``weights`` ``(2, K)`` and ``bias`` (m).
 
     Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``.
-
-    Examples
-    --------
-    >>> p = SurrogateParams((np.zeros((1, 6)),), (np.ones((2, 6)),), (np.zeros(2),))
-    >>> sorted(p.arrays())
-    ['angles_0', 'bias_0', 'weights_0']
     """
 
     angles: tuple[np.ndarray, ...]
@@ -102,12 +94,7 @@ class SurrogateParams:
         return out | {f"bias_{a}": b for a, b in enumerate(self.bias)}
 
 
-@dataclass(frozen=True)
-class _InputSpec:
-    name: str
-    kind: str  # "angle" or "length"
-    low: float
-    high: float
+_InputSpec = namedtuple("_InputSpec", "name kind low high")  # kind: "angle" or "length"
 
 
 def _ry(t: float, derivative: bool = False) -> np.ndarray:
@@ -129,7 +116,6 @@ def _apply(m, gate: tuple, n: int, u: np.ndarray, derivative: bool = False) -> n
 
 
 def _z_signs(n: int, observables, msb_first: bool = True) -> np.ndarray:
-    """Eigenvalues of each Z string on the basis states, ``(2**n, len(observables))``."""
     shift = n - 1 - np.arange(n) if msb_first else np.arange(n)
     z = 1 - 2 * ((np.arange(1 << n)[:, None] >> shift[None, :]) & 1)
     return np.stack([np.prod(z[:, list(o)], axis=1) for o in observables], axis=1).astype(float)
@@ -147,9 +133,7 @@ def _readout(e: np.ndarray, y: np.ndarray, ridge: float = 1e-10):
     return coef[:-1].T, coef[-1], a @ coef - y
 
 
-class _Readout:
-    """What both circuits share: parameter shapes and checks, the affine readout."""
-
+class _Readout:  # what both circuits share: parameter shapes and checks, the readout
     def init_params(self, rng: np.random.Generator, scale: float = 0.1) -> SurrogateParams:
         """Circuit angles ``~ N(0, scale)`` rad (near the identity); readout zero."""
         instance(rng, "rng", np.random.Generator, "numpy.random.Generator")
@@ -243,13 +227,10 @@ class SurrogateModel(_Readout):
         missing = [s.name for s in self.inputs if s.name not in grid.names]
         if missing:
             raise ValueError(f"grid {grid!r} lacks the axes {missing} that {self!r} needs")
-        for s in self.inputs:
-            ax = grid.axis(s.name)
+        for s, ax in ((s, grid.axis(s.name)) for s in self.inputs):
             if (ax.low, ax.high) != (s.low, s.high):
-                raise ValueError(
-                    f"axis {s.name!r} spans [{ax.low}, {ax.high}] but the model was built "
-                    f"for [{s.low}, {s.high}]"
-                )
+                span = f"[{ax.low}, {ax.high}] but the model was built for [{s.low}, {s.high}]"
+                raise ValueError(f"axis {s.name!r} spans {span}")
 
     def encode(self, grid: Grid, values) -> np.ndarray:
         """Grid configurations ``(n, num_axes)`` -> upload angles ``(n, len(inputs))`` rad."""
@@ -273,13 +254,6 @@ class SurrogateModel(_Readout):
         ]
         return np.stack(cols, axis=1)
 
-    def _prefixes(self, arm_index: int, angles) -> list[np.ndarray]:
-        n = self.arms[arm_index].num_wires
-        prefix = [np.eye(1 << n)]
-        for gate, theta in self.arms[arm_index].gates(angles):
-            prefix.append(_apply(_ry(theta), gate, n, prefix[-1]))
-        return prefix
-
     def arm_forward(self, arm_index: int, angles, phi):
         """Expectations ``(n, K)`` of an arm at upload angles ``phi``, and a cache for backward."""
         phi = np.asarray(phi, dtype=float)
@@ -288,7 +262,9 @@ class SurrogateModel(_Readout):
             a = phi[:, list(ups)].sum(axis=1)  # successive RY on one wire add their angles
             q = np.stack([np.cos(a / 2), np.sin(a / 2)], axis=1)
             psi0 = (psi0[:, :, None] * q[:, None, :]).reshape(phi.shape[0], -1)
-        prefix = self._prefixes(arm_index, angles)
+        n, prefix = self.arms[arm_index].num_wires, [np.eye(psi0.shape[1])]
+        for gate, theta in self.arms[arm_index].gates(angles):
+            prefix.append(_apply(_ry(theta), gate, n, prefix[-1]))
         psi = psi0 @ prefix[-1].T
         return (psi * psi) @ self._signs[arm_index], (arm_index, angles, psi0, psi, prefix)
 
@@ -306,7 +282,6 @@ class SurrogateModel(_Readout):
         return grad.reshape(self.layers, -1)
 
     def _loss_grad(self, x, phi, y):
-        """Mini-batch loss (m^2) and its gradient w.r.t. the flat angles, readouts solved."""
         total, grads, arms = 0.0, [], len(self.arms)
         for a, theta in enumerate(self._unflatten(x)):
             e, cache = self.arm_forward(a, theta, phi)
@@ -349,13 +324,6 @@ class PaperAnsatz(_Readout):
     ``layers`` times ``RX`` then ``RY`` on every qubit and a ``CNOT`` ring; the readout of
     :class:`SurrogateModel` (every ``Z_q``, ``Z_p Z_q``). It sees ``k`` only as bits.
     Adjoint gradients: ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> a = build_model(cases.two_dof(2), circuit="fig3", layers=3)
-    >>> a.num_qubits, a.num_angles, len(a.observables)
-    (8, 48, 36)
     """
 
     case_name: str
@@ -399,7 +367,6 @@ class PaperAnsatz(_Readout):
                 yield ("cx", (q, (q + 1) % n), None, None)
 
     def _apply(self, psi: np.ndarray, gate, theta, inverse=False) -> np.ndarray:
-        """One gate on states ``psi`` ``(2**N, n)``; qubit ``q`` is bit ``q`` of the row."""
         kind, q, pauli, i = gate
         if kind == "cx":
             rows = np.arange(1 << self.num_qubits)
@@ -467,20 +434,16 @@ def check_surrogate(model, params=_NOT_GIVEN, case=_NOT_GIVEN) -> SurrogateModel
 
 
 def _check_case(model, case) -> None:
-    """``case`` is a Case whose grid (and arms) ``model`` reads."""
     instance(case, "case", Case, "qkinlib.cases.Case")
     try:
         model.check_grid(case.grid)
     except ValueError as exc:
         raise ValueError(f"case {case.name!r} does not fit the model: {exc}") from None
-    arms = tuple(a.arm for a in model.arms) if isinstance(model, SurrogateModel) else None
-    if arms is not None and arms != tuple(case.arms):
-        raise ValueError(
-            f"case {case.name!r} does not fit the model built for {model.case_name!r}: "
-            f"its arms {case.arms} differ from the model's {arms}"
-        )
-    if isinstance(model, PaperAnsatz) and model.arms != len(case.arms):
-        raise ValueError(f"case {case.name!r} has {len(case.arms)} arm(s), the ansatz {model.arms}")
+    planar = isinstance(model, SurrogateModel)
+    want = tuple(a.arm for a in model.arms) if planar else getattr(model, "arms", None)
+    if want is not None and want != (tuple(case.arms) if planar else len(case.arms)):
+        built = f"the model built for {model.case_name!r}: its arms {case.arms} differ from {want}"
+        raise ValueError(f"case {case.name!r} does not fit {built}")
 
 
 def _arm_circuit(arm: PlanarArm, names: tuple[str, ...]) -> ArmCircuit:
@@ -511,6 +474,9 @@ def build_model(
     (6, 2, 'linear')
     >>> [arm.num_wires for arm in build_model(cases.dual_arm(2)).arms]
     [4, 4]
+    >>> ansatz = build_model(cases.two_dof(2), circuit="fig3", layers=3)
+    >>> ansatz.num_qubits, ansatz.num_angles, len(ansatz.observables)
+    (8, 48, 36)
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
     fig3 = choice(circuit, "circuit", ("kinematic", "fig3")) == "fig3"
@@ -519,8 +485,7 @@ def build_model(
     grid = case.grid
     if fig3 and grid.num_qubits > 12:
         raise ValueError(
-            f"case {case.name!r} has {grid.num_qubits} grid qubits; the generic ansatz is "
-            f"simulated on at most 12 (use fewer qubits per parameter)"
+            f"case {case.name!r}: {grid.num_qubits} grid qubits, the ansatz at most 12"
         )
     if fig3:
         return PaperAnsatz(case.name, grid.num_qubits, layers, len(case.arms))
@@ -537,15 +502,12 @@ def build_model(
             specs.append(_InputSpec(ax.name, kind, ax.low, ax.high))
     arms = [_arm_circuit(arm, tuple(s.name for s in specs)) for arm in case.arms]
     if sum(a.num_wires for a in arms) > 24 or max(a.num_wires for a in arms) > 10:
-        raise ValueError(
-            f"case {case.name!r} needs {[a.num_wires for a in arms]} wires per arm; the surrogate "
-            f"supports at most 10 per arm and 24 in all"
-        )
+        wires = [a.num_wires for a in arms]
+        raise ValueError(f"case {case.name!r} needs {wires} wires; at most 10 per arm, 24 in all")
     return SurrogateModel(case.name, specs, arms, layers, length_encoding)
 
 
 def _pennylane_qnode(model: SurrogateModel, params: SurrogateParams):
-    """The defining circuit (``default.qubit``, broadcast over rows of ``phi``)."""
     import pennylane as qml
 
     @qml.qnode(qml.device("default.qubit", wires=model.num_wires))
@@ -642,7 +604,6 @@ def _export(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
 
 
 def _estimate(exported: QiskitSurrogate, phi) -> np.ndarray:
-    """The readouts' expectation values ``(n, 2 arms)`` m at upload angles ``phi``."""
     from qiskit.primitives import StatevectorEstimator
 
     order = [exported.inputs.index(p) for p in exported.circuit.parameters]
@@ -650,8 +611,7 @@ def _estimate(exported: QiskitSurrogate, phi) -> np.ndarray:
     return np.asarray(StatevectorEstimator().run([pub]).result()[0].data.evs, dtype=float).T
 
 
-def _product_distribution(p1: np.ndarray) -> np.ndarray:
-    """Distribution over ``2**N`` indices from per-qubit ``P(bit q = 1)`` (qubit 0: LSB)."""
+def _product_distribution(p1: np.ndarray) -> np.ndarray:  # from P(bit q = 1), qubit 0 LSB
     out = np.ones(1)
     for p in p1:
         out = np.kron(np.array([1.0 - p, p]), out)

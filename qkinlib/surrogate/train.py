@@ -1,9 +1,4 @@
-"""Training a surrogate against analytic FK, and its parameter files.
-
-The loss is the paper's ``L(theta) = mean ||p_QML - f_FK||^2`` (m^2). Adam (cosine-decayed
-step) updates the circuit angles on mini-batches, the affine readout solved by least
-squares on every batch (variable projection) and refitted on the whole training set.
-"""
+"""Training against analytic FK (Adam, least-squares readout per batch); parameter files."""
 
 from __future__ import annotations
 
@@ -45,8 +40,8 @@ class TrainingResult:
     def save(self, path=None, **metadata) -> Path:
         """Write params, model shape and JSON ``metadata`` (default: the shipped ``.npz``)."""
         instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
-        target = PARAMS_DIR / f"{self.model.case_name}.npz" if path is None else None
-        target = target or check_path(path, "path")
+        name = f"{self.model.case_name}.npz"
+        target = PARAMS_DIR / name if path is None else check_path(path, "path")
         if target.suffix != ".npz":
             raise ValueError(f"path: parameter files end in .npz, got {target.name!r}")
         try:
@@ -60,7 +55,6 @@ class TrainingResult:
 
 
 def _split(grid, train_size: int, test_size: int, seed: int):
-    """Disjoint random grid indices: ``train_size`` to train on, ``test_size`` held out."""
     total = train_size + test_size
     require_memory(8 * min(grid.size, 4 * total), f"train_size + test_size = {total} indices")
     rng = np.random.default_rng(seed)
@@ -75,13 +69,10 @@ def _split(grid, train_size: int, test_size: int, seed: int):
 
 
 def _require_training(model, points: int, steps: int, batch: int) -> None:
-    """Refuse training beyond memory (``points`` configurations) or the time budget."""
-    if isinstance(model, SurrogateModel):
-        widest = max(1 << a.num_wires for a in model.arms)
-        work = sum(model.layers * a.params_per_layer * (1 << a.num_wires) for a in model.arms)
-    else:
-        widest = 1 << model.num_qubits
-        work = model.num_angles * widest
+    arms = model.arms if isinstance(model, SurrogateModel) else ()
+    widest = max([1 << a.num_wires for a in arms] or [1 << model.num_qubits])
+    work = sum(model.layers * a.params_per_layer * (1 << a.num_wires) for a in arms)
+    work = work or model.num_angles * widest
     what = f"training on train_size={points} configurations"
     require_memory(points * (4 * 8 * widest + 16 * 8 + 64), what)
     seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
