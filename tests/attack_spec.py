@@ -28,6 +28,7 @@ from qiskit.quantum_info import SparsePauliOp
 
 from qkinlib import cases, classical, coherent, cost, encoding, kinematics, search, surrogate
 from qkinlib import hardware as hw
+from qkinlib.surrogate.model import encode_length
 
 NAN, INF = math.nan, math.inf
 
@@ -172,8 +173,6 @@ _INIT = MODEL.init_params(np.random.default_rng(0))
 PARAMS = surrogate.SurrogateParams(  # readout weights non-zero: Qiskit refuses empty observables
     _INIT.angles, tuple(np.ones_like(w) for w in _INIT.weights), _INIT.bias
 )
-PHI = MODEL.encode(C1.grid, C1.grid.decode(np.arange(3)))
-SERIES = surrogate.model_fourier(MODEL, PARAMS)
 LEARNED = surrogate.learn_state_preparation(COST16, cases.one_dof(2).grid, temperature=0.1, steps=2)
 DEVICE = hw.emulated_device("fake_manila")
 GHZ = _ghz(2)
@@ -198,7 +197,8 @@ MITIGATED = hw.mitigate(COUNTS, CALIBRATION)
 RUN_DIR = tempfile.mkdtemp(prefix="qkinlib-attack-")
 atexit.register(shutil.rmtree, RUN_DIR, True)
 RUN_PATH = hw.save_run(RUN, RUN_DIR).path
-PARAMS_PATH = surrogate.save_params(f"{RUN_DIR}/params.npz", MODEL, PARAMS)
+TRAINED = surrogate.train(MODEL, C1, train_size=8, steps=2)
+PARAMS_PATH = TRAINED.save(f"{RUN_DIR}/params.npz")
 OBSERVABLE = SparsePauliOp.from_list([("ZI", 1.0), ("IZ", 0.5)])
 REPORT = hw.resource_report(GHZ, DEVICE, seed=1, mode="unrouted")
 COMPILED = coherent.compile_case(cases.one_dof(2))
@@ -1081,9 +1081,8 @@ CLASSICAL += [
     ),
 ]
 
-TRAIN = dict(steps=2, batch_size=4, learning_rate=0.05, seed=0, init_scale=0.1, progress=False)
+TRAIN = dict(steps=2, batch_size=4, learning_rate=0.05, seed=0, init_scale=0.1)
 V1 = C1.grid.decode(np.arange(6))
-Y1 = C1.end_effectors(V1)
 
 SURROGATE = [
     T(
@@ -1095,8 +1094,8 @@ SURROGATE = [
         length_encoding=choices(),
     ),
     T(
-        "surrogate.encode_length",
-        surrogate.encode_length,
+        "surrogate.model.encode_length",
+        encode_length,
         dict(length=[0.5], low=0.1, high=2.0, encoding="arccos"),
         length=arrays([0.5], empty=False),
         low=reals(0.1),
@@ -1104,124 +1103,61 @@ SURROGATE = [
         encoding=choices(),
     ),
     T(
-        "surrogate.decode_length",
-        surrogate.decode_length,
-        dict(angle=[0.5], low=0.1, high=2.0, encoding="arccos"),
-        angle=arrays([0.5], empty=False),
-        low=reals(0.1),
-        high=reals(2.0) + [("below low", 0.0)],
-        encoding=choices(),
-    ),
-    T(
-        "surrogate.pennylane_expectations",
-        surrogate.pennylane_expectations,
-        dict(model=MODEL, params=PARAMS, phi=PHI),
-        model=objects(),
-        params=objects(),
-        phi=arrays(PHI, wrong_shape=np.zeros((3, 5))),
-    ),
-    T(
-        "surrogate.pennylane_positions",
-        surrogate.pennylane_positions,
-        dict(model=MODEL, params=PARAMS, grid=C1.grid, values=V1[:2]),
-        model=objects(),
+        "SurrogateModel.positions",
+        lambda params, grid, values, method: MODEL.positions(params, grid, values, method),
+        dict(params=PARAMS, grid=C1.grid, values=V1[:2], method="pennylane"),
         params=objects(),
         grid=objects() + [("another case", GRID)],
         values=arrays(V1[:2], wrong_shape=np.zeros((2, 3))),
+        method=choices(),
     ),
     T(
-        "surrogate.fit",
-        surrogate.fit,
-        dict(model=MODEL, grid=C1.grid, values=V1, targets=Y1, **TRAIN),
+        "surrogate.train",
+        surrogate.train,
+        dict(model=MODEL, case=C1, train_size=8, test_size=4, indices=None, **TRAIN),
         model=objects(),
-        grid=objects() + [("another case", GRID)],
-        values=arrays(V1, wrong_shape=np.zeros((6, 3))),
-        targets=arrays(Y1, wrong_shape=np.zeros((6, 2))),
+        case=objects() + [("another case", C2)],
+        train_size=ints(8, low=2),
+        test_size=ints(4, low=0) + [("beyond the grid", 63)],
+        indices=index_arrays(64, optional=True),
         steps=ints(2, low=1),
         batch_size=ints(4, low=1),
         learning_rate=reals(0.05, low=0.0),
         seed=seeds(),
         init_scale=reals(0.1, low=0.0),
-        progress=bools(),
     ),
     T(
-        "surrogate.train",
-        surrogate.train,
-        dict(model=MODEL, case=C1, train_size=8, indices=None, seed=0, steps=2, batch_size=4),
-        model=objects(),
-        case=objects() + [("another case", C2)],
-        train_size=ints(8, low=2),
-        indices=index_arrays(64, optional=True),
-        seed=seeds(),
-    ),
-    T(
-        "surrogate.train_test_indices",
-        surrogate.train_test_indices,
-        dict(grid=C1.grid, train_size=8, test_size=4, seed=0),
-        grid=objects(),
-        train_size=ints(8, low=2),
-        test_size=ints(4, low=0),
-        seed=seeds(),
-    ),
-    T(
-        "surrogate.load_params",
-        surrogate.load_params,
-        dict(path=surrogate.pretrained_path(C1), model=MODEL),
-        path=paths() + [("missing", "/nonexistent/params.npz")],
-        model=objects(),
-    ),
-    T(
-        "surrogate.load_metadata",
-        surrogate.load_metadata,
-        dict(path=surrogate.pretrained_path(C1)),
-        path=paths() + [("missing", "/nonexistent/params.npz")],
-    ),
-    T(
-        "surrogate.save_params",
-        surrogate.save_params,
-        dict(path=f"{RUN_DIR}/saved.npz", model=MODEL, params=PARAMS),
+        "TrainingResult.save",
+        lambda path: TRAINED.save(path),
+        dict(path=f"{RUN_DIR}/saved.npz"),
         path=paths() + [("suffix", f"{RUN_DIR}/params.txt")],
-        model=objects(),
-        params=objects(),
     ),
-    T("surrogate.pretrained_path", surrogate.pretrained_path, dict(case=C1), case=objects()),
     T(
         "surrogate.load_pretrained",
         surrogate.load_pretrained,
-        dict(case=C1, layers=1, length_encoding="arccos"),
+        dict(case=C1, layers=1, length_encoding="arccos", path=PARAMS_PATH),
         case=objects(),
         layers=ints(1, low=1),
         length_encoding=choices(),
+        path=paths() + [("missing", "/nonexistent/params.npz")],
     ),
     T(
         "surrogate.predict_grid",
         surrogate.predict_grid,
-        dict(case=C1, model=MODEL, params=PARAMS, chunk_size=16, progress=False),
+        dict(case=C1, model=MODEL, params=PARAMS, chunk_size=16),
         case=objects() + [("another case", C2)],
         model=objects(),
         params=objects(),
         chunk_size=ints(16, low=1),
-        progress=bools(),
     ),
     T(
         "surrogate.surrogate_cost",
         surrogate.surrogate_cost,
-        dict(case=C1, model=MODEL, params=PARAMS, chunk_size=16, progress=False),
+        dict(case=C1, model=MODEL, params=PARAMS, chunk_size=16),
         case=objects() + [("another case", C2)],
         model=objects(),
         params=objects(),
         chunk_size=ints(16, low=1),
-        progress=bools(),
-    ),
-    T(
-        "surrogate.surrogate_cost_chunks",
-        lambda **kw: next(iter(surrogate.surrogate_cost_chunks(**kw))),
-        dict(case=C1, model=MODEL, params=PARAMS, chunk_size=16, progress=False),
-        case=objects() + [("another case", C2)],
-        model=objects(),
-        params=objects(),
-        chunk_size=ints(16, low=1),
-        progress=bools(),
     ),
     T(
         "surrogate.accuracy",
@@ -1235,13 +1171,12 @@ SURROGATE = [
     T(
         "surrogate.oracle_confusion",
         surrogate.oracle_confusion,
-        dict(case=C1, model=MODEL, params=PARAMS, epsilon=None, chunk_size=16, progress=False),
+        dict(case=C1, model=MODEL, params=PARAMS, epsilon=None, chunk_size=16),
         case=objects() + [("another case", C2)],
         model=objects(),
         params=objects(),
         epsilon=reals(0.01, low=0.0, optional=True),
         chunk_size=ints(16, low=1),
-        progress=bools(),
     ),
     T(
         "surrogate.to_qiskit",
@@ -1251,86 +1186,21 @@ SURROGATE = [
         params=objects(),
     ),
     T(
-        "surrogate.bound_circuit",
-        surrogate.bound_circuit,
-        dict(model=MODEL, params=PARAMS, grid=C1.grid, value=V1[0]),
-        model=objects(),
-        params=objects(),
+        "QiskitSurrogate.bound",
+        lambda grid, value: surrogate.to_qiskit(MODEL, PARAMS).bound(grid, value),
+        dict(grid=C1.grid, value=V1[0]),
         grid=objects() + [("another case", GRID)],
         value=arrays(V1[0], wrong_shape=[0.5, 0.5, 0.5]),
     ),
     T(
-        "surrogate.qiskit_expectations",
-        surrogate.qiskit_expectations,
-        dict(model=MODEL, params=PARAMS, phi=PHI),
-        model=objects(),
-        params=objects(),
-        phi=arrays(PHI, wrong_shape=np.zeros((3, 7))),
-        estimator=[("str", "x"), ("int", 3)],
-    ),
-    T(
-        "surrogate.qiskit_positions",
-        surrogate.qiskit_positions,
-        dict(model=MODEL, params=PARAMS, grid=C1.grid, values=V1[:2]),
-        model=objects(),
-        params=objects(),
-        grid=objects() + [("another case", GRID)],
-        values=arrays(V1[:2], wrong_shape=np.zeros((2, 3))),
-        estimator=[("str", "x"), ("int", 3)],
-    ),
-    T(
-        "surrogate.model_degrees",
-        surrogate.model_degrees,
-        dict(model=MODEL, arm=0),
-        model=objects(),
-        arm=ints(0, low=0) + [("too large", 1)],
-    ),
-    T(
-        "surrogate.model_fourier",
-        surrogate.model_fourier,
-        dict(model=MODEL, params=PARAMS, arm=0),
-        model=objects(),
-        params=objects(),
-        arm=ints(0, low=0),
-    ),
-    T(
-        "surrogate.fk_fourier",
-        surrogate.fk_fourier,
-        dict(case=C1, model=MODEL, arm=0),
+        "surrogate.fourier_analysis",
+        surrogate.fourier_analysis,
+        dict(case=C1, model=MODEL, params=PARAMS, train_indices=[0, 1], test_indices=[2, 3]),
         case=objects() + [("another case", C2)],
         model=objects(),
-        arm=ints(0, low=0),
-    ),
-    T(
-        "surrogate.compare_spectra",
-        surrogate.compare_spectra,
-        dict(model_series=SERIES, fk_series=SERIES, tol=1e-9),
-        model_series=objects(),
-        fk_series=objects(),
-        tol=reals(1e-9, low=0.0),
-    ),
-    T(
-        "surrogate.fourier_features",
-        surrogate.fourier_features,
-        dict(phi=[[0.1, 0.2]], degrees=(1, 1)),
-        phi=arrays([[0.1, 0.2]], wrong_shape=[[0.1, 0.2, 0.3]]),
-        degrees=[
-            ("negative", (-1, 1)),
-            ("float", (1.5, 1)),
-            ("str", "ab"),
-            ("huge", (10**100, 1)),
-            ("None", None),
-        ],
-    ),
-    T(
-        "surrogate.least_squares_floor",
-        surrogate.least_squares_floor,
-        dict(case=C1, model=MODEL, train_indices=np.arange(40), test_indices=np.arange(40, 64)),
-        case=objects() + [("another case", C2)],
-        model=objects(),
+        params=objects(),
         train_indices=index_arrays(64) + [("empty", [])],
         test_indices=index_arrays(64) + [("empty", [])],
-        degrees=[("str", "ab"), ("wrong count", [(1, 1), (1, 1)]), ("negative", [(-1, 1)])],
     ),
     T(
         "surrogate.learn_state_preparation",
@@ -1342,7 +1212,6 @@ SURROGATE = [
         steps=ints(2, low=1),
         learning_rate=reals(0.1, low=0.0),
         seed=seeds(),
-        progress=bools(),
     ),
     T(
         "SurrogateModel.encode",
@@ -1361,8 +1230,8 @@ SURROGATE = [
     T(
         "LearnedStatePreparation.good_probability",
         lambda marked: LEARNED.good_probability(marked),
-        dict(marked=[0, 3]),
-        marked=index_arrays(16) + [("short mask", np.ones(3, bool))],
+        dict(marked=MASK16),
+        marked=[("short mask", np.ones(3, bool)), ("indices", [0, 3]), ("None", None)],
     ),
 ]
 
@@ -1934,7 +1803,9 @@ RESOURCES = [
         lambda: surrogate.oracle_confusion(cases.two_dof(9), *_surrogate_of(9)),
     ),
     Resource(
-        "fit(steps=10**12)", "steps", lambda: surrogate.fit(MODEL, C1.grid, V1, Y1, steps=10**12)
+        "train(steps=10**12)",
+        "steps",
+        lambda: surrogate.train(MODEL, C1, train_size=8, steps=10**12),
     ),
     Resource(
         "learn_state_preparation(steps=10**12)",
