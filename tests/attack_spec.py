@@ -1130,7 +1130,7 @@ SURROGATE = [
         "TrainingResult.save",
         lambda path: TRAINED.save(path),
         dict(path=f"{RUN_DIR}/saved.npz"),
-        path=paths() + [("suffix", f"{RUN_DIR}/params.txt")],
+        path=paths(optional=True) + [("suffix", f"{RUN_DIR}/params.txt")],  # None: shipped file
     ),
     T(
         "surrogate.load_pretrained",

@@ -237,7 +237,7 @@ class SurrogateModel(_Readout):
         self.check_grid(grid)
         z = array(values, "values")
         if z.ndim != 2 or z.shape[1] != len(grid.axes):
-            raise ValueError(f"values must have shape (n, {len(grid.axes)}), got {z.shape}")
+            raise ValueError(f"values must have shape (n, {len(grid.axes)}) for grid {grid!r}")
         return self._encode(grid, z)
 
     def _encode(self, grid, z):
@@ -542,10 +542,11 @@ class QiskitSurrogate:
 
     def bound(self, grid: Grid, value):
         """The circuit for one configuration ``value`` ``(num_axes,)``, every angle bound."""
+        self.model.check_grid(grid)
         value = array(value, "value")
         if value.shape != (len(grid.axes),):
-            raise ValueError(f"value must have shape ({len(grid.axes)},), got {value.shape}")
-        phi = self.model.encode(grid, value[None])[0]
+            raise ValueError(f"value must have shape ({len(grid.axes)},) for grid {grid!r}")
+        phi = self.model._encode(grid, value[None])[0]
         return _circuit(self.model, self.params, [float(x) for x in phi])
 
 
