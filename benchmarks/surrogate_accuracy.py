@@ -46,7 +46,7 @@ def peer_ratio(case, model, params, n=2048, seed=1):
     idx = np.random.default_rng(seed).integers(0, case.grid.size, n)
     values = case.grid.decode(idx)
     t = time.perf_counter()
-    ref = S.pennylane_positions(model, params, case.grid, values)
+    ref = model.positions(params, case.grid, values, method="pennylane")
     t_pl = time.perf_counter() - t
     t = time.perf_counter()
     fast = model.positions(params, case.grid, values)
@@ -58,24 +58,18 @@ def run_case(case, args, write):
     model = S.build_model(case)
     n_train = min(args.train_size, case.grid.size // 2)
     n_test = min(args.test_size, case.grid.size - n_train)
-    tr, te = S.train_test_indices(case.grid, n_train, n_test, args.seed)
-    result = S.train(
-        model, case, indices=tr, seed=args.seed, steps=args.steps, progress=args.progress
-    )
+    split = dict(train_size=n_train, test_size=n_test, seed=args.seed)
+    result = S.train(model, case, steps=args.steps, **split)
+    tr, te = result.train_indices, result.test_indices
     acc = S.accuracy(case, model, result.params, te)
     t = time.perf_counter()
-    conf = S.oracle_confusion(case, model, result.params, progress=args.progress)
+    conf = S.oracle_confusion(case, model, result.params)
     t_conf = time.perf_counter() - t
-    analytic = np.concatenate(
-        [a for _, _, a in S.surrogate_cost_chunks(case, model, result.params)]
-    )
+    analytic = case.position_cost(case.grid.all_values())
     loose = float(np.quantile(analytic, 0.001))
     conf_loose = S.oracle_confusion(case, model, result.params, epsilon=loose)
-    floor = S.least_squares_floor(case, model, tr, te)
-    spectra = [
-        S.compare_spectra(S.model_fourier(model, result.params, a), S.fk_fourier(case, model, a))
-        for a in range(len(model.arms))
-    ]
+    floor = S.fourier_analysis(case, model, result.params, tr, te)
+    spectra = floor.spectra
     ratio, diff = peer_ratio(case, model, result.params)
     reach = max_reach(case)
     print(
@@ -114,10 +108,7 @@ def run_case(case, args, write):
         f"max diff {diff:.1e} m"
     )
     if write:
-        path = S.save_params(
-            S.pretrained_path(case),
-            model,
-            result.params,
+        path = result.save(
             trained_on_qubits=args.qubits,
             seed=args.seed,
             steps=args.steps,
@@ -132,12 +123,11 @@ def run_case(case, args, write):
 def ablation_linear(args):
     case = cases.two_dof(args.qubits)
     model = S.build_model(case, length_encoding="linear")
-    tr, te = S.train_test_indices(case.grid, args.train_size, args.test_size, args.seed)
-    result = S.train(
-        model, case, indices=tr, seed=args.seed, steps=args.steps, progress=args.progress
-    )
+    split = dict(train_size=args.train_size, test_size=args.test_size, seed=args.seed)
+    result = S.train(model, case, steps=args.steps, **split)
+    tr, te = result.train_indices, result.test_indices
     acc = S.accuracy(case, model, result.params, te)
-    floor = S.least_squares_floor(case, model, tr, te)
+    floor = S.fourier_analysis(case, model, result.params, tr, te)
     conf = S.oracle_confusion(case, model, result.params)
     print("\n== ablation: two_dof with lengths encoded linearly onto [0, pi]")
     print(
@@ -191,7 +181,6 @@ def main():
     parser.add_argument("--test-size", type=int, default=65536)
     parser.add_argument("--steps", type=int, default=1500)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--progress", action="store_true")
     parser.add_argument(
         "--write-params", action="store_true", help="store the trained parameters in the cache"
     )

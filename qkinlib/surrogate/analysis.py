@@ -193,7 +193,7 @@ def oracle_confusion(
     """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
 
     ``epsilon`` (m^2) defaults to ``case.epsilon``; the grid is swept in blocks of
-    ``chunk_size`` by :func:`qkinlib.sweep.imap_blocks` on ``executor`` (``None``: here).
+    ``chunk_size`` by ``qkinlib.sweep.imap_blocks`` on ``executor`` (``None``: here).
 
     Examples
     --------
