@@ -1,6 +1,7 @@
 """Every public function and class of ``qkinlib`` shows a runnable example.
 
-"Public" is what a module lists in ``__all__`` and defines itself. Frozen result
+"Public" is what a package's face (its ``__init__``) or a top-level module lists in
+``__all__``, wherever the object is defined. Frozen result
 dataclasses are exempt: the function that returns one shows it. The examples run as
 doctests in ``make test`` (``pytest --doctest-modules qkinlib``), so this test only
 checks they exist and are numpydoc ``Examples`` sections.
@@ -26,8 +27,6 @@ def _public_objects():
             plain_class = inspect.isclass(obj) and not dataclasses.is_dataclass(obj)
             if not (routine or plain_class) or id(obj) in seen:
                 continue
-            if getattr(obj, "__module__", None) != info.name:
-                continue  # re-exported: checked where it is defined
             seen.add(id(obj))
             yield f"{info.name}.{name}", obj
 
@@ -36,7 +35,7 @@ PUBLIC = dict(_public_objects())
 
 
 def test_the_walk_finds_the_library():
-    assert len(PUBLIC) > 200
+    assert len(PUBLIC) > 60
     assert "qkinlib.search.grover.grover" in PUBLIC or any(k.endswith(".grover") for k in PUBLIC)
 
 

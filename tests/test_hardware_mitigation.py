@@ -160,9 +160,9 @@ def test_the_surrogate_readout_gives_its_numpy_positions_and_shot_noise():
     values = grid.decode(np.array([5, 1000, 3333]))
     reference = model.positions(params, grid, values).reshape(len(values), -1)
     for value, expected in zip(values, reference):
-        p = Statevector(S.bound_circuit(model, params, grid, value)).probabilities()
+        p = Statevector(S.to_qiskit(model, params).bound(grid, value)).probabilities()
         np.testing.assert_allclose(hw.diagonal_moments(p, observables)[0], expected, atol=1e-10)
-    qc = S.bound_circuit(model, params, grid, values[1])
+    qc = S.to_qiskit(model, params).bound(grid, values[1])
     exact, variance = hw.diagonal_moments(Statevector(qc).probabilities(), observables)
     qc.measure_all()
     sim = AerSimulator(seed_simulator=9)

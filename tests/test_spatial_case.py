@@ -9,7 +9,7 @@ import pytest
 from qkinlib import classical, search
 from qkinlib.cost import OrientationTerm, PositionTerm
 from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
-from qkinlib.surrogate import evaluate
+from qkinlib.surrogate import analysis
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
 
@@ -74,10 +74,10 @@ class _PoseStandIn:
 
 
 def test_surrogate_oracle_confusion_takes_the_case(small_case):
-    exact = evaluate.oracle_confusion(small_case, _PoseStandIn(small_case, 0.0), None)
+    exact = analysis.oracle_confusion(small_case, _PoseStandIn(small_case, 0.0), None)
     m = search.marked_set(small_case, small_case.epsilon).count
     assert (exact.both, exact.surrogate_only, exact.analytic_only) == (m, 0, 0)
-    biased = evaluate.oracle_confusion(small_case, _PoseStandIn(small_case, 0.2), None)
+    biased = analysis.oracle_confusion(small_case, _PoseStandIn(small_case, 0.2), None)
     assert biased.analytic_marked == m and biased.surrogate_only + biased.analytic_only > 0
 
 

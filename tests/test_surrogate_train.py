@@ -113,7 +113,7 @@ _M = S.build_model(_C)
         (
             lambda: S.train(_M, _C, train_size=8, steps=10**10),
             ValueError,
-            r"steps=10000000000.*force=True",
+            r"steps=10000000000.*budget.limit",
         ),
     ],
 )
