@@ -1,65 +1,180 @@
-"""A coherent readout of the surrogate: amplitude estimation, cost tables and a sign bit.
+"""The QML oracle: the trained surrogate on ``|k>`` and a coherent readout of its cost.
 
-Algorithm 1 marks ``k`` when ``||p_k - p_target||**2 <= epsilon`` with
-``p_k = <psi_k| P |psi_k>`` an *expectation value* of ``U_QML |k>`` (Eq. (5)). A
-Grover oracle needs that number in a register, coherently. This module holds the
-numbers of such an oracle (the circuits are in :mod:`.readout_circuit`):
+* ``U_QML`` on the configuration register: data uploads controlled by the bits of
+  ``k`` (``CRY(s 2**j)`` per key bit for angles and linear lengths, a uniformly
+  controlled ``RY`` for arccos-encoded lengths), then the trained layers. The key is only
+  a control, so ``U_QML = sum_k |k><k| (x) U_k``.
+* Readout ``r`` (arm, coordinate) has a diagonal observable with eigenvalues in
+  ``[low_r, low_r + R_r]``; a flag rotation makes ``Pr(flag) = (p_r(k) - low_r) / R_r``,
+  and phase estimation with ``t`` qubits on ``Q_r = -A_r S_0 A_r^dagger S_flag``
+  (Brassard et al. 2002) gives ``p_hat_r(y) = low_r + R_r sin**2(pi y / 2**t)``.
+* Cost tables ``(p_hat_r(y) - target_r)**2`` in units of ``delta``, capped at
+  ``threshold + 1``, are written into a value register; its sign bit is the oracle
+  ``O = V^dagger Z_sign V``, which leaves garbage weight ``1 - alpha_k**2`` with
+  ``alpha_k = 1 - 2 Pr_k(v < 0)`` (exact from the phase-estimation distribution).
 
-1. **Expectation as a probability.** For each arm ``a`` and coordinate ``c`` (a
-   *readout* ``r``) the observable ``P_r`` is diagonal on the arm's wires with
-   eigenvalues ``f_r(s)`` in ``[low_r, low_r + R_r]`` (``R_r`` the *readout scale*).
-   A rotation ``RY(2 arcsin sqrt(g_r(s)))`` of a flag qubit, uniformly controlled by
-   the wires, with ``g_r = (f_r - low_r) / R_r``, makes
-   ``Pr(flag = 1) = a_r(k) = (p_r(k) - low_r) / R_r``.
-2. **Amplitude estimation** (Brassard, Hoyer, Mosca & Tapp 2002): phase estimation
-   with ``t`` precision qubits on ``Q_r = -A_r S_0 A_r^dagger S_flag``, whose
-   eigenphases are ``+-2 theta``, ``a = sin**2 theta``. Outcome ``y`` gives the
-   estimate ``p_hat_r(y) = low_r + R_r sin**2(pi y / 2**t)``, within
-   ``R_r (2 pi sqrt(a(1-a)) / 2**t + pi**2 / 4**t)`` of ``p_r`` with probability at
-   least ``8 / pi**2``.
-3. **Cost tables.** The cost is a sum of one table per phase register,
-   ``C(y) = sum_r (p_hat_r(y_r) - target_r)**2``. Each table is rounded to integers
-   in units of ``delta`` and *capped* at ``threshold + 1``
-   (``threshold = floor(epsilon / delta)``): the tables are squares, never negative,
-   so one entry above the threshold decides the sum, and the cap keeps the value
-   register small. ``v(y) = sum_r T_r(y_r) - threshold - 1`` is written into ``b``
-   value qubits as :mod:`qkinlib.coherent.compiler` does, and its sign bit is the
-   oracle: ``v < 0`` exactly when the rounded cost is ``<= epsilon``. Rounding moves
-   the cost by at most ``len(readouts) * delta / 2 = fuzz_fraction * epsilon``.
-
-On a configuration ``k`` the whole oracle ``O = V^dagger Z_sign V`` returns the
-ancillas to ``|0>`` with amplitude ``alpha_k = 1 - 2 Pr_k(v < 0)`` (the value
-register is a basis state for every outcome ``y``); the rest,
-``1 - alpha_k**2``, is *garbage* left entangled with ``|k>``. :meth:`ReadoutOracle.predicted_phase`
-computes ``alpha_k`` from the exact phase-estimation distribution, an independent
-check of the gate-level simulation.
+Qubits: key ``0 .. N-1`` (Grid bit order), per readout its wires, flag and phase
+register, then the value register (sign bit last).
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
+from qiskit import QuantumCircuit, transpile
+from qiskit.circuit.library import QFTGate, UCRYGate, grover_operator
+from qiskit.synthesis import synth_mcx_1_clean_kg24
 
+from .. import cases as case_factories
 from ..cases import Case
+from ..memory import require_memory
+from ..search import optimal_iterations, success_probability
 from ..search.counting import phase_rows
-from ..surrogate import SurrogateModel, SurrogateParams
-from ..validation import integer, real
-from .register import _check, readout_diagonals
+from ..surrogate import SurrogateModel, SurrogateParams, encode_length, predict_grid, to_qiskit
+from ..surrogate.export import append_trained_layers
+from ..surrogate.model import check_surrogate
+from ..validation import boolean, choice, integer, real
+from .compile import _bits, _offset_and_iqft, _phase_diagonal
 
-__all__ = ["MAX_PRECISION", "Readout", "ReadoutOracle", "readout_oracle", "phase_distribution"]
+MAX_PRECISION = 24  # precision qubits of a specification
+MAX_CIRCUIT_PRECISION = 8  # built as circuits: 2**t - 1 controlled operators per readout
+MAX_SIMULATED_QUBITS = 26  # one state vector of 1 GiB
+MAX_BLOCK_QUBITS = 22
 
-MAX_PRECISION = 24  # precision qubits of a specification (circuits are capped lower)
+
+def _mcz(qc: QuantumCircuit, qubits, ancilla: int | None = None) -> None:
+    """``Z`` on ``|1...1>`` of ``qubits``; with a clean ``ancilla``, Khattar & Gidney 2024."""
+    qubits = list(qubits)
+    if len(qubits) == 1:
+        qc.z(qubits[0])
+    elif len(qubits) == 2:
+        qc.cz(*qubits)
+    elif ancilla is None or len(qubits) == 3:
+        qc.h(qubits[-1])
+        qc.mcx(qubits[:-1], qubits[-1])
+        qc.h(qubits[-1])
+    else:
+        qc.h(qubits[-1])
+        qc.compose(synth_mcx_1_clean_kg24(len(qubits) - 1), qubits + [ancilla], inplace=True)
+        qc.h(qubits[-1])
+
+
+def _arm_block(case: Case, model: SurrogateModel, params: SurrogateParams, arm: int):
+    """``U_QML`` of one arm on the key register, then the arm's wires."""
+    n, wiring = case.grid.num_qubits, model.arms[arm]
+    qc = QuantumCircuit(n + wiring.num_wires, name=f"U_QML_{case.name}_{arm}")
+    for w, ups in enumerate(wiring.uploads):
+        for i in ups:
+            spec = model.inputs[i]
+            values = case.grid.axis(spec.name).values
+            key = list(case.grid.qubit_indices(spec.name))
+            if spec.kind != "angle":
+                values = encode_length(values, spec.low, spec.high, model.length_encoding)
+            if spec.kind == "angle" or model.length_encoding == "linear":  # affine in k
+                start, step = float(values[0]), float(values[1] - values[0])
+                if start != 0.0:
+                    qc.ry(start, n + w)
+                for j, q in enumerate(key):
+                    qc.cry(step * 2**j, q, n + w)
+            else:
+                qc.append(UCRYGate([float(a) for a in values]), [n + w, *key])
+    append_trained_layers(qc, wiring, params.angles[arm], n)
+    return qc
+
+
+def _diagonals(model: SurrogateModel, params: SurrogateParams) -> tuple[np.ndarray, ...]:
+    """Each arm's readout ``(x, y)`` per basis state of its wires, ``(2, 2**w)`` m.
+
+    Read from the exported ``SparsePauliOp`` s, independently of the model's fast path.
+    """
+    observables = to_qiskit(model, params).observables
+    out = []
+    for a, arm in enumerate(model.arms):
+        local = np.arange(1 << arm.num_wires) << model.wire_offsets[a]
+        rows = [observables[2 * a + c].to_matrix(sparse=True).diagonal()[local] for c in (0, 1)]
+        out.append(np.real(np.stack(rows)))
+    return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class RegisterSurrogate:
+    """``U_QML`` (``circuit``, key qubits first) and each arm's readout ``diagonals`` (m)."""
+
+    case: Case
+    model: SurrogateModel
+    params: SurrogateParams
+    circuit: QuantumCircuit
+    diagonals: tuple[np.ndarray, ...]
+
+    @property
+    def key_qubits(self) -> int:
+        """Qubits of the configuration register, the case's N."""
+        return self.case.grid.num_qubits
+
+    def positions(self) -> np.ndarray:
+        """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector.
+
+        On ``2**(-N/2) sum_k |k>|0>`` the block with key ``k`` is ``2**(-N/2) U_k |0>``.
+        """
+        from qiskit.quantum_info import Statevector
+
+        qc = self.circuit
+        if qc.num_qubits > MAX_SIMULATED_QUBITS:
+            raise ValueError(
+                f"surrogate: the register circuit of {self.case.grid!r} has {qc.num_qubits} "
+                f"qubits; at most {MAX_SIMULATED_QUBITS} are simulated (use fewer qubits per "
+                "parameter)"
+            )
+        require_memory(16 * 2**qc.num_qubits, f"the state vector of {qc.num_qubits} qubits")
+        n, model = self.key_qubits, self.model
+        prep = QuantumCircuit(qc.num_qubits)
+        prep.h(range(n))
+        probs = Statevector(prep.compose(qc)).probabilities().reshape(-1, 1 << n) * 2**n
+        out = np.empty((1 << n, len(model.arms), 2))
+        work = np.arange(probs.shape[0])
+        for a, arm in enumerate(model.arms):
+            local = (work >> model.wire_offsets[a]) & ((1 << arm.num_wires) - 1)
+            out[:, a, :] = probs.T @ self.diagonals[a][:, local].T
+        return out
+
+
+def register_surrogate(
+    case: Case, model: SurrogateModel, params: SurrogateParams
+) -> RegisterSurrogate:
+    """``U_QML`` of every arm of ``case`` on its configuration register.
+
+    Examples
+    --------
+    >>> from qkinlib import cases, surrogate
+    >>> case = cases.one_dof(2)
+    >>> model, params = surrogate.load_pretrained(case)
+    >>> reg = register_surrogate(case, model, params)
+    >>> reg.circuit.num_qubits, reg.key_qubits  # 4 key qubits + 3 wires
+    (7, 4)
+    >>> bool(np.allclose(reg.positions(), surrogate.predict_grid(case, model, params)))
+    True
+    """
+    check_surrogate(model, params, case)
+    return _register(case, model, params)
+
+
+def _register(case, model, params) -> RegisterSurrogate:
+    n = case.grid.num_qubits
+    qc = QuantumCircuit(n + model.num_wires, name=f"U_QML_{case.name}")
+    for a, arm in enumerate(model.arms):
+        wires = [n + model.wire_offsets[a] + w for w in range(arm.num_wires)]
+        qc.compose(_arm_block(case, model, params, a), list(range(n)) + wires, inplace=True)
+    return RegisterSurrogate(case, model, params, qc, _diagonals(model, params))
 
 
 @dataclass(frozen=True, eq=False)
 class Readout:
-    """One expectation value to estimate: coordinate ``coordinate`` (0 = x, 1 = y) of arm ``arm``.
+    """One readout: coordinate ``coordinate`` (0 = x, 1 = y) of arm ``arm``.
 
-    ``low`` and ``scale`` (m) map the readout onto ``[0, 1]``; ``flag_angles``
-    (``(2**w,)`` rad) are the uniformly controlled ``RY`` angles on the flag qubit;
-    ``target`` (m) is the coordinate of the arm's target.
+    ``low``, ``scale``, ``target`` in m; ``flag_angles`` ``(2**w,)`` rad.
     """
 
     arm: int
@@ -74,33 +189,14 @@ class Readout:
         return np.clip((np.asarray(position, dtype=float) - self.low) / self.scale, 0.0, 1.0)
 
 
-def phase_distribution(probability, precision: int) -> np.ndarray:
-    """Distribution of the phase-estimation outcome ``y``, shape ``(n, 2**t)``.
-
-    For ``a = sin**2 theta`` and ``P = 2**t``:
-    ``Pr(y) = (F(theta/pi - y/P) + F(-theta/pi - y/P)) / 2`` with the Fejer kernel
-    ``F(d) = sin**2(pi P d) / (P**2 sin**2(pi d))``.
-
-    Examples
-    --------
-    >>> p = phase_distribution([0.5], 3)
-    >>> p.shape, bool(np.isclose(p.sum(), 1.0)), int(p.argmax())
-    ((1, 8), True, 2)
-    """
-    t = integer(precision, "precision", low=1, high=MAX_PRECISION)
-    a = np.atleast_1d(np.asarray(probability, dtype=float))
-    return phase_rows(np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0))) / np.pi, 1 << t)
-
-
 @dataclass(frozen=True, eq=False)
 class ReadoutOracle:
-    """The numbers of the coherent readout oracle of a trained surrogate on a case.
+    """The coherent readout oracle of a surrogate on a case, and its circuits.
 
-    ``tables[r]`` (int64, ``(2**precision,)``) is readout ``r``'s cost table in units
-    of ``delta`` (m^2), capped at ``threshold + 1``; ``value_qubits`` holds
-    ``v = sum_r T_r - threshold - 1`` in two's complement. Qubit layout: the key
-    register (``N``), then per readout its wires, flag and phase register, then the
-    value register (sign bit last).
+    ``tables[r]`` (int64, ``(2**precision,)``) is readout ``r``'s cost in units of
+    ``delta`` (m^2), capped at ``threshold + 1``; ``v = sum_r T_r - threshold - 1`` fits in
+    ``value_qubits``. Circuits with ``ancilla=True`` synthesize multi-controlled ``Z``
+    with one extra clean qubit (the counted form).
     """
 
     case: Case
@@ -114,7 +210,6 @@ class ReadoutOracle:
     value_qubits: int
     fuzz_fraction: float
 
-    # ------------------------------------------------------------ layout
     @property
     def key_qubits(self) -> int:
         """Qubits of the configuration register, N."""
@@ -125,26 +220,21 @@ class ReadoutOracle:
         return self.model.arms[self.readouts[r].arm].num_wires
 
     def register(self, r: int) -> dict[str, list[int]]:
-        """Circuit qubits of readout ``r``: ``work`` (the arm's wires), ``flag``, ``phase``."""
+        """Qubits of readout ``r``: ``work`` (the arm's wires), ``flag``, ``phase``."""
         start = self.key_qubits + sum(self.wires(i) + 1 + self.precision for i in range(r))
         w = self.wires(r)
-        return {
-            "work": list(range(start, start + w)),
-            "flag": [start + w],
-            "phase": list(range(start + w + 1, start + w + 1 + self.precision)),
-        }
+        phase = list(range(start + w + 1, start + w + 1 + self.precision))
+        return {"work": list(range(start, start + w)), "flag": [start + w], "phase": phase}
 
     @property
     def value_register(self) -> list[int]:
         """Qubits of the value register, least significant first; the last is the sign."""
-        start = self.key_qubits + sum(
-            self.wires(i) + 1 + self.precision for i in range(len(self.readouts))
-        )
+        start = self.register(len(self.readouts) - 1)["phase"][-1] + 1
         return list(range(start, start + self.value_qubits))
 
     @property
     def num_qubits(self) -> int:
-        """All qubits of the oracle: key, readout registers and value register."""
+        """All qubits: key, readout registers and value register."""
         return self.value_register[-1] + 1
 
     @property
@@ -152,42 +242,31 @@ class ReadoutOracle:
         """Largest change of the cost by rounding the tables (m^2)."""
         return len(self.readouts) * self.delta / 2
 
-    # ------------------------------------------------------------ classical model
     def estimate(self, r: int, y) -> np.ndarray:
         """``p_hat_r(y) = low + scale sin**2(pi y / 2**t)`` (m) for phase outcomes ``y``."""
         ro = self.readouts[r]
         return ro.low + ro.scale * np.sin(np.pi * np.asarray(y) / 2**self.precision) ** 2
 
     def value(self, outcomes) -> np.ndarray:
-        """``v`` for phase outcomes ``outcomes`` ``(n, len(readouts))`` (int64)."""
+        """``v`` for phase outcomes ``(n, len(readouts))`` (int64)."""
         y = np.asarray(outcomes, dtype=np.int64).reshape(-1, len(self.readouts))
-        total = sum(self.tables[r][y[:, r]] for r in range(len(self.readouts)))
-        return total - self.threshold - 1
+        return sum(self.tables[r][y[:, r]] for r in range(len(self.readouts))) - self.threshold - 1
 
-    def positions(self, positions) -> np.ndarray:
-        """Readout values ``(n, len(readouts))`` (m) of end effectors ``(n, arms, 2)``."""
-        p = np.asarray(positions, dtype=float)
-        return np.stack([p[:, ro.arm, ro.coordinate] for ro in self.readouts], axis=1)
+    def marked_probability(self, positions=None, distributions=None) -> np.ndarray:
+        """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` (m).
 
-    def marked_probability(self, positions) -> np.ndarray:
-        """``Pr(v < 0)`` per configuration, from the exact phase-estimation distribution.
-
-        ``positions`` are the surrogate's end effectors ``(n, arms, 2)`` (m).
+        Or from per-readout outcome distributions (each ``(n, 2**t)``): independent given
+        ``k``, so the capped sum's distribution is their convolution.
         """
-        values = self.positions(positions)
-        dists = [
-            phase_distribution(ro.probability(values[:, r]), self.precision)
-            for r, ro in enumerate(self.readouts)
-        ]
-        return self.marked_from_distributions(dists)
-
-    def marked_from_distributions(self, distributions) -> np.ndarray:
-        """``Pr(v < 0)`` from per-readout outcome distributions, each ``(n, 2**t)``.
-
-        The outcomes of different readouts are independent given ``k``, so the
-        distribution of ``sum_r T_r(y_r)`` (integers, capped at ``threshold + 1``) is
-        the convolution of the per-readout ones.
-        """
+        if distributions is None:
+            p = np.asarray(positions, dtype=float)
+            t = 1 << self.precision
+            distributions = [
+                phase_rows(
+                    np.arcsin(np.sqrt(ro.probability(p[:, ro.arm, ro.coordinate]))) / np.pi, t
+                )
+                for ro in self.readouts
+            ]
         cap = self.threshold + 1
         n = np.shape(distributions[0])[0]
         total = np.zeros((n, cap + 1))
@@ -199,25 +278,90 @@ class ReadoutOracle:
         return np.clip(total[:, :cap].sum(axis=1), 0.0, 1.0)
 
     def predicted_phase(self, positions) -> np.ndarray:
-        """``alpha_k = <0|O_k|0> = 1 - 2 Pr_k(v < 0)``, real, per configuration."""
+        """``alpha_k = 1 - 2 Pr_k(v < 0)`` per configuration, end effectors ``(n, arms, 2)``."""
         return 1.0 - 2.0 * self.marked_probability(positions)
 
+    # ------------------------------------------------------------ circuits
+    def preparation(self, r: int) -> QuantumCircuit:
+        """``A_r = R_flag(W) U_QML(k)`` on key, the arm's wires and the flag."""
+        ro, n, w = self.readouts[r], self.key_qubits, self.wires(r)
+        qc = QuantumCircuit(n + w + 1, name=f"A_{r}")
+        block = _arm_block(self.case, self.model, self.params, ro.arm)
+        qc.compose(block, range(n + w), inplace=True)
+        qc.append(UCRYGate([float(a) for a in ro.flag_angles]), [n + w, *range(n, n + w)])
+        return qc
 
-def _tables(readouts, precision: int, delta: float, threshold: int) -> tuple[np.ndarray, ...]:
-    y = np.arange(2**precision)
-    out = []
-    for ro in readouts:
-        est = ro.low + ro.scale * np.sin(np.pi * y / 2**precision) ** 2
-        exact = (est - ro.target) ** 2 / delta
-        out.append(np.minimum(np.rint(exact), threshold + 1).astype(np.int64))
-    return tuple(out)
+    def controlled_grover(self, r: int, *, sign: bool = True, ancilla: bool = False):
+        """Controlled ``Q_r`` on key, wires, flag, control (+ ancilla).
 
+        ``CZ(c, f)``, ``A^dagger``, ``Z_c`` (the sign; ``sign=False`` for even powers), a
+        phase ``-1`` on ``|c = 1, W f = 0>``, ``A``.
+        """
+        prep = self.preparation(r)
+        flag = prep.num_qubits - 1
+        work, control = list(range(self.key_qubits, flag)), flag + 1
+        qc = QuantumCircuit(control + 1 + int(ancilla), name=f"cQ_{r}")
+        qc.cz(control, flag)
+        qc.compose(prep.inverse(), range(flag + 1), inplace=True)
+        if sign:
+            qc.z(control)
+        qc.x(work + [flag])
+        _mcz(qc, [*work, flag, control], control + 1 if ancilla else None)
+        qc.x(work + [flag])
+        qc.compose(prep, range(flag + 1), inplace=True)
+        return qc
 
-def _value_bits(low: int, high: int) -> int:
-    bits = 2
-    while not (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)):
-        bits += 1
-    return bits
+    def estimation(self, r: int, *, ancilla: bool = False) -> QuantumCircuit:
+        """Phase estimation of ``Q_r`` on key, wires, flag and ``t`` phase qubits (+ ancilla)."""
+        t = self.precision
+        if t > MAX_CIRCUIT_PRECISION:
+            raise ValueError(
+                f"precision must be <= {MAX_CIRCUIT_PRECISION} to build the circuit "
+                f"({2**t - 1} controlled Grover operators per readout), got {t}"
+            )
+        m = self.key_qubits + self.wires(r) + 1
+        phase = list(range(m, m + t))
+        qc = QuantumCircuit(m + t + int(ancilla), name=f"QPE_{r}")
+        qc.compose(self.preparation(r), range(m), inplace=True)
+        qc.h(phase)
+        extra = [m + t] if ancilla else []
+        first = self.controlled_grover(r, ancilla=ancilla)
+        even = self.controlled_grover(r, sign=False, ancilla=ancilla) if t > 1 else None
+        for j in range(t):
+            for _ in range(2**j):  # Q**(2**j), j >= 1, is an even power: no sign
+                qc.compose(first if j == 0 else even, [*range(m), phase[j], *extra], inplace=True)
+        qc.append(QFTGate(t).inverse(), phase)
+        return qc
+
+    def value_stage(self) -> QuantumCircuit:
+        """Tables of the phase registers (``t`` qubits each) into the value register."""
+        t, b, R = self.precision, self.value_qubits, len(self.readouts)
+        value = list(range(R * t, R * t + b))
+        qc = QuantumCircuit(R * t + b, name="tables")
+        qc.h(value)
+        for r, table in enumerate(self.tables):
+            for j in range(b):
+                qc.append(_phase_diagonal(table, 0, j, b), [*range(r * t, (r + 1) * t), value[j]])
+        _offset_and_iqft(qc, value, -(self.threshold + 1))
+        return qc
+
+    def circuit(self, *, ancilla: bool = False) -> QuantumCircuit:
+        """The oracle ``O = V^dagger Z_sign V`` on ``num_qubits`` qubits (+ ancilla)."""
+        n = self.key_qubits
+        extra = [self.num_qubits] if ancilla else []
+        V = QuantumCircuit(self.num_qubits + int(ancilla), name="V")
+        phases = []
+        for r in range(len(self.readouts)):
+            reg = self.register(r)
+            qubits = [*range(n), *reg["work"], *reg["flag"], *reg["phase"], *extra]
+            V.compose(self.estimation(r, ancilla=ancilla), qubits, inplace=True)
+            phases += reg["phase"]
+        V.compose(self.value_stage(), phases + self.value_register, inplace=True)
+        qc = QuantumCircuit(V.num_qubits, name="O_QML")
+        qc.compose(V, inplace=True)
+        qc.z(self.value_register[-1])
+        qc.compose(V.inverse(), inplace=True)
+        return qc
 
 
 def readout_oracle(
@@ -228,56 +372,230 @@ def readout_oracle(
     *,
     fuzz_fraction: float = 0.25,
 ) -> ReadoutOracle:
-    """The coherent readout oracle of ``(model, params)`` on ``case`` with ``t`` = ``precision``.
+    """The coherent readout oracle of ``(model, params)`` on ``case``, ``t = precision``.
 
-    Parameters
-    ----------
-    case : qkinlib.cases.Case
-        Grid, targets and ``epsilon`` (m^2).
-    model, params : SurrogateModel, SurrogateParams
-        The trained surrogate of ``case`` (shapes are checked).
-    precision : int
-        Precision qubits ``t >= 1`` per readout (at most ``MAX_PRECISION``).
-    fuzz_fraction : float
-        Rounding band as a fraction of ``epsilon``, in ``(0, 1]``:
-        ``delta = 2 fuzz_fraction epsilon / len(readouts)``.
-
-    Returns
-    -------
-    ReadoutOracle
-        Tables, threshold and register sizes; no circuit is built.
-
-    Raises
-    ------
-    ValueError
-        ``precision < 1``, a model that does not read ``case``, or parameters of
-        another shape.
+    ``precision`` in ``[1, MAX_PRECISION]`` (circuits up to ``MAX_CIRCUIT_PRECISION``);
+    ``fuzz_fraction`` in ``(0, 1]`` sets ``delta = 2 fuzz_fraction epsilon / readouts``.
+    No circuit is built until asked for.
 
     Examples
     --------
     >>> from qkinlib import cases, surrogate
     >>> case = cases.one_dof(2, tolerance=0.3)
-    >>> model, params = surrogate.load_pretrained(case)
-    >>> spec = readout_oracle(case, model, params, 3)
+    >>> spec = readout_oracle(case, *surrogate.load_pretrained(case), 3)
     >>> len(spec.readouts), spec.value_qubits, spec.num_qubits
     (2, 4, 22)
+    >>> spec.preparation(0).num_qubits, spec.circuit().num_qubits  # 4 key, 3 wires, flag
+    (8, 22)
     """
-    _check(case, model, params)
+    check_surrogate(model, params, case)
     t = integer(precision, "precision", low=1, high=MAX_PRECISION)
     fuzz_fraction = real(fuzz_fraction, "fuzz_fraction", low=0.0, high=1.0, low_open=True)
+    return _readout_oracle(case, model, params, t, fuzz_fraction)
+
+
+def _readout_oracle(case, model, params, t: int, fuzz_fraction: float) -> ReadoutOracle:
     readouts = []
-    for a, diag in enumerate(readout_diagonals(model, params)):
+    for a, diag in enumerate(_diagonals(model, params)):
         for c in (0, 1):
             low, high = float(diag[c].min()), float(diag[c].max())
             scale = max(high - low, 1e-12)
             g = np.clip((diag[c] - low) / scale, 0.0, 1.0)
-            readouts.append(
-                Readout(a, c, low, scale, float(case.targets[a][c]), 2 * np.arcsin(np.sqrt(g)))
-            )
+            target = float(case.targets[a][c])
+            readouts.append(Readout(a, c, low, scale, target, 2 * np.arcsin(np.sqrt(g))))
     delta = 2 * fuzz_fraction * case.epsilon / len(readouts)
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
-    tables = _tables(readouts, t, delta, threshold)
-    bits = _value_bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
+    y = np.arange(2**t)
+    tables = []
+    for ro in readouts:
+        est = ro.low + ro.scale * np.sin(np.pi * y / 2**t) ** 2
+        exact = (est - ro.target) ** 2 / delta
+        tables.append(np.minimum(np.rint(exact), threshold + 1).astype(np.int64))
+    bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
     return ReadoutOracle(
-        case, model, params, t, tuple(readouts), delta, threshold, tables, bits, fuzz_fraction
-    )
+        case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits,
+        fuzz_fraction,
+    )  # fmt: skip
+
+
+def _key_grover(oracle: QuantumCircuit, key_qubits: int) -> QuantumCircuit:
+    """``Q = A S_0 A^dagger O`` with ``A = H`` on the key; ``O**2 = 1`` keeps the plane."""
+    prep = QuantumCircuit(oracle.num_qubits)
+    prep.h(range(key_qubits))
+    return grover_operator(oracle, state_preparation=prep)
+
+
+def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
+    """Success of ``K`` iterations with a reflection oracle ``O = 1 - 2 Pi``.
+
+    With ``p_k = <k,0| Pi |k,0>`` and ``a = mean(p_k) = sin**2 theta`` the key reads ``k``
+    with probability ``sin**2((2K+1) theta) p_k / (M a) + cos**2((2K+1) theta)
+    (1 - p_k) / (M (1 - a))``, summed here over the ideal marked set.
+
+    Examples
+    --------
+    >>> p = np.array([1.0, 0, 0, 0])  # an exact oracle marking one of four
+    >>> round(amplified_success(p, p > 0.5, 1), 12)
+    1.0
+    """
+    K = integer(iterations, "iterations", low=0)
+    return _amplified(marked_probability, ideal_marked, K)
+
+
+def _amplified(marked_probability, ideal_marked, K: int) -> float:
+    p = np.clip(np.asarray(marked_probability, dtype=float), 0.0, 1.0)
+    good = np.asarray(ideal_marked, dtype=bool)
+    M, a = p.size, float(p.mean())
+    if a <= 0.0 or a >= 1.0:
+        return float(good.mean())
+    s = success_probability(a, K)  # sin**2((2K+1) theta)
+    return float((s * p / (M * a) + (1 - s) * (1 - p) / (M * (1 - a)))[good].sum())
+
+
+@dataclass(frozen=True, eq=False)
+class OracleCheck:
+    """Measured action of the readout oracle on every ``k``, against the ideal one.
+
+    ``ideal`` (``+-1``), ``phase`` (``alpha_k``, complex), ``predicted`` (the formula)
+    and ``garbage``: shape ``(2**N,)``. ``success`` is Grover's success with this oracle
+    after ``iterations``, ``ideal_success`` the ideal oracle's, ``simulated_success`` the
+    full Aer run of ``A Q**K`` (``None`` if not run); ``wall_time`` in s.
+    """
+
+    precision: int
+    method: str
+    qubits: int
+    ideal: np.ndarray
+    phase: np.ndarray
+    predicted: np.ndarray
+    garbage: np.ndarray
+    iterations: int
+    success: float
+    ideal_success: float
+    simulated_success: float | None
+    wall_time: float
+
+    @property
+    def max_phase_error(self) -> float:
+        """Largest ``|alpha_k - s_k|`` (0 ideal, 2 at worst)."""
+        return float(np.max(np.abs(self.phase - self.ideal)))
+
+    @property
+    def mean_garbage(self) -> float:
+        """Garbage weight averaged over configurations."""
+        return float(self.garbage.mean())
+
+    @property
+    def model_deviation(self) -> float:
+        """Largest ``|alpha_k(simulated) - alpha_k(formula)|``."""
+        return float(np.max(np.abs(self.phase - self.predicted)))
+
+
+def _statevector(circuit: QuantumCircuit) -> np.ndarray:
+    from qiskit_aer import AerSimulator
+
+    sim = AerSimulator(method="statevector")
+    tc = transpile(circuit, sim, optimization_level=0)
+    tc.save_statevector()
+    return np.asarray(sim.run(tc).result().get_statevector())
+
+
+def _uniform_keys(circuit: QuantumCircuit, n: int) -> QuantumCircuit:
+    qc = QuantumCircuit(circuit.num_qubits)
+    qc.h(range(n))
+    return qc.compose(circuit)
+
+
+def check_readout_oracle(
+    case: Case,
+    model: SurrogateModel,
+    params: SurrogateParams,
+    precision: int,
+    *,
+    method: str = "blockwise",
+    grover: bool = False,
+    fuzz_fraction: float = 0.25,
+) -> OracleCheck:
+    """Simulate the readout oracle on Aer and compare it with the ideal (tabulated) one.
+
+    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (and with
+    ``grover=True`` one of ``A Q**K``). ``"blockwise"``: given ``k`` the readouts act on
+    disjoint registers, so each phase estimation and the value stage are simulated
+    alone and ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``; this reaches larger
+    ``t``. The size is checked before any circuit is built.
+
+    Examples
+    --------
+    >>> from qkinlib import cases, surrogate
+    >>> case = cases.one_dof(2, tolerance=1.0)
+    >>> check = check_readout_oracle(case, *surrogate.load_pretrained(case), 2)
+    >>> check.model_deviation < 1e-9, check.qubits
+    (True, 10)
+    """
+    method = choice(method, "method", ("blockwise", "full"))
+    if boolean(grover, "grover") and method != "full":
+        raise ValueError("grover=True needs method='full' (blockwise runs no Grover circuit)")
+    spec = readout_oracle(case, model, params, precision, fuzz_fraction=fuzz_fraction)
+    R, t, n = len(spec.readouts), spec.precision, spec.key_qubits
+    if method == "full":
+        qubits, limit = spec.num_qubits, MAX_SIMULATED_QUBITS
+    else:
+        w = max(spec.wires(r) for r in range(R))
+        qubits, limit = max(n + w + 1 + t, R * t + spec.value_qubits), MAX_BLOCK_QUBITS
+    if qubits > limit:
+        raise ValueError(
+            f"precision={t} on grid {case.grid!r} needs a {method} simulation of {qubits} "
+            f"qubits, more than the {limit} allowed; lower precision or use a smaller grid"
+            + ("" if method == "blockwise" else " (or method='blockwise')")
+        )
+    require_memory(16 * 2**qubits, f"the {method} simulation at precision={t}")
+    start = time.perf_counter()
+    positions = predict_grid(case, model, params)
+    ideal = np.where(case.cost_from_positions(positions) <= case.epsilon, -1.0, 1.0)
+    K = optimal_iterations(case.grid.size, int(np.sum(ideal < 0)))
+    simulated = None
+    if method == "full":
+        oracle = spec.circuit()
+        amp = _statevector(_uniform_keys(oracle, n)).reshape(-1, 1 << n) * 2 ** (n / 2)
+        phase, garbage = amp[0], np.sum(np.abs(amp[1:]) ** 2, axis=0)
+        if grover:
+            qc, Q = _uniform_keys(QuantumCircuit(oracle.num_qubits), n), _key_grover(oracle, n)
+            for _ in range(K):
+                qc.compose(Q, inplace=True)
+            probs = np.sum(np.abs(_statevector(qc).reshape(-1, 1 << n)) ** 2, axis=0)
+            simulated = float(probs[ideal < 0].sum())
+    else:
+        dists = []
+        for r in range(R):
+            probs = np.abs(_statevector(_uniform_keys(spec.estimation(r), n))) ** 2
+            dists.append((probs.reshape(1 << t, -1, 1 << n).sum(axis=1) * 2**n).T)  # (k, y)
+        amp = _statevector(_uniform_keys(spec.value_stage(), R * t))
+        written = np.argmax(np.abs(amp.reshape(1 << spec.value_qubits, -1)), axis=0)
+        y = (np.arange(1 << (R * t))[:, None] >> (t * np.arange(R))[None, :]) & ((1 << t) - 1)
+        if not np.array_equal(written, spec.value(y) % 2**spec.value_qubits):
+            raise RuntimeError("the value stage did not write v(y) for every phase outcome y")
+        real_phase = 1.0 - 2.0 * spec.marked_probability(distributions=dists)
+        phase, garbage = real_phase.astype(complex), 1.0 - real_phase**2
+    p_marked = np.clip((1.0 - phase.real) / 2.0, 0.0, 1.0)
+    return OracleCheck(
+        t, method, qubits, ideal, phase, spec.predicted_phase(positions), garbage, K,
+        _amplified(p_marked, ideal < 0, K), _amplified((ideal < 0).astype(float), ideal < 0, K),
+        simulated, time.perf_counter() - start,
+    )  # fmt: skip
+
+
+def small_instance(tolerance: float = 0.3) -> Case:
+    """The check instance: the 1-DoF arm at 2 qubits per parameter, target on the grid.
+
+    The target is the configuration ``l1 = 1.37 m``, ``theta1 = pi``: at the default
+    0.3 m tolerance one configuration is marked, the others lie 0.33 m or more beyond.
+
+    Examples
+    --------
+    >>> small_instance().grid.size
+    16
+    """
+    grid = case_factories.one_dof(2).grid
+    l1, theta1 = grid.decode(grid.join(np.array([2, 2])))
+    target = (l1 * np.cos(theta1), l1 * np.sin(theta1))
+    return case_factories.one_dof(2, target=target, tolerance=tolerance)

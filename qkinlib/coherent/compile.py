@@ -1,0 +1,435 @@
+"""The arithmetic oracle: a planar position cost computed by a circuit.
+
+For a planar arm with relative angles ``a_i``, lengths ``L_i``, base ``b`` and target
+``t`` (``d = t - b``, ``phi_i = a_1 + ... + a_i``)::
+
+    ||p - t||^2 = sum_i L_i^2 + 2 sum_{i<j} L_i L_j cos(a_{i+1} + ... + a_j)
+                  - 2 sum_i L_i (d_x cos phi_i + d_y sin phi_i) + ||d||^2
+
+Each angle is a contiguous sum of joint registers, exactly their integer sum modulo
+``2**n`` on a periodic grid (a modular adder computes it in place); a length is linear
+in its bits, so its products split into tables controlled by length bits. The cost is
+thus ``constant + sum of pieces``, each a table on one (derived) register. Following
+Gilliam, Woerner & Gonciulea (2021) the tables, rounded to integers in units of
+``delta``, are written into a two's-complement value register by phase diagonals and an
+inverse QFT; its sign bit marks ``C~(x) <= epsilon``. A learned model is compiled by
+fitting tables on the same registers (least squares).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
+from itertools import groupby
+
+import numpy as np
+from qiskit import QuantumCircuit
+from qiskit.circuit.library import DiagonalGate, ModularAdderGate, QFTGate, grover_operator
+from scipy.sparse import csr_matrix
+from scipy.sparse.linalg import lsqr
+
+from .. import budget
+from ..cases import Case
+from ..cost import PositionTerm, position_error
+from ..memory import require_memory
+from ..validation import boolean, finite_result, function, instance, integer, real
+
+
+@dataclass(frozen=True)
+class Piece:
+    """A table (m^2) on one register, switched on when every ``(axis, bit)`` control is 1.
+
+    ``register`` lists the axes summed modulo ``2**n`` (joint angles, or one length).
+    """
+
+    register: tuple[str, ...]
+    controls: tuple[tuple[str, int], ...]
+    table: np.ndarray
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """The cost as ``constant + sum(pieces)``; ``qubits`` per register."""
+
+    pieces: tuple[Piece, ...]
+    constant: float
+    qubits: int
+
+    def evaluate(self, case: Case, index) -> np.ndarray:
+        """``constant + sum of pieces`` (m^2) at flat grid indices of ``case``."""
+        instance(case, "case", Case, "qkinlib.cases.Case")
+        levels = np.atleast_2d(case.grid.split(index))
+        total = np.full(len(levels), self.constant)
+        for p in self.pieces:
+            on = _control_mask(case, levels, p.controls)
+            total += np.where(on, p.table[_register_value(case, levels, p.register)], 0.0)
+        return total
+
+
+def _register_value(case: Case, levels: np.ndarray, register) -> np.ndarray:
+    size = case.grid.axis(register[0]).levels
+    return np.sum([levels[:, case.grid.column(a)] for a in register], axis=0) % size
+
+
+def _control_mask(case: Case, levels: np.ndarray, controls) -> np.ndarray:
+    on = np.ones(len(levels), dtype=bool)
+    for name, bit in controls:
+        on &= ((levels[:, case.grid.column(name)] >> bit) & 1).astype(bool)
+    return on
+
+
+def _position_term(case: Case) -> PositionTerm:
+    active = [t for t in case.cost.terms if t.weight != 0.0]
+    if len(active) != 1 or not isinstance(active[0], PositionTerm) or active[0].weight != 1.0:
+        raise ValueError(
+            f"only the unit-weight position cost (a PositionTerm) can be compiled; case "
+            f"{case.name!r} has {[(type(t).__name__, t.name, t.weight) for t in active]}"
+        )
+    return active[0]
+
+
+def _expansion(case: Case, length):
+    """``L`` as ``sum_c weight_c * prod(bits in c)``: [(controls, weight), ...]."""
+    if not isinstance(length, str):
+        return [((), float(length))]
+    ax = case.grid.axis(length)
+    return [((), ax.low)] + [(((length, b),), ax.resolution * 2**b) for b in range(ax.qubits)]
+
+
+def decompose_case(case: Case) -> Decomposition:
+    """Pieces of the position cost of ``case`` (planar arms, periodic angles from 0).
+
+    Refuses a case whose cost is not a single unit-weight
+    :class:`~qkinlib.cost.PositionTerm`, or whose angle axes are not periodic on
+    ``[0, 2 pi)`` with equal qubit counts. The targets are the term's.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> dec = decompose_case(cases.one_dof(2))
+    >>> [(p.register, p.controls) for p in dec.pieces]
+    [(('theta1',), ()), (('theta1',), (('l1', 0),)), (('theta1',), (('l1', 1),)), (('l1',), ())]
+    >>> dec.qubits, dec.constant
+    (2, 1.0)
+    >>> k = np.arange(16)
+    >>> bool(np.allclose(dec.evaluate(cases.one_dof(2), k), cases.one_dof(2).cost.at(k)))
+    True
+    """
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    targets = _position_term(case).targets
+    axes = [case.grid.axis(a) for arm in case.arms for a in arm.angles]
+    if not all(ax.periodic and ax.low == 0.0 and np.isclose(ax.high, 2 * np.pi) for ax in axes):
+        raise ValueError("every joint-angle axis must be periodic on [0, 2*pi) to compile the cost")
+    qubits = {ax.qubits for ax in axes}
+    if len(qubits) != 1:
+        raise ValueError(
+            f"joint-angle axes must all have the same number of qubits, got {sorted(qubits)}"
+        )
+    n = qubits.pop()
+    angle = 2 * np.pi * np.arange(2**n) / 2**n
+    tables: dict[tuple, np.ndarray] = defaultdict(lambda: np.zeros(2**n))
+    squares: dict[str, np.ndarray] = {}
+    constant = 0.0
+    for arm, target in zip(case.arms, targets):
+        d = np.asarray(target, float) - np.asarray(arm.base, float)
+        constant += float(d @ d)
+        L = [_expansion(case, x) for x in arm.lengths]
+        for length in arm.lengths:  # L_i^2
+            if isinstance(length, str):
+                squares[length] = squares.get(length, 0.0) + case.grid.axis(length).values ** 2
+            else:
+                constant += float(length) ** 2
+        for j in range(len(arm.angles)):
+            for i in range(j):  # 2 L_i L_j cos(a_{i+1} + ... + a_j); x_b * x_b = x_b
+                for c1, w1 in L[i]:
+                    for c2, w2 in L[j]:
+                        key = (tuple(arm.angles[i + 1 : j + 1]), tuple(sorted(set(c1) | set(c2))))
+                        tables[key] += 2 * w1 * w2 * np.cos(angle)
+            for controls, w in L[j]:  # -2 L_j (d . e^{i phi_j})
+                tables[(tuple(arm.angles[: j + 1]), controls)] += (
+                    -2 * w * (d[0] * np.cos(angle) + d[1] * np.sin(angle))
+                )
+    pieces = [Piece(reg, ctl, t) for (reg, ctl), t in tables.items()]
+    pieces += [Piece((name,), (), t) for name, t in squares.items()]
+    return Decomposition(tuple(pieces), constant, n)
+
+
+@dataclass(frozen=True)
+class CompiledCost:
+    """Integer form of a case's cost and the circuits that write it into a value register.
+
+    ``tables[i]`` (int64) is ``decomposition.pieces[i].table`` in units of ``delta``;
+    ``offset`` makes ``v < 0`` mark ``C~ <= epsilon``; ``value_qubits`` hold ``v`` in two's
+    complement. Qubits: the grid's ``N`` (Grid bit order), then the value register (least
+    significant first; the last qubit is the sign bit, the oracle).
+    """
+
+    case: Case
+    decomposition: Decomposition
+    epsilon: float
+    delta: float
+    tables: tuple[np.ndarray, ...]
+    constant: int
+    offset: int
+    value_qubits: int
+    residual: float = 0.0
+
+    @property
+    def fuzz(self) -> float:
+        """Bound on ``|C~ - C|`` (m^2): half a ``delta`` per table and constant, + residual."""
+        return (len(self.tables) + 1) * self.delta / 2 + self.residual
+
+    @property
+    def key_qubits(self) -> int:
+        """Qubits of the key (grid) register, the case's N."""
+        return self.case.grid.num_qubits
+
+    @property
+    def num_qubits(self) -> int:
+        """Key and value qubits."""
+        return self.key_qubits + self.value_qubits
+
+    def value(self, index) -> np.ndarray:
+        """The integer ``v(x)`` written for flat grid indices ``x`` (before wrapping)."""
+        levels = np.atleast_2d(self.case.grid.split(index))
+        v = np.full(len(levels), self.offset, dtype=np.int64)
+        for piece, table in zip(self.decomposition.pieces, self.tables):
+            on = _control_mask(self.case, levels, piece.controls)
+            v += np.where(on, table[_register_value(self.case, levels, piece.register)], 0)
+        return v
+
+    def encoded_cost(self, index) -> np.ndarray:
+        """``C~(x) = delta (v(x) - offset + constant)`` (m^2)."""
+        return self.delta * (self.value(index) - self.offset + self.constant)
+
+    def marked(self, index) -> np.ndarray:
+        """Configurations the compiled oracle marks: ``v(x) < 0``."""
+        return self.value(index) < 0
+
+    def state_preparation(self) -> QuantumCircuit:
+        """``A``: the uniform superposition of keys with ``|v(x)>`` in the value register."""
+        N, b = self.key_qubits, self.value_qubits
+        value = list(range(N, N + b))
+        qc = QuantumCircuit(N + b, name="A")
+        qc.h(range(N + b))
+        pieces = self.decomposition.pieces
+        order = sorted(range(len(pieces)), key=lambda i: pieces[i].register)
+        for register, group in groupby(order, key=lambda i: pieces[i].register):
+            adders = QuantumCircuit(self.num_qubits)  # last register += the others (mod 2**n)
+            target = list(self.case.grid.qubit_indices(register[-1]))
+            for name in register[:-1]:
+                adders.append(
+                    ModularAdderGate(self.decomposition.qubits),
+                    list(self.case.grid.qubit_indices(name)) + target,
+                )
+            qc.compose(adders, inplace=True)
+            for i in group:
+                ctl = [self.case.grid.qubit_indices(a)[bit] for a, bit in pieces[i].controls]
+                for j in range(b):
+                    diag = _phase_diagonal(self.tables[i], len(ctl), j, b)
+                    qc.append(diag, target + ctl + [value[j]])
+            qc.compose(adders.inverse(), inplace=True)
+        _offset_and_iqft(qc, value, self.offset)
+        return qc
+
+    def grover_operator(self) -> QuantumCircuit:
+        """``Q = A S_0 A^dagger O`` (Qiskit's ``grover_operator``), ``O = Z`` on the sign."""
+        oracle = QuantumCircuit(self.num_qubits, name="O")
+        oracle.z(self.num_qubits - 1)
+        return grover_operator(oracle, state_preparation=self.state_preparation())
+
+    def circuit(self, iterations: int, *, measure: bool = True) -> QuantumCircuit:
+        """``A Q**iterations``; measures the key register, then the sign bit (last clbit).
+
+        Refused beyond memory or the time budget of :mod:`qkinlib.budget`.
+        """
+        iterations = integer(iterations, "iterations", low=0)
+        measure = boolean(measure, "measure")
+        blocks = 2 * len(self.tables) * self.value_qubits + 4  # instructions of one Q
+        what = f"a circuit of iterations={iterations} copies of Q"
+        require_memory(iterations * blocks * 4096, what)
+        budget.require_time(iterations * blocks * 1e-4, what, force=False)
+        N = self.key_qubits
+        qc = QuantumCircuit(self.num_qubits, N + 1 if measure else 0)
+        qc.compose(self.state_preparation(), inplace=True)
+        if iterations:
+            Q = self.grover_operator()
+            for _ in range(iterations):
+                qc.compose(Q, inplace=True)
+        if measure:
+            qc.measure(list(range(N)) + [self.num_qubits - 1], range(N + 1))
+        return qc
+
+
+def _phase_diagonal(table: np.ndarray, controls: int, j: int, bits: int) -> DiagonalGate:
+    """Diagonal on [register..., controls..., value qubit j]: ``2**j T / 2**b`` turns."""
+    phases = np.zeros((2, 2**controls, len(table)))  # [v_j, controls, register], MSB first
+    period = 2 ** (bits - j)  # modulo 1 without int64 overflow
+    phases[1, -1, :] = 2 * np.pi * np.mod(table, period) / period
+    return DiagonalGate(list(np.exp(1j * phases.ravel())))
+
+
+def _offset_and_iqft(qc: QuantumCircuit, value: list[int], offset: int) -> None:
+    b = len(value)
+    for j in range(b):
+        qc.p(2 * np.pi * ((offset * 2**j) % 2**b) / 2**b, value[j])
+    qc.append(QFTGate(b).inverse(), value)
+
+
+def compile_case(
+    case: Case, epsilon: float | None = None, *, fuzz_fraction: float = 0.5
+) -> CompiledCost:
+    """Round the cost of ``case`` in units of ``delta`` and size the value register.
+
+    ``delta`` makes the rounding band ``fuzz_fraction * epsilon`` wide on each side of
+    the threshold; ``epsilon`` (m^2) defaults to the case's.
+
+    Examples
+    --------
+    The check instance (4 key qubits, one marked configuration), simulated:
+
+    >>> from qiskit.quantum_info import Statevector
+    >>> from qkinlib.coherent import small_instance
+    >>> compiled = compile_case(small_instance(), fuzz_fraction=2.0)
+    >>> compiled.epsilon, compiled.value_qubits, round(compiled.fuzz, 4)
+    (0.09, 9, 0.18)
+    >>> A = compiled.state_preparation()
+    >>> Statevector(A).probabilities([A.num_qubits - 1]).round(4)  # sign bit: 1 in 16
+    array([0.9375, 0.0625])
+    >>> compiled.circuit(1).count_ops()["measure"], compiled.grover_operator().num_qubits
+    (5, 13)
+    """
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, low_open=True)
+    fuzz_fraction = real(fuzz_fraction, "fuzz_fraction", low=0.0, high=10.0, low_open=True)
+    return _compile(case, decompose_case(case), eps, fuzz_fraction, 0.0)
+
+
+def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residual: float):
+    delta = 2 * fuzz_fraction * eps / (len(dec.pieces) + 1)
+    largest = max([abs(dec.constant)] + [float(np.max(np.abs(p.table))) for p in dec.pieces])
+    if largest / delta >= 2.0**52:
+        raise ValueError(f"epsilon={eps:g} is too small: the value register would exceed 53 qubits")
+    tables = tuple(np.rint(p.table / delta).astype(np.int64) for p in dec.pieces)
+    constant = int(np.rint(dec.constant / delta))
+    offset = constant - int(np.floor(eps / delta)) - 1
+    low = offset + sum(int(min(t.min(), 0)) for t in tables)  # a controlled piece may be off
+    high = offset + sum(int(max(t.max(), 0)) for t in tables)
+    return CompiledCost(
+        case, dec, eps, float(delta), tables, constant, offset, _bits(low, high), float(residual)
+    )
+
+
+def _bits(low: int, high: int) -> int:
+    """Two's-complement width holding every integer in ``[low, high]`` (at least 2)."""
+    bits = 2
+    while not (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)):
+        bits += 1
+    return bits
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Fitted tables; largest misfits (m^2) on the fit and held-out points (``None``: none)."""
+
+    decomposition: Decomposition
+    fit_points: int
+    residual: float
+    held_out_residual: float | None
+
+
+def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matrix:
+    """Rows: configurations; columns: (piece, register value) one-hots, then a constant."""
+    levels = case.grid.split(index)
+    size, count = 2**structure.qubits, len(structure.pieces)
+    rows, cols = [np.arange(len(index))], [np.full(len(index), count * size)]
+    for p, piece in enumerate(structure.pieces):
+        on = np.flatnonzero(_control_mask(case, levels, piece.controls))
+        rows.append(on)
+        cols.append(p * size + _register_value(case, levels[on], piece.register))
+    r, c = np.concatenate(rows[1:] + rows[:1]), np.concatenate(cols[1:] + cols[:1])
+    return csr_matrix((np.ones(len(r)), (r, c)), shape=(len(index), count * size + 1))
+
+
+def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
+    """Least-squares tables reproducing ``cost(flat indices)`` on the analytic registers.
+
+    ``samples=None``: every grid point; else ``samples`` random ones and as many held out.
+    """
+    structure = decompose_case(case)
+    unknowns = len(structure.pieces) * 2**structure.qubits + 1
+    size = case.grid.size
+    if samples is None:
+        require_memory(size * (len(structure.pieces) + 2) * 24, "a fit on every grid point")
+        fit_index, held = np.arange(size, dtype=np.int64), None
+    else:
+        if not unknowns <= samples <= size // 2:
+            raise ValueError(
+                f"samples must be an integer in [{unknowns}, {size // 2}] "
+                f"(unknowns to half the grid), got {samples}"
+            )
+        require_memory(samples * (len(structure.pieces) + 2) * 48, f"a fit on samples={samples}")
+        chosen = np.random.default_rng(seed).choice(size, 2 * samples, replace=False)
+        fit_index, held = chosen[:samples].astype(np.int64), chosen[samples:].astype(np.int64)
+    target = cost(fit_index)
+    A = _design(case, structure, fit_index)
+    x = lsqr(A, target, atol=1e-14, btol=1e-14, iter_lim=20 * unknowns)[0]
+    tables = x[:-1].reshape(len(structure.pieces), -1)
+    pieces = tuple(Piece(p.register, p.controls, t) for p, t in zip(structure.pieces, tables))
+    held_residual = None
+    if held is not None:
+        held_residual = float(np.max(np.abs(_design(case, structure, held) @ x - cost(held))))
+    return Fit(
+        Decomposition(pieces, float(x[-1]), structure.qubits),
+        len(fit_index),
+        float(np.max(np.abs(A @ x - target))),
+        held_residual,
+    )
+
+
+def compile_model(
+    case: Case,
+    positions: Callable[[np.ndarray], np.ndarray],
+    epsilon: float | None = None,
+    *,
+    samples: int | None = None,
+    seed: int = 0,
+    fuzz_fraction: float = 0.5,
+) -> tuple[CompiledCost, Fit]:
+    """Compile a model of forward kinematics into the arithmetic oracle.
+
+    ``positions(values (n, num_axes)) -> (n, arms, 2)`` (m) is the model, e.g.
+    ``lambda v: model.positions(params, case.grid, v)``; its position cost is fitted on
+    every grid point (``samples=None``) or on ``samples`` random ones, with as many held
+    out. The fuzz band adds the largest misfit seen.
+
+    Examples
+    --------
+    With exact forward kinematics as the "model" the misfit vanishes:
+
+    >>> from qkinlib import cases
+    >>> case = cases.one_dof(2)
+    >>> compiled, fit = compile_model(case, case.end_effectors)
+    >>> compiled.value_qubits, bool(compiled.residual < 1e-9), fit.fit_points
+    (22, True, 16)
+    """
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    function(positions, "positions", "a callable values (n, num_axes) -> (n, arms, 2)")
+    eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, low_open=True)
+    fuzz_fraction = real(fuzz_fraction, "fuzz_fraction", low=0.0, high=10.0, low_open=True)
+    seed = integer(seed, "seed", low=0)
+    if samples is not None:
+        samples = integer(samples, "samples")
+    targets = _position_term(case).targets
+    shape = (len(case.arms), 2)
+
+    def cost(index):
+        p = finite_result(positions(case.grid.decode(index)), "positions")
+        if p.shape != (len(index), *shape):
+            raise ValueError(f"positions must return shape (n, {shape[0]}, 2), got {p.shape}")
+        return np.sum(position_error(p, targets), axis=-1)
+
+    fit = _fit(case, cost, samples, seed)
+    misfit = max(fit.residual, fit.held_out_residual or 0.0)
+    return _compile(case, fit.decomposition, eps, fuzz_fraction, misfit), fit

@@ -1,0 +1,882 @@
+"""What the oracles cost: gate counts, resource rows, fault-tolerant estimates, verdict.
+
+Circuits are transpiled without optimization to Clifford + T + Toffoli + ``rz``, so the
+counts of a composition are the sums of its parts'; an ``rz`` at a multiple of ``pi/2``
+is a Clifford, at an odd multiple of ``pi/4`` a ``T``, otherwise a *rotation*. Depths
+add (an upper bound). Rows at the paper's scale are sums and multiples of counted parts
+(the tests check the formulas against whole circuits): the QML readout oracle, the
+arithmetic oracle, a table lookup by unary iteration (Babbush et al. 2018) and a single
+known mark, each with the diffusion on all its qubits. Microsoft's resource estimator
+(``qdk``, offline) turns counts into physical qubits and run time on a surface code.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from functools import cache
+
+import numpy as np
+from qiskit import QuantumCircuit, transpile
+from qiskit.circuit.library import DiagonalGate, ModularAdderGate, QFTGate
+from qiskit.synthesis import adder_ripple_c04
+
+from .. import cases as case_factories
+from .. import classical
+from ..cases import Case
+from ..search import marked_set, optimal_iterations
+from ..surrogate import SurrogateModel, SurrogateParams, load_pretrained
+from ..surrogate.model import check_surrogate
+from ..validation import choice, function, instance, integer, real
+from .compile import CompiledCost, compile_case
+from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
+
+FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
+BASIS = ("cx", "rz", "sx", "x")  # the logical basis of resources()
+QUBIT_MODELS = (
+    "qubit_gate_ns_e3",
+    "qubit_gate_ns_e4",
+    "qubit_gate_us_e3",
+    "qubit_gate_us_e4",
+    "qubit_maj_ns_e4",
+    "qubit_maj_ns_e6",
+)
+ARITHMETIC = "arithmetic"
+
+
+@dataclass(frozen=True)
+class GateCounts:
+    """Logical resources of a circuit or of a composition of counted parts.
+
+    ``toffoli`` counts ``ccx``, ``t`` the ``T``/``T^dagger`` gates, ``rotations`` the other
+    ``rz``, ``clifford`` the rest; ``rotation_depth`` the longest chain of rotations.
+    ``a + b`` composes sequentially, ``a.times(k)`` repeats.
+
+    Examples
+    --------
+    >>> c = GateCounts(3, 1, 1, 2, 2, 3, 0)
+    >>> (c + c).toffoli, c.times(10**20).non_clifford
+    (2, 400000000000000000000)
+    """
+
+    qubits: int
+    toffoli: int
+    t: int
+    rotations: int
+    rotation_depth: int
+    depth: int
+    clifford: int
+    measurements: int = 0
+
+    def __add__(self, other: GateCounts) -> GateCounts:
+        """Sequential composition: counts and depths add, qubits are the larger."""
+        return GateCounts(
+            max(self.qubits, other.qubits), *(a + b for a, b in zip(self._counts, other._counts))
+        )
+
+    @property
+    def _counts(self) -> tuple[int, ...]:
+        return (self.toffoli, self.t, self.rotations, self.rotation_depth, self.depth,
+                self.clifford, self.measurements)  # fmt: skip
+
+    def times(self, repeats: int) -> GateCounts:
+        """``repeats >= 0`` sequential copies (Python ints: no overflow)."""
+        k = integer(repeats, "repeats", low=0)
+        return GateCounts(self.qubits, *(k * a for a in self._counts))
+
+    @property
+    def non_clifford(self) -> int:
+        """Toffolis + T gates + rotations."""
+        return self.toffoli + self.t + self.rotations
+
+    def logical_counts(self) -> dict[str, int]:
+        """The input of ``qdk.estimator.LogicalCounts`` (a Toffoli is one CCZ)."""
+        return {
+            "numQubits": int(self.qubits),
+            "tCount": int(self.t),
+            "rotationCount": int(self.rotations),
+            "rotationDepth": int(self.rotation_depth),
+            "cczCount": int(self.toffoli),
+            "measurementCount": int(self.measurements),
+        }
+
+
+_CLIFFORD = GateCounts(0, 0, 0, 0, 0, 1, 1)  # one Clifford gate in one layer
+
+
+def _layer(width: int) -> GateCounts:
+    return GateCounts(width, 0, 0, 0, 0, 1 if width else 0, width)
+
+
+def _kind(name: str, params) -> str:
+    if name in ("t", "tdg"):
+        return "t"
+    if name == "ccx":
+        return "toffoli"
+    if name == "rz":
+        a = float(params[0]) / (math.pi / 4)
+        if abs(a - round(a)) < 1e-9:
+            return "t" if round(a) % 2 else "clifford"
+        return "rotation"
+    return "measure" if name == "measure" else "clifford"
+
+
+def _count(circuit: QuantumCircuit) -> GateCounts:
+    """Transpile to ``FT_BASIS`` and count; refuses an ancilla-free multi-controlled X."""
+    for inst in circuit.data:
+        if inst.operation.name.startswith("mcx") and inst.operation.num_qubits > 3:
+            raise ValueError(
+                "circuit holds a multi-controlled X with more than two controls; build it with "
+                "one clean ancilla so that it is counted in Toffoli/T form"
+            )
+    tc = transpile(circuit, basis_gates=list(FT_BASIS), optimization_level=0)
+    totals = dict.fromkeys(("toffoli", "t", "rotation", "clifford", "measure"), 0)
+    depth, rdepth = [0] * tc.num_qubits, [0] * tc.num_qubits
+    for inst in tc.data:
+        if inst.operation.name == "barrier":
+            continue
+        kind = _kind(inst.operation.name, inst.operation.params)
+        totals[kind] += 1
+        qs = [tc.find_bit(q).index for q in inst.qubits]
+        d = max(depth[q] for q in qs) + 1
+        r = max(rdepth[q] for q in qs) + (kind == "rotation")
+        for q in qs:
+            depth[q], rdepth[q] = d, r
+    return GateCounts(
+        tc.num_qubits, totals["toffoli"], totals["t"], totals["rotation"], max(rdepth, default=0),
+        max(depth, default=0), totals["clifford"], totals["measure"],
+    )  # fmt: skip
+
+
+@cache
+def _zero_reflection(q: int, k: int) -> GateCounts:
+    """``A S_0 A^dagger``, ``A = H`` on ``k`` key qubits, ``S_0`` on all ``q`` (+ ancilla)."""
+    qc = QuantumCircuit(q + 1)
+    qc.h(range(k))
+    qc.x(range(q))
+    _mcz(qc, range(q), q)
+    qc.x(range(q))
+    qc.h(range(k))
+    return _count(qc)
+
+
+@cache
+def _diagonal(w: int) -> GateCounts:
+    """A diagonal of generic phases on ``w`` qubits; beyond 10 by the counted recurrence."""
+    if w <= 10:
+        qc = QuantumCircuit(w)
+        phases = np.exp(1j * np.random.default_rng(w).uniform(0, 2 * np.pi, 2**w))
+        qc.append(DiagonalGate(list(phases)), range(w))
+        return _count(qc)
+    prev = _diagonal(w - 1)
+    return GateCounts(
+        w, 0, 0, 2**w - 1, 2 * prev.rotation_depth + w - 3, 2 * prev.depth + 2 * (w - 3), 2**w - 2
+    )
+
+
+@cache
+def _iqft(width: int) -> GateCounts:
+    qc = QuantumCircuit(width)
+    qc.append(QFTGate(width).inverse(), range(width))
+    return _count(qc)
+
+
+def _table_oracle(marked) -> QuantumCircuit:
+    """Phase oracle of ``2**N`` flags by unary iteration: address ``0..N-1``, ancillas after.
+
+    ``2 (2**N - 2)`` Toffolis and ``N - 1`` ancillas, whatever the data.
+    """
+    bits = np.asarray(marked, dtype=bool)
+    n = int(round(math.log2(bits.size)))
+    qc = QuantumCircuit(2 * n - 1, name="table")
+
+    def visit(level: int, control: int | None, prefix: int) -> None:
+        if level == n:
+            if bits[prefix]:
+                qc.z(control)
+            return
+        b = n - 1 - level  # address bits from the most significant
+        if control is None:  # the root: the address bit itself is the control
+            qc.x(b)
+            visit(1, b, prefix)
+            qc.x(b)
+            visit(1, b, prefix | 1 << b)
+            return
+        a = n + level - 1
+        qc.x(b)
+        qc.ccx(control, b, a)
+        qc.x(b)
+        visit(level + 1, a, prefix)
+        qc.cx(control, a)
+        visit(level + 1, a, prefix | 1 << b)
+        qc.ccx(control, b, a)
+
+    visit(0, None, 0)
+    return qc
+
+
+def _table_counts(n: int, m: int) -> GateCounts:
+    """:func:`_table_oracle` on ``n`` key qubits with ``m`` marks, every gate in a layer."""
+    toffoli, clifford = 2 * (2**n - 2), 3 * (2**n - 2) + 2 + m
+    return GateCounts(2 * n - 1, toffoli, 0, 0, 0, toffoli + clifford, clifford)
+
+
+def _majority(r: int) -> QuantumCircuit:
+    """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1.
+
+    Then a ``c``-bit counter started at ``2**(c-1) - (r+1)/2``, one clean ancilla.
+    """
+    c = max(1, math.ceil(math.log2((r + 1) / 2)) + 1)
+    counter, ancilla = list(range(r, r + c)), r + c
+    init, adds = QuantumCircuit(r + c + 1), QuantumCircuit(r + c + 1)
+    start = 2 ** (c - 1) - (r + 1) // 2
+    for i in range(c):
+        if start >> i & 1:
+            init.x(counter[i])
+    for j in range(r):
+        for i in reversed(range(c)):  # counter += s_j, most significant bit first
+            adds.h(counter[i])
+            _mcz(adds, [j, *counter[:i], counter[i]], ancilla)
+            adds.h(counter[i])
+    qc = QuantumCircuit(r + c + 1, name="majority")
+    qc.compose(init, inplace=True)
+    qc.compose(adds, inplace=True)
+    qc.z(counter[-1])
+    qc.compose(adds.inverse(), inplace=True)
+    qc.compose(init, inplace=True)
+    return qc
+
+
+def _one_mark(n: int) -> QuantumCircuit:
+    """``Z`` on ``|0...0>`` of ``n`` key qubits, one clean ancilla: the minimal oracle."""
+    qc = QuantumCircuit(n + 1, name="one_mark")
+    qc.x(range(n))
+    _mcz(qc, range(n), n)
+    qc.x(range(n))
+    return qc
+
+
+@dataclass(frozen=True)
+class Resources:
+    """Qubits, two-qubit gates and depth of ``A`` and of one Grover iteration ``Q``."""
+
+    qubits: int
+    a_two_qubit: int
+    a_depth: int
+    q_two_qubit: int
+    q_depth: int
+    how: str
+
+    def total_two_qubit(self, iterations: int) -> int:
+        """Two-qubit gates of ``A Q**iterations``."""
+        return self.a_two_qubit + iterations * self.q_two_qubit
+
+    def total_depth(self, iterations: int) -> int:
+        """Depth of ``A Q**iterations``."""
+        return self.a_depth + iterations * self.q_depth
+
+
+@cache
+def _basis_counts(kind: str, w: int) -> tuple[int, int]:
+    qc = QuantumCircuit(2 * w if kind == "adder" else w)
+    if kind == "diagonal":
+        phases = np.exp(1j * np.random.default_rng(w).uniform(0, 2 * np.pi, 2**w))
+        qc.append(DiagonalGate(list(phases)), range(w))
+    elif kind == "adder":
+        qc.append(ModularAdderGate(w), range(2 * w))
+    elif kind == "iqft":
+        qc.append(QFTGate(w).inverse(), range(w))
+    else:  # the zero reflection
+        qc.x(range(w))
+        qc.h(w - 1)
+        qc.mcx(list(range(w - 1)), w - 1)
+        qc.h(w - 1)
+        qc.x(range(w))
+    t = transpile(qc, basis_gates=list(BASIS), optimization_level=1, seed_transpiler=0)
+    return int(t.num_nonlocal_gates()), int(t.depth())
+
+
+def resources(
+    compiled: CompiledCost,
+    backend=None,
+    *,
+    whole: bool = False,
+    seed: int = 0,
+    optimization_level: int = 1,
+) -> Resources:
+    """Two-qubit gates and depths of the arithmetic oracle's ``A`` and ``Q`` (basis ``BASIS``).
+
+    By default one representative of each part (a diagonal of a given width, a modular
+    adder, the inverse QFT, the reflection) is transpiled all-to-all and the counts are
+    added (depths: an upper bound), which reaches the paper's scale. ``whole=True`` or a
+    ``backend`` (a ``BackendV2``) transpiles the whole circuits instead.
+
+    Examples
+    --------
+    >>> from qkinlib.coherent import compile_case, small_instance
+    >>> compiled = compile_case(small_instance(), fuzz_fraction=2.0)
+    >>> parts, whole = resources(compiled), resources(compiled, whole=True)
+    >>> parts.qubits, parts.q_two_qubit > parts.a_two_qubit, whole.how
+    (13, True, 'whole circuit, all-to-all')
+    """
+    from qiskit.providers import BackendV2
+
+    instance(compiled, "compiled", CompiledCost, "qkinlib.coherent.CompiledCost")
+    if backend is not None:
+        instance(backend, "backend", BackendV2, "qiskit BackendV2")
+    seed = integer(seed, "seed", low=0)
+    optimization_level = integer(optimization_level, "optimization_level", low=0, high=3)
+    if backend is None and not whole:
+        n, b = compiled.decomposition.qubits, compiled.value_qubits
+        parts: Counter = Counter()
+        for piece in compiled.decomposition.pieces:
+            parts[("diagonal", n + len(piece.controls) + 1)] += b
+        registers = {p.register for p in compiled.decomposition.pieces}
+        parts[("adder", n)] += sum(2 * (len(r) - 1) for r in registers)
+        parts[("iqft", b)] += 1
+        a2 = sum(k * _basis_counts(kind, w)[0] for (kind, w), k in parts.items())
+        ad = sum(k * _basis_counts(kind, w)[1] for (kind, w), k in parts.items()) + 1  # + H
+        r2, rd = _basis_counts("reflection", compiled.num_qubits)
+        q = compiled.num_qubits
+        return Resources(
+            q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, "composition of synthesized parts"
+        )
+    kwargs = dict(optimization_level=optimization_level, seed_transpiler=seed)
+    if backend is None:
+        kwargs["basis_gates"], how = list(BASIS), "whole circuit, all-to-all"
+    else:
+        kwargs["backend"], how = backend, f"whole circuit on {getattr(backend, 'name', backend)}"
+    tA = transpile(compiled.state_preparation(), **kwargs)
+    tQ = transpile(compiled.grover_operator(), **kwargs)
+    return Resources(
+        compiled.num_qubits, int(tA.num_nonlocal_gates()), int(tA.depth()),
+        int(tQ.num_nonlocal_gates()), int(tQ.depth()), how,
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PrecisionPlan:
+    """Precision ``t = precision_bits + extra_bits`` and ``repetitions`` of the QML readout.
+
+    ``readout_scale`` ``R`` and ``error_per_coordinate`` ``eta`` in m; failures are
+    probabilities per readout estimate and per oracle query.
+    """
+
+    readout_scale: float
+    error_per_coordinate: float
+    precision_bits: int
+    extra_bits: int
+    repetitions: int
+    failure_per_readout: float
+    failure_per_query: float
+
+    @property
+    def precision(self) -> int:
+        """``t``, the phase qubits per readout."""
+        return self.precision_bits + self.extra_bits
+
+    def row(self) -> dict:
+        """The plan as a table row."""
+        return {
+            "R (m)": self.readout_scale,
+            "η (mm)": 1e3 * self.error_per_coordinate,
+            "n": self.precision_bits,
+            "t": self.precision,
+            "r": self.repetitions,
+            "failure / query": self.failure_per_query,
+        }
+
+
+def tolerable_failure(iterations: int, success_loss: float = 0.1) -> float:
+    """Failure per query ``(success_loss / (4 K))**2`` that ``K`` iterations tolerate.
+
+    An oracle erring with probability ``d`` moves each query's output by at most
+    ``2 sqrt(d)`` in norm, so ``K`` queries move the success by at most ``4 K sqrt(d)``.
+
+    Examples
+    --------
+    >>> tolerable_failure(100)
+    6.25e-08
+    """
+    K = integer(iterations, "iterations", low=1)
+    return (real(success_loss, "success_loss", low=0.0, high=1.0, low_open=True) / (4 * K)) ** 2
+
+
+def _nc_failure(extra_bits: int) -> float:
+    """Phase estimation misses by more than ``2**-n`` (Nielsen & Chuang, Eq. (5.35))."""
+    return 1.0 / (2 * (2**extra_bits - 2))
+
+
+def precision_plan(
+    case: Case,
+    model: SurrogateModel,
+    params: SurrogateParams,
+    *,
+    failure_per_query: float | None = None,
+    error_fraction: float = 0.5,
+) -> PrecisionPlan:
+    """``t`` (and repetitions) for the readout oracle to resolve ``case.tolerance``.
+
+    ``eta = error_fraction * tolerance / sqrt(2)`` per coordinate and
+    ``n = ceil(log2(pi R / eta))`` bits. Without ``failure_per_query``: one estimate, the
+    fewest extra bits with failure per query ``<= 1/4``; with it, the cheapest odd
+    majority of ``r`` estimates (Hoeffding bound ``exp(-2 r (1/2 - q)**2)``) reaching it.
+
+    Examples
+    --------
+    >>> from qkinlib import cases, surrogate
+    >>> case = cases.one_dof()
+    >>> plan = precision_plan(case, *surrogate.load_pretrained(case))
+    >>> plan.precision_bits, plan.precision, plan.repetitions
+    (15, 18, 1)
+    """
+    check_surrogate(model, params, case)
+    frac = real(error_fraction, "error_fraction", low=0.0, high=1.0, low_open=True)
+    if failure_per_query is not None:
+        failure_per_query = real(
+            failure_per_query, "failure_per_query", low=0.0, high=0.5, low_open=True
+        )
+    return _plan(case, model, params, failure_per_query, frac)
+
+
+def _plan(case, model, params, target: float | None, frac: float = 0.5) -> PrecisionPlan:
+    scale = max(float((d.max(axis=1) - d.min(axis=1)).max()) for d in _diagonals(model, params))
+    eta = frac * case.tolerance / math.sqrt(2)
+    n = max(1, math.ceil(math.log2(math.pi * max(scale, 1e-12) / eta)))
+    readouts = 2 * len(model.arms)
+    if target is None:
+        p = next(p for p in range(2, 40) if readouts * _nc_failure(p) <= 0.25)
+        q = _nc_failure(p)
+        return PrecisionPlan(scale, eta, n, p, 1, q, min(1.0, readouts * q))
+    best = None
+    for p in range(2, 16):
+        q = readouts * _nc_failure(p)
+        if q >= 0.5:
+            continue
+        r = max(1, math.ceil(math.log(1 / target) / (2 * (0.5 - q) ** 2)))
+        r += 1 - r % 2  # odd
+        if best is None or r * 2**p < best[0]:
+            best = (r * 2**p, p, r, q)
+    _, p, r, q = best
+    return PrecisionPlan(scale, eta, n, p, r, _nc_failure(p), math.exp(-2 * r * (0.5 - q) ** 2))
+
+
+def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> GateCounts:
+    """One call of the readout oracle; ``r > 1`` estimates combined by majority.
+
+    ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``; one estimate:
+    ``2 V + Z``, a majority ``2 r V + majority(r)`` on ``r`` copies of the ancillas.
+    """
+    spec = _readout_oracle(case, model, params, precision, 0.25)
+    t, V = spec.precision, GateCounts(0, 0, 0, 0, 0, 0, 0)
+    for i in range(len(spec.readouts)):
+        step = _count(spec.controlled_grover(i, sign=False, ancilla=True))
+        V = V + _count(spec.preparation(i)) + _layer(t) + step.times(2**t - 1) + _CLIFFORD
+        V = V + _iqft(t)
+    b = spec.value_qubits
+    if t + 1 <= 10:
+        V = V + _count(spec.value_stage())
+    else:  # generic diagonals: an upper bound
+        V = V + _layer(b) + _diagonal(t + 1).times(len(spec.readouts) * b) + _layer(b) + _iqft(b)
+    if repetitions == 1:
+        return replace(V.times(2) + _CLIFFORD, qubits=spec.num_qubits + 1)
+    vote = _count(_majority(repetitions))
+    ancillas = spec.num_qubits - spec.key_qubits
+    qubits = spec.key_qubits + repetitions * ancillas + (vote.qubits - repetitions)
+    return replace(V.times(2 * repetitions) + vote, qubits=qubits)
+
+
+def _arithmetic_counts(compiled: CompiledCost) -> GateCounts:
+    """Compute ``v`` (H, ``b`` diagonals per piece, CDKM adders, offset, QFT^-1), Z, undo."""
+    n, b = compiled.decomposition.qubits, compiled.value_qubits
+    compute = _layer(b)
+    for piece in compiled.decomposition.pieces:
+        compute = compute + _diagonal(n + len(piece.controls) + 1).times(b)
+    adders = sum(2 * (len(reg) - 1) for reg in {p.register for p in compiled.decomposition.pieces})
+    if adders:
+        compute = compute + _count(adder_ripple_c04(n, kind="fixed")).times(adders)
+    compute = compute + _layer(b) + _iqft(b)
+    return replace(compute.times(2) + _CLIFFORD, qubits=compiled.num_qubits + 1)
+
+
+@dataclass(frozen=True)
+class OracleCost:
+    """Logical resources of one oracle on one case: ``call``, ``iteration``, ``total``.
+
+    ``total`` is ``K`` iterations after the Hadamard layer; ``failure_per_query`` is 0 for
+    the exact oracles; ``precision`` and ``repetitions`` only mean something for QML.
+    """
+
+    oracle: str
+    case: str
+    key_qubits: int
+    iterations: int
+    call: GateCounts
+    iteration: GateCounts
+    total: GateCounts
+    precision: int | None = None
+    repetitions: int = 1
+    failure_per_query: float = 0.0
+
+    def row(self) -> dict:
+        """One call's logical counts, and the whole search's non-Clifford gates."""
+        c = self.call
+        return {
+            "case": self.case,
+            "oracle": self.oracle,
+            "qubits": c.qubits,
+            "Toffoli": c.toffoli,
+            "T": c.t,
+            "rotations": c.rotations,
+            "rotation depth": c.rotation_depth,
+            "depth": c.depth,
+            "non-Clifford / iteration": self.iteration.non_clifford,
+            "K": self.iterations,
+            "non-Clifford, all K": self.total.non_clifford,
+        }
+
+
+def oracle_costs(
+    case: Case,
+    model: SurrogateModel | None = None,
+    params: SurrogateParams | None = None,
+    *,
+    marked: int | None = None,
+    success_loss: float = 0.1,
+) -> tuple[OracleCost, ...]:
+    """Resource rows of the oracles for ``case``, each call, iteration and ``K`` iterations.
+
+    In order: QML one estimate and QML majority (given a surrogate), arithmetic, table
+    lookup, minimal. ``marked`` is the number ``m`` of configurations with cost
+    ``<= epsilon`` (counted when omitted); ``K`` is Algorithm 1's, at least 1. Any case
+    with a position cost is priced, with a surrogate (freshly trained or not) or none.
+
+    Examples
+    --------
+    A user's own 2R arm, without any surrogate, on a fault-tolerant machine:
+
+    >>> from qkinlib import cases
+    >>> from qkinlib.coherent import fault_tolerant_estimate
+    >>> rows = oracle_costs(cases.two_dof(3, target=(0.9, 0.4), tolerance=0.2))
+    >>> [r.oracle for r in rows], rows[0].iterations
+    (['arithmetic', 'table lookup', 'minimal'], 10)
+    >>> fault_tolerant_estimate(rows[0].total).ok
+    True
+    """
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    if model is not None or params is not None:
+        check_surrogate(model, params, case)
+    if marked is not None:
+        marked = integer(marked, "marked", low=0)
+    loss = real(success_loss, "success_loss", low=0.0, high=1.0, low_open=True)
+    compiled = compile_case(case)
+    return _oracle_costs(case, compiled, None if model is None else (model, params), marked, loss)
+
+
+def _oracle_costs(case, compiled, surrogate, marked, success_loss) -> tuple[OracleCost, ...]:
+    n = case.grid.num_qubits
+    m = marked_set(case, case.epsilon).count if marked is None else marked
+    K = max(1, optimal_iterations(case.grid.size, m))
+
+    def row(name, call, num_qubits, **extra):
+        iteration = call + _zero_reflection(num_qubits, n)
+        return OracleCost(name, case.name, n, K, call, iteration, _layer(n) + iteration.times(K),
+                          **extra)  # fmt: skip
+
+    rows = []
+    if surrogate is not None:
+        for target in (None, (success_loss / (4 * K)) ** 2):
+            plan = _plan(case, *surrogate, target)
+            call = _qml_counts(case, *surrogate, plan.precision, plan.repetitions)
+            name = "QML readout, " + ("one estimate" if plan.repetitions == 1 else "majority")
+            extra = dict(precision=plan.precision, repetitions=plan.repetitions)
+            extra["failure_per_query"] = plan.failure_per_query
+            rows.append(row(name, call, call.qubits - 1, **extra))
+    rows.append(row(ARITHMETIC, _arithmetic_counts(compiled), compiled.num_qubits))
+    rows.append(row("table lookup", _table_counts(n, m), n))
+    rows.append(row("minimal", _count(_one_mark(n)), n))
+    return tuple(rows)
+
+
+@dataclass(frozen=True)
+class FaultTolerantEstimate:
+    """Physical resources of one computation (``None`` where the estimator gave none).
+
+    ``runtime`` in s; ``logical_qubits`` after layout; ``inputs`` the ``LogicalCounts``.
+    """
+
+    label: str
+    qubit_model: str
+    error_budget: float
+    inputs: dict
+    status: str
+    physical_qubits: int | None = None
+    code_distance: int | None = None
+    runtime: float | None = None
+    logical_qubits: int | None = None
+    logical_depth: int | None = None
+    t_factories: int | None = None
+    t_states: int | None = None
+
+    @property
+    def ok(self) -> bool:
+        """Whether the estimator returned numbers."""
+        return self.status == "success"
+
+    def row(self) -> dict:
+        """The estimate as a table row (run time in readable units)."""
+        return {
+            "logical qubits": self.logical_qubits,
+            "physical qubits": self.physical_qubits,
+            "code distance": self.code_distance,
+            "T factories": self.t_factories,
+            "run time": format_duration(self.runtime),
+        }
+
+
+def format_duration(seconds: float | None) -> str:
+    """Seconds as ``"3.2 years"``, ``"5.1 days"``, ``"2.4 h"`` or ``"0.61 s"``.
+
+    Examples
+    --------
+    >>> format_duration(2e8), format_duration(90.0), format_duration(None)
+    ('6.34 years', '90 s', 'refused')
+    """
+    if seconds is None:
+        return "refused"
+    for unit, size in (("years", 3.156e7), ("days", 86400.0), ("h", 3600.0), ("s", 1.0)):
+        if seconds >= size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"
+
+
+def fault_tolerant_estimate(
+    counts: GateCounts,
+    *,
+    qubit_model: str = "qubit_gate_ns_e3",
+    error_budget: float = 0.01,
+    label: str = "",
+) -> FaultTolerantEstimate:
+    """Physical qubits, code distance and run time of ``counts`` (``qdk`` estimator, offline).
+
+    The estimator lays the logical qubits out on a surface code (Floquet code for the
+    Majorana models) with ``T`` factories and sizes the code distance so that the whole
+    computation fails with probability at most ``error_budget`` in ``(0, 0.5)``.
+    ``qubit_model`` is one of ``QUBIT_MODELS`` (the default: 50 ns gates, error ``1e-3``).
+    A refusal (e.g. code distance above 50) is reported in ``status``.
+
+    Examples
+    --------
+    >>> est = fault_tolerant_estimate(GateCounts(50, 10**6, 10**6, 1000, 500, 10**7, 10**7))
+    >>> est.ok, est.code_distance, est.physical_qubits > 10**5
+    (True, 19, True)
+    """
+    instance(counts, "counts", GateCounts, "qkinlib.coherent.GateCounts")
+    qubit_model = choice(qubit_model, "qubit_model", QUBIT_MODELS)
+    budget = real(error_budget, "error_budget", low=0.0, high=0.5, low_open=True, high_open=True)
+    return _estimate(counts, qubit_model, budget, label)
+
+
+def _estimate(counts: GateCounts, qubit_model: str, budget: float, label: str):
+    inputs = counts.logical_counts()
+    with warnings.catch_warnings():  # it points to qdk.qre, which needs pandas
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from qdk.estimator import EstimatorParams, LogicalCounts, QECScheme
+
+        params = EstimatorParams()
+        params.qubit_params.name = qubit_model
+        maj = qubit_model.startswith("qubit_maj")
+        params.qec_scheme.name = QECScheme.FLOQUET_CODE if maj else QECScheme.SURFACE_CODE
+        params.error_budget = budget
+        try:
+            result = LogicalCounts(inputs).estimate(params)
+        except Exception as err:  # the estimator's own refusal (e.g. distance > 50)
+            return FaultTolerantEstimate(label, qubit_model, budget, inputs, f"refused: {err}")
+    if result["status"] != "success":
+        return FaultTolerantEstimate(label, qubit_model, budget, inputs, str(result["status"]))
+    pc, br = result["physicalCounts"], result["physicalCounts"]["breakdown"]
+    return FaultTolerantEstimate(
+        label, qubit_model, budget, inputs, "success", int(pc["physicalQubits"]),
+        int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9,
+        int(br["algorithmicLogicalQubits"]), int(br["logicalDepth"]), int(br["numTfactories"]),
+        int(br["numTstates"]),
+    )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SolutionTime:
+    """Seconds to a solution of ``method`` on a grid of ``key_qubits`` qubits.
+
+    ``how``: ``"measured"``, ``"extrapolated"`` or ``"estimated"`` (fault-tolerant);
+    ``seconds`` is ``None`` when the estimator refused.
+    """
+
+    method: str
+    qubits_per_parameter: int
+    key_qubits: int
+    seconds: float | None
+    how: str
+
+
+def solution_times(
+    qubits=(5, 6, 7),
+    *,
+    marked: dict | None = None,
+    qubit_model: str = "qubit_gate_ns_e3",
+    costs: dict | None = None,
+    surrogate: Callable | None = load_pretrained,
+) -> tuple[SolutionTime, ...]:
+    """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
+
+    Classical rows (exhaustive sweep extrapolated from a timed sample, closed-form IK,
+    Nelder-Mead) are measured here; Grover rows are the fault-tolerant run time of ``K``
+    iterations with each oracle of :func:`oracle_costs`. ``marked`` maps qubits per
+    parameter to ``m`` (counted when absent); ``surrogate(case) -> (model, params)``
+    gives the QML rows (``None``: none); ``costs`` maps qubits per parameter to computed
+    ``(OracleCost, FaultTolerantEstimate)`` pairs, used instead of recounting.
+
+    Examples
+    --------
+    >>> rows = solution_times((4,), marked={4: 1})
+    >>> sorted({r.method for r in rows})[:2]
+    ['Grover: QML readout, majority', 'Grover: QML readout, one estimate']
+    """
+    sizes = [integer(n, "qubits", low=2, high=12) for n in qubits]
+    qubit_model = choice(qubit_model, "qubit_model", QUBIT_MODELS)
+    if surrogate is not None:
+        function(surrogate, "surrogate", "a callable case -> (model, params)")
+    out = []
+    for n in sizes:
+        case = case_factories.two_dof(n)
+        pairs = (costs or {}).get(n)
+        if pairs is None:
+            fitted = None if surrogate is None else surrogate(case)
+            if fitted is not None:
+                check_surrogate(*fitted, case)
+            m = (marked or {}).get(n)
+            rows = _oracle_costs(case, compile_case(case), fitted, m, 0.1)
+            pairs = [(r, _estimate(r.total, qubit_model, 0.01, "")) for r in rows]
+        N = case.grid.num_qubits
+        for row, est in pairs:
+            out.append(SolutionTime(f"Grover: {row.oracle}", n, N, est.runtime, "estimated"))
+        sweep = classical.exhaustive_estimate(case, sample=1 << 16)
+        out.append(SolutionTime("exhaustive sweep", n, N, sweep.seconds, "extrapolated"))
+        for name, method in (("closed-form IK", classical.closed_form), ("Nelder-Mead", None)):
+            result = classical.nelder_mead(case, seed=0) if method is None else method(case)
+            out.append(SolutionTime(name, n, N, result.wall_time, "measured"))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Crossover:
+    """Where a Grover search overtakes a classical method on the computed sizes.
+
+    ``status``: ``"crosses"`` (``key_qubits`` interpolated log-linearly),
+    ``"extrapolated"`` (beyond the largest size, from the last two), ``"quantum ahead"``
+    or ``"classical ahead"`` (at every size, and the gap does not close).
+    """
+
+    status: str
+    key_qubits: float | None = None
+
+    def __str__(self) -> str:
+        if self.status == "crosses":
+            return f"N ≈ {self.key_qubits:.0f}"
+        if self.status == "extrapolated":
+            return f"N ≈ {self.key_qubits:.0f} (extrapolated)"
+        if self.status == "quantum ahead":
+            return "no crossover: Grover is ahead at every size computed"
+        return (
+            "no crossover: the classical method is ahead at every size and the gap does not close"
+        )
+
+
+def crossover(times, quantum: str, classical_method: str = "exhaustive sweep") -> Crossover:
+    """Where ``quantum`` overtakes ``classical_method`` among :func:`solution_times` rows.
+
+    Examples
+    --------
+    >>> rows = [SolutionTime("q", 0, n, 10.0 * n, "estimated") for n in (8, 12)]
+    >>> rows += [SolutionTime("c", 0, n, 2.0**n / 100, "measured") for n in (8, 12)]
+    >>> str(crossover(rows, "q", "c"))
+    'N ≈ 14 (extrapolated)'
+    """
+    q = {t.key_qubits: t.seconds for t in times if t.method == quantum and t.seconds}
+    c = {t.key_qubits: t.seconds for t in times if t.method == classical_method and t.seconds}
+    sizes = sorted(set(q) & set(c))
+    if len(sizes) < 2:
+        raise ValueError(f"need two sizes with both {quantum!r} and {classical_method!r}")
+    gap = [math.log(c[s] / q[s]) for s in sizes]  # > 0: Grover is faster
+    for (s0, g0), (s1, g1) in zip(zip(sizes, gap), zip(sizes[1:], gap[1:])):
+        if (g0 < 0) != (g1 < 0):
+            return Crossover("crosses", s0 + (s1 - s0) * g0 / (g0 - g1))
+    if gap[-1] >= 0:
+        return Crossover("quantum ahead")
+    slope = (gap[-1] - gap[-2]) / (sizes[-1] - sizes[-2])
+    if slope > 0:
+        return Crossover("extrapolated", sizes[-1] - gap[-1] / slope)
+    return Crossover("classical ahead")
+
+
+@dataclass(frozen=True)
+class QMLVerdict:
+    """The verdict on the QML oracle with the numbers it rests on.
+
+    ``rows`` and ``estimates`` (of each row's ``total``) align; ``checks`` are oracle
+    checks on small instances; ``register_error`` (m) is the largest deviation of
+    ``U_QML |k>`` from :func:`qkinlib.surrogate.predict_grid`.
+    """
+
+    register_error: float
+    checks: tuple[OracleCheck, ...]
+    rows: tuple[OracleCost, ...]
+    estimates: tuple[FaultTolerantEstimate, ...]
+
+    def row(self, case: str, oracle: str) -> tuple[OracleCost, FaultTolerantEstimate]:
+        """The cost row and its estimate for ``case`` and ``oracle`` (``ValueError`` if absent)."""
+        for r, e in zip(self.rows, self.estimates):
+            if r.case == case and r.oracle == oracle:
+                return r, e
+        raise ValueError(f"no row for case {case!r} and oracle {oracle!r}")
+
+    def ratio(self, case: str, oracle: str, reference: str = ARITHMETIC) -> float:
+        """Non-Clifford gates of all ``K`` iterations, ``oracle`` over ``reference``."""
+        ref = self.row(case, reference)[0].total.non_clifford
+        return self.row(case, oracle)[0].total.non_clifford / max(ref, 1)
+
+    @property
+    def native_is_cheapest(self) -> bool:
+        """Whether a QML oracle is the cheapest non-minimal oracle of any case."""
+        by_case = {}
+        for r in self.rows:
+            if r.oracle != "minimal":
+                by_case.setdefault(r.case, []).append((r.total.non_clifford, r.oracle))
+        return any(min(v)[1].startswith("QML") for v in by_case.values())
+
+
+def summarize(
+    register_error,
+    checks,
+    rows,
+    estimates=None,
+    *,
+    qubit_model: str = "qubit_gate_ns_e3",
+    error_budget: float = 0.01,
+) -> QMLVerdict:
+    """A :class:`QMLVerdict` from computed pieces; missing estimates are made per row.
+
+    Examples
+    --------
+    >>> summarize(0.0, (), ()).native_is_cheapest
+    False
+    """
+    rows = tuple(rows)
+    if estimates is None:
+        qubit_model = choice(qubit_model, "qubit_model", QUBIT_MODELS)
+        budget = real(error_budget, "error_budget", low=0.0, high=0.5, low_open=True,
+                      high_open=True)  # fmt: skip
+        estimates = tuple(_estimate(r.total, qubit_model, budget, r.oracle) for r in rows)
+    return QMLVerdict(float(register_error), tuple(checks), rows, tuple(estimates))
