@@ -1671,11 +1671,10 @@ COHERENT = [
     T(
         "coherent.resources",
         coherent.resources,
-        dict(compiled=COMPILED, backend=None, whole=True, seed=0, optimization_level=0),
+        dict(compiled=COMPILED, backend=None, whole=True, seed=0),
         compiled=objects(),
         backend=[("str", "x"), ("int", 3)],
         seed=seeds(),
-        optimization_level=ints(0, low=0) + [("above", 4)],
     ),
     T(
         "coherent.compile_model",

@@ -32,9 +32,29 @@ from qkinlib.coherent.costs import (
     _majority,
     _qml_counts,
     _table_counts,
-    _table_oracle,
 )
 from qkinlib.coherent.readout import _mcz
+
+
+def _table_oracle(marked) -> QuantumCircuit:
+    """The priced table lookup built: unary iteration, address 0..n-1, then n-1 ancillas."""
+    n = int(np.log2(len(marked)))
+    qc = QuantumCircuit(2 * n - 1)
+
+    def visit(level, control, prefix):  # address bits from the most significant
+        if level == n:
+            if marked[prefix]:
+                qc.z(control)
+            return
+        b, a = n - 1 - level, n + level - 1
+        if control is None:  # the root: the address bit itself is the control
+            qc.x(b), visit(1, b, prefix), qc.x(b), visit(1, b, prefix | 1 << b)
+            return
+        qc.x(b), qc.ccx(control, b, a), qc.x(b), visit(level + 1, a, prefix)
+        qc.cx(control, a), visit(level + 1, a, prefix | 1 << b), qc.ccx(control, b, a)
+
+    visit(0, None, 0)
+    return qc
 
 
 def _same_counts(formula: GateCounts, whole: GateCounts) -> None:
@@ -60,8 +80,6 @@ def test_counting_refuses_ancilla_free_multi_controlled_gates():
     ok = QuantumCircuit(6)
     _mcz(ok, range(5), 5)
     assert _count(ok).rotations == 0 and _count(ok).t > 0
-    c = _count(QuantumCircuit(3).compose(_table_oracle([0, 1, 0, 1]).inverse(), range(3)))
-    assert c.toffoli == 4
 
 
 def test_wide_diagonals_follow_the_recurrence_of_the_counted_ones():
@@ -143,9 +161,7 @@ def test_paper_scale_rows_for_the_one_dof_arm():
     verdict = summarize(0.0, (), tuple(rows.values()))
     row, estimate = verdict.row("one_dof", "minimal")
     assert row.oracle == "minimal" and estimate.ok
-    tight = summarize(0.0, (), tuple(rows.values()), error_budget=0.001).row("one_dof", "minimal")[
-        1
-    ]
+    tight = fault_tolerant_estimate(row.total, error_budget=0.001)
     assert tight.code_distance >= estimate.code_distance
     assert tight.physical_qubits * tight.runtime > estimate.physical_qubits * estimate.runtime
     assert verdict.ratio("one_dof", "QML readout, one estimate") > 1

@@ -1,10 +1,9 @@
 """Coherent oracles: the kinematic cost computed by a circuit instead of a table.
 
-``compile``: the arithmetic oracle (the position cost as tables on joint registers,
-written into a value register; also fitted to a learned model). ``readout``: the QML
-oracle (the trained surrogate driven by the configuration register, its expectation
-values read out by amplitude estimation), checked on Aer. ``costs``: gate counts,
-resource rows of every oracle, fault-tolerant estimates and the verdict.
+``compile``: the arithmetic oracle (the position cost as tables on joint registers, also
+fitted to a learned model). ``readout``: the QML oracle (the surrogate driven by the
+configuration register, read out by amplitude estimation; checked on Aer). ``costs``: gate
+counts and resource rows of every oracle, fault-tolerant estimates, the verdict.
 """
 
 from .compile import compile_case, compile_model, decompose_case
@@ -29,22 +28,8 @@ from .readout import (
 )
 
 __all__ = [
-    "decompose_case",
-    "compile_case",
-    "compile_model",
-    "register_surrogate",
-    "readout_oracle",
-    "check_readout_oracle",
-    "amplified_success",
-    "small_instance",
-    "GateCounts",
-    "resources",
-    "precision_plan",
-    "tolerable_failure",
-    "oracle_costs",
-    "fault_tolerant_estimate",
-    "format_duration",
-    "solution_times",
-    "crossover",
-    "summarize",
-]
+    "decompose_case", "compile_case", "compile_model", "register_surrogate", "readout_oracle",
+    "check_readout_oracle", "amplified_success", "small_instance", "GateCounts", "resources",
+    "precision_plan", "tolerable_failure", "oracle_costs", "fault_tolerant_estimate",
+    "format_duration", "solution_times", "crossover", "summarize",
+]  # fmt: skip

@@ -1,19 +1,13 @@
 """The arithmetic oracle: a planar position cost computed by a circuit.
 
-For a planar arm with relative angles ``a_i``, lengths ``L_i``, base ``b`` and target
-``t`` (``d = t - b``, ``phi_i = a_1 + ... + a_i``)::
-
-    ||p - t||^2 = sum_i L_i^2 + 2 sum_{i<j} L_i L_j cos(a_{i+1} + ... + a_j)
-                  - 2 sum_i L_i (d_x cos phi_i + d_y sin phi_i) + ||d||^2
-
-Each angle is a contiguous sum of joint registers, exactly their integer sum modulo
-``2**n`` on a periodic grid (a modular adder computes it in place); a length is linear
-in its bits, so its products split into tables controlled by length bits. The cost is
-thus ``constant + sum of pieces``, each a table on one (derived) register. Following
-Gilliam, Woerner & Gonciulea (2021) the tables, rounded to integers in units of
-``delta``, are written into a two's-complement value register by phase diagonals and an
-inverse QFT; its sign bit marks ``C~(x) <= epsilon``. A learned model is compiled by
-fitting tables on the same registers (least squares).
+``||p - t||^2 = sum_i L_i^2 + 2 sum_{i<j} L_i L_j cos(a_{i+1} + ... + a_j)
+- 2 sum_i L_i (d . e^{i phi_i}) + ||d||^2`` (``d = t - base``): every angle is a contiguous
+sum of joint registers (their integer sum modulo ``2**n`` on a periodic grid, computed in
+place by modular adders) and lengths are linear in their bits, so the cost is a constant
+plus tables on single registers, some switched on by length bits. Rounded to integers, the
+tables are written into a two's-complement value register (Gilliam, Woerner & Gonciulea
+2021) whose sign bit marks ``C~(x) <= epsilon``. A learned model is fitted on the same
+registers.
 """
 
 from __future__ import annotations
@@ -38,10 +32,7 @@ from ..validation import boolean, finite_result, function, instance, integer, re
 
 @dataclass(frozen=True)
 class Piece:
-    """A table (m^2) on one register, switched on when every ``(axis, bit)`` control is 1.
-
-    ``register`` lists the axes summed modulo ``2**n`` (joint angles, or one length).
-    """
+    """A table (m^2) on the sum of ``register``'s axes, on when every ``(axis, bit)`` is 1."""
 
     register: tuple[str, ...]
     controls: tuple[tuple[str, int], ...]
@@ -59,12 +50,17 @@ class Decomposition:
     def evaluate(self, case: Case, index) -> np.ndarray:
         """``constant + sum of pieces`` (m^2) at flat grid indices of ``case``."""
         instance(case, "case", Case, "qkinlib.cases.Case")
-        levels = np.atleast_2d(case.grid.split(index))
-        total = np.full(len(levels), self.constant)
-        for p in self.pieces:
-            on = _control_mask(case, levels, p.controls)
-            total += np.where(on, p.table[_register_value(case, levels, p.register)], 0.0)
-        return total
+        tables = [p.table for p in self.pieces]
+        return _sum(case, self.pieces, tables, index, np.array(self.constant))
+
+
+def _sum(case: Case, pieces, tables, index, start: np.ndarray) -> np.ndarray:
+    levels = np.atleast_2d(case.grid.split(index))
+    total = np.full(len(levels), start)
+    for piece, table in zip(pieces, tables):
+        on = _control_mask(case, levels, piece.controls)
+        total += np.where(on, table[_register_value(case, levels, piece.register)], 0)
+    return total
 
 
 def _register_value(case: Case, levels: np.ndarray, register) -> np.ndarray:
@@ -89,8 +85,7 @@ def _position_term(case: Case) -> PositionTerm:
     return active[0]
 
 
-def _expansion(case: Case, length):
-    """``L`` as ``sum_c weight_c * prod(bits in c)``: [(controls, weight), ...]."""
+def _expansion(case: Case, length):  # L = sum_c weight_c prod(bits in c): [(c, weight)]
     if not isinstance(length, str):
         return [((), float(length))]
     ax = case.grid.axis(length)
@@ -157,12 +152,10 @@ def decompose_case(case: Case) -> Decomposition:
 
 @dataclass(frozen=True)
 class CompiledCost:
-    """Integer form of a case's cost and the circuits that write it into a value register.
+    """The cost in units of ``delta`` (``tables``, int64) and the circuits writing it.
 
-    ``tables[i]`` (int64) is ``decomposition.pieces[i].table`` in units of ``delta``;
-    ``offset`` makes ``v < 0`` mark ``C~ <= epsilon``; ``value_qubits`` hold ``v`` in two's
-    complement. Qubits: the grid's ``N`` (Grid bit order), then the value register (least
-    significant first; the last qubit is the sign bit, the oracle).
+    ``offset`` makes ``v < 0`` mark ``C~ <= epsilon``. Qubits: the grid's ``N`` (Grid bit
+    order), then ``value_qubits`` (least significant first; the last is the sign bit).
     """
 
     case: Case
@@ -192,12 +185,8 @@ class CompiledCost:
 
     def value(self, index) -> np.ndarray:
         """The integer ``v(x)`` written for flat grid indices ``x`` (before wrapping)."""
-        levels = np.atleast_2d(self.case.grid.split(index))
-        v = np.full(len(levels), self.offset, dtype=np.int64)
-        for piece, table in zip(self.decomposition.pieces, self.tables):
-            on = _control_mask(self.case, levels, piece.controls)
-            v += np.where(on, table[_register_value(self.case, levels, piece.register)], 0)
-        return v
+        start = np.int64(self.offset)
+        return _sum(self.case, self.decomposition.pieces, self.tables, index, start)
 
     def encoded_cost(self, index) -> np.ndarray:
         """``C~(x) = delta (v(x) - offset + constant)`` (m^2)."""
@@ -263,7 +252,6 @@ class CompiledCost:
 
 
 def _phase_diagonal(table: np.ndarray, controls: int, j: int, bits: int) -> DiagonalGate:
-    """Diagonal on [register..., controls..., value qubit j]: ``2**j T / 2**b`` turns."""
     phases = np.zeros((2, 2**controls, len(table)))  # [v_j, controls, register], MSB first
     period = 2 ** (bits - j)  # modulo 1 without int64 overflow
     phases[1, -1, :] = 2 * np.pi * np.mod(table, period) / period
@@ -322,7 +310,6 @@ def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residua
 
 
 def _bits(low: int, high: int) -> int:
-    """Two's-complement width holding every integer in ``[low, high]`` (at least 2)."""
     bits = 2
     while not (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)):
         bits += 1
@@ -340,7 +327,6 @@ class Fit:
 
 
 def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matrix:
-    """Rows: configurations; columns: (piece, register value) one-hots, then a constant."""
     levels = case.grid.split(index)
     size, count = 2**structure.qubits, len(structure.pieces)
     rows, cols = [np.arange(len(index))], [np.full(len(index), count * size)]
@@ -353,10 +339,6 @@ def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matr
 
 
 def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
-    """Least-squares tables reproducing ``cost(flat indices)`` on the analytic registers.
-
-    ``samples=None``: every grid point; else ``samples`` random ones and as many held out.
-    """
     structure = decompose_case(case)
     unknowns = len(structure.pieces) * 2**structure.qubits + 1
     size = case.grid.size
@@ -380,12 +362,8 @@ def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
     held_residual = None
     if held is not None:
         held_residual = float(np.max(np.abs(_design(case, structure, held) @ x - cost(held))))
-    return Fit(
-        Decomposition(pieces, float(x[-1]), structure.qubits),
-        len(fit_index),
-        float(np.max(np.abs(A @ x - target))),
-        held_residual,
-    )
+    fitted = Decomposition(pieces, float(x[-1]), structure.qubits)
+    return Fit(fitted, len(fit_index), float(np.max(np.abs(A @ x - target))), held_residual)
 
 
 def compile_model(

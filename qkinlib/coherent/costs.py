@@ -1,13 +1,9 @@
 """What the oracles cost: gate counts, resource rows, fault-tolerant estimates, verdict.
 
-Circuits are transpiled without optimization to Clifford + T + Toffoli + ``rz``, so the
-counts of a composition are the sums of its parts'; an ``rz`` at a multiple of ``pi/2``
-is a Clifford, at an odd multiple of ``pi/4`` a ``T``, otherwise a *rotation*. Depths
-add (an upper bound). Rows at the paper's scale are sums and multiples of counted parts
-(the tests check the formulas against whole circuits): the QML readout oracle, the
-arithmetic oracle, a table lookup by unary iteration (Babbush et al. 2018) and a single
-known mark, each with the diffusion on all its qubits. Microsoft's resource estimator
-(``qdk``, offline) turns counts into physical qubits and run time on a surface code.
+Circuits are counted in Clifford + T + Toffoli + ``rz`` without optimization, so that a
+composition's counts are its parts' sums (depths add: an upper bound); rows at the
+paper's scale are sums and multiples of counted parts, which the tests check against
+whole circuits. Microsoft's estimator (``qdk``, offline) prices the counts physically.
 """
 
 from __future__ import annotations
@@ -15,7 +11,6 @@ from __future__ import annotations
 import math
 import warnings
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import cache
 
@@ -28,7 +23,7 @@ from .. import cases as case_factories
 from .. import classical
 from ..cases import Case
 from ..search import marked_set, optimal_iterations
-from ..surrogate import SurrogateModel, SurrogateParams, load_pretrained
+from ..surrogate import load_pretrained
 from ..surrogate.model import check_surrogate
 from ..validation import choice, function, instance, integer, real
 from .compile import CompiledCost, compile_case
@@ -36,24 +31,18 @@ from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 
 FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
 BASIS = ("cx", "rz", "sx", "x")  # the logical basis of resources()
-QUBIT_MODELS = (
-    "qubit_gate_ns_e3",
-    "qubit_gate_ns_e4",
-    "qubit_gate_us_e3",
-    "qubit_gate_us_e4",
-    "qubit_maj_ns_e4",
-    "qubit_maj_ns_e6",
-)
+QUBIT_MODELS = tuple(f"qubit_{m}_e{e}" for m, e in (("gate_ns", 3), ("gate_ns", 4),
+                     ("gate_us", 3), ("gate_us", 4), ("maj_ns", 4), ("maj_ns", 6)))  # fmt: skip
 ARITHMETIC = "arithmetic"
+_QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
 
 
 @dataclass(frozen=True)
 class GateCounts:
-    """Logical resources of a circuit or of a composition of counted parts.
+    """Logical counts: ``ccx``, ``T``/``T^dagger``, other ``rz``, Cliffords; depths.
 
-    ``toffoli`` counts ``ccx``, ``t`` the ``T``/``T^dagger`` gates, ``rotations`` the other
-    ``rz``, ``clifford`` the rest; ``rotation_depth`` the longest chain of rotations.
-    ``a + b`` composes sequentially, ``a.times(k)`` repeats.
+    ``rotation_depth`` is the longest chain of rotations; ``a + b`` composes
+    sequentially, ``a.times(k)`` repeats.
 
     Examples
     --------
@@ -69,18 +58,15 @@ class GateCounts:
     rotation_depth: int
     depth: int
     clifford: int
-    measurements: int = 0
 
     def __add__(self, other: GateCounts) -> GateCounts:
         """Sequential composition: counts and depths add, qubits are the larger."""
-        return GateCounts(
-            max(self.qubits, other.qubits), *(a + b for a, b in zip(self._counts, other._counts))
-        )
+        pairs = zip(self._counts, other._counts)
+        return GateCounts(max(self.qubits, other.qubits), *(a + b for a, b in pairs))
 
     @property
     def _counts(self) -> tuple[int, ...]:
-        return (self.toffoli, self.t, self.rotations, self.rotation_depth, self.depth,
-                self.clifford, self.measurements)  # fmt: skip
+        return self.toffoli, self.t, self.rotations, self.rotation_depth, self.depth, self.clifford
 
     def times(self, repeats: int) -> GateCounts:
         """``repeats >= 0`` sequential copies (Python ints: no overflow)."""
@@ -92,36 +78,12 @@ class GateCounts:
         """Toffolis + T gates + rotations."""
         return self.toffoli + self.t + self.rotations
 
-    def logical_counts(self) -> dict[str, int]:
-        """The input of ``qdk.estimator.LogicalCounts`` (a Toffoli is one CCZ)."""
-        return {
-            "numQubits": int(self.qubits),
-            "tCount": int(self.t),
-            "rotationCount": int(self.rotations),
-            "rotationDepth": int(self.rotation_depth),
-            "cczCount": int(self.toffoli),
-            "measurementCount": int(self.measurements),
-        }
-
 
 _CLIFFORD = GateCounts(0, 0, 0, 0, 0, 1, 1)  # one Clifford gate in one layer
 
 
 def _layer(width: int) -> GateCounts:
     return GateCounts(width, 0, 0, 0, 0, 1 if width else 0, width)
-
-
-def _kind(name: str, params) -> str:
-    if name in ("t", "tdg"):
-        return "t"
-    if name == "ccx":
-        return "toffoli"
-    if name == "rz":
-        a = float(params[0]) / (math.pi / 4)
-        if abs(a - round(a)) < 1e-9:
-            return "t" if round(a) % 2 else "clifford"
-        return "rotation"
-    return "measure" if name == "measure" else "clifford"
 
 
 def _count(circuit: QuantumCircuit) -> GateCounts:
@@ -133,12 +95,17 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
                 "one clean ancilla so that it is counted in Toffoli/T form"
             )
     tc = transpile(circuit, basis_gates=list(FT_BASIS), optimization_level=0)
-    totals = dict.fromkeys(("toffoli", "t", "rotation", "clifford", "measure"), 0)
+    totals = dict.fromkeys(("toffoli", "t", "rotation", "clifford"), 0)
     depth, rdepth = [0] * tc.num_qubits, [0] * tc.num_qubits
     for inst in tc.data:
         if inst.operation.name == "barrier":
             continue
-        kind = _kind(inst.operation.name, inst.operation.params)
+        name, kind = inst.operation.name, "clifford"
+        if name in ("t", "tdg", "ccx"):
+            kind = "toffoli" if name == "ccx" else "t"
+        elif name == "rz":  # pi/2 multiples: Clifford; odd pi/4 multiples: T
+            a = float(inst.operation.params[0]) / (math.pi / 4)
+            kind = ("t" if round(a) % 2 else "clifford") if abs(a - round(a)) < 1e-9 else "rotation"
         totals[kind] += 1
         qs = [tc.find_bit(q).index for q in inst.qubits]
         d = max(depth[q] for q in qs) + 1
@@ -147,7 +114,7 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
             depth[q], rdepth[q] = d, r
     return GateCounts(
         tc.num_qubits, totals["toffoli"], totals["t"], totals["rotation"], max(rdepth, default=0),
-        max(depth, default=0), totals["clifford"], totals["measure"],
+        max(depth, default=0), totals["clifford"],
     )  # fmt: skip
 
 
@@ -156,21 +123,23 @@ def _zero_reflection(q: int, k: int) -> GateCounts:
     """``A S_0 A^dagger``, ``A = H`` on ``k`` key qubits, ``S_0`` on all ``q`` (+ ancilla)."""
     qc = QuantumCircuit(q + 1)
     qc.h(range(k))
-    qc.x(range(q))
-    _mcz(qc, range(q), q)
-    qc.x(range(q))
+    qc.compose(_one_mark(q), inplace=True)
     qc.h(range(k))
     return _count(qc)
+
+
+def _generic_diagonal(w: int) -> QuantumCircuit:
+    qc = QuantumCircuit(w)
+    phases = np.exp(1j * np.random.default_rng(w).uniform(0, 2 * np.pi, 2**w))
+    qc.append(DiagonalGate(list(phases)), range(w))
+    return qc
 
 
 @cache
 def _diagonal(w: int) -> GateCounts:
     """A diagonal of generic phases on ``w`` qubits; beyond 10 by the counted recurrence."""
     if w <= 10:
-        qc = QuantumCircuit(w)
-        phases = np.exp(1j * np.random.default_rng(w).uniform(0, 2 * np.pi, 2**w))
-        qc.append(DiagonalGate(list(phases)), range(w))
-        return _count(qc)
+        return _count(_generic_diagonal(w))
     prev = _diagonal(w - 1)
     return GateCounts(
         w, 0, 0, 2**w - 1, 2 * prev.rotation_depth + w - 3, 2 * prev.depth + 2 * (w - 3), 2**w - 2
@@ -184,42 +153,11 @@ def _iqft(width: int) -> GateCounts:
     return _count(qc)
 
 
-def _table_oracle(marked) -> QuantumCircuit:
-    """Phase oracle of ``2**N`` flags by unary iteration: address ``0..N-1``, ancillas after.
-
-    ``2 (2**N - 2)`` Toffolis and ``N - 1`` ancillas, whatever the data.
-    """
-    bits = np.asarray(marked, dtype=bool)
-    n = int(round(math.log2(bits.size)))
-    qc = QuantumCircuit(2 * n - 1, name="table")
-
-    def visit(level: int, control: int | None, prefix: int) -> None:
-        if level == n:
-            if bits[prefix]:
-                qc.z(control)
-            return
-        b = n - 1 - level  # address bits from the most significant
-        if control is None:  # the root: the address bit itself is the control
-            qc.x(b)
-            visit(1, b, prefix)
-            qc.x(b)
-            visit(1, b, prefix | 1 << b)
-            return
-        a = n + level - 1
-        qc.x(b)
-        qc.ccx(control, b, a)
-        qc.x(b)
-        visit(level + 1, a, prefix)
-        qc.cx(control, a)
-        visit(level + 1, a, prefix | 1 << b)
-        qc.ccx(control, b, a)
-
-    visit(0, None, 0)
-    return qc
-
-
 def _table_counts(n: int, m: int) -> GateCounts:
-    """:func:`_table_oracle` on ``n`` key qubits with ``m`` marks, every gate in a layer."""
+    """A table lookup by unary iteration (Babbush et al. 2018): ``n`` keys, ``m`` marks.
+
+    ``2 (2**n - 2)`` Toffolis (``n - 1`` ancillas) whatever the data; every gate in a layer.
+    """
     toffoli, clifford = 2 * (2**n - 2), 3 * (2**n - 2) + 2 + m
     return GateCounts(2 * n - 1, toffoli, 0, 0, 0, toffoli + clifford, clifford)
 
@@ -233,9 +171,7 @@ def _majority(r: int) -> QuantumCircuit:
     counter, ancilla = list(range(r, r + c)), r + c
     init, adds = QuantumCircuit(r + c + 1), QuantumCircuit(r + c + 1)
     start = 2 ** (c - 1) - (r + 1) // 2
-    for i in range(c):
-        if start >> i & 1:
-            init.x(counter[i])
+    init.x([counter[i] for i in range(c) if start >> i & 1])
     for j in range(r):
         for i in reversed(range(c)):  # counter += s_j, most significant bit first
             adds.h(counter[i])
@@ -261,7 +197,7 @@ def _one_mark(n: int) -> QuantumCircuit:
 
 @dataclass(frozen=True)
 class Resources:
-    """Qubits, two-qubit gates and depth of ``A`` and of one Grover iteration ``Q``."""
+    """Qubits, two-qubit gates and depths of ``A`` and of one Grover iteration ``Q``."""
 
     qubits: int
     a_two_qubit: int
@@ -274,17 +210,12 @@ class Resources:
         """Two-qubit gates of ``A Q**iterations``."""
         return self.a_two_qubit + iterations * self.q_two_qubit
 
-    def total_depth(self, iterations: int) -> int:
-        """Depth of ``A Q**iterations``."""
-        return self.a_depth + iterations * self.q_depth
-
 
 @cache
 def _basis_counts(kind: str, w: int) -> tuple[int, int]:
     qc = QuantumCircuit(2 * w if kind == "adder" else w)
     if kind == "diagonal":
-        phases = np.exp(1j * np.random.default_rng(w).uniform(0, 2 * np.pi, 2**w))
-        qc.append(DiagonalGate(list(phases)), range(w))
+        qc = _generic_diagonal(w)
     elif kind == "adder":
         qc.append(ModularAdderGate(w), range(2 * w))
     elif kind == "iqft":
@@ -299,14 +230,7 @@ def _basis_counts(kind: str, w: int) -> tuple[int, int]:
     return int(t.num_nonlocal_gates()), int(t.depth())
 
 
-def resources(
-    compiled: CompiledCost,
-    backend=None,
-    *,
-    whole: bool = False,
-    seed: int = 0,
-    optimization_level: int = 1,
-) -> Resources:
+def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> Resources:
     """Two-qubit gates and depths of the arithmetic oracle's ``A`` and ``Q`` (basis ``BASIS``).
 
     By default one representative of each part (a diagonal of a given width, a modular
@@ -328,7 +252,6 @@ def resources(
     if backend is not None:
         instance(backend, "backend", BackendV2, "qiskit BackendV2")
     seed = integer(seed, "seed", low=0)
-    optimization_level = integer(optimization_level, "optimization_level", low=0, high=3)
     if backend is None and not whole:
         n, b = compiled.decomposition.qubits, compiled.value_qubits
         parts: Counter = Counter()
@@ -344,7 +267,7 @@ def resources(
         return Resources(
             q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, "composition of synthesized parts"
         )
-    kwargs = dict(optimization_level=optimization_level, seed_transpiler=seed)
+    kwargs = dict(optimization_level=1, seed_transpiler=seed)
     if backend is None:
         kwargs["basis_gates"], how = list(BASIS), "whole circuit, all-to-all"
     else:
@@ -361,8 +284,7 @@ def resources(
 class PrecisionPlan:
     """Precision ``t = precision_bits + extra_bits`` and ``repetitions`` of the QML readout.
 
-    ``readout_scale`` ``R`` and ``error_per_coordinate`` ``eta`` in m; failures are
-    probabilities per readout estimate and per oracle query.
+    ``readout_scale`` ``R`` and ``error_per_coordinate`` ``eta`` in m.
     """
 
     readout_scale: float
@@ -380,29 +302,22 @@ class PrecisionPlan:
 
     def row(self) -> dict:
         """The plan as a table row."""
-        return {
-            "R (m)": self.readout_scale,
-            "η (mm)": 1e3 * self.error_per_coordinate,
-            "n": self.precision_bits,
-            "t": self.precision,
-            "r": self.repetitions,
-            "failure / query": self.failure_per_query,
-        }
+        values = (self.readout_scale, 1e3 * self.error_per_coordinate, self.precision_bits,
+                  self.precision, self.repetitions, self.failure_per_query)  # fmt: skip
+        return dict(zip(("R (m)", "η (mm)", "n", "t", "r", "failure / query"), values))
 
 
-def tolerable_failure(iterations: int, success_loss: float = 0.1) -> float:
-    """Failure per query ``(success_loss / (4 K))**2`` that ``K`` iterations tolerate.
+def tolerable_failure(iterations: int) -> float:
+    """Failure per query ``d = (0.1 / (4 K))**2``: ``K`` iterations lose at most 0.1 success.
 
-    An oracle erring with probability ``d`` moves each query's output by at most
-    ``2 sqrt(d)`` in norm, so ``K`` queries move the success by at most ``4 K sqrt(d)``.
+    An oracle erring with probability ``d`` moves each query's output by ``2 sqrt(d)``.
 
     Examples
     --------
     >>> tolerable_failure(100)
     6.25e-08
     """
-    K = integer(iterations, "iterations", low=1)
-    return (real(success_loss, "success_loss", low=0.0, high=1.0, low_open=True) / (4 * K)) ** 2
+    return (0.1 / (4 * integer(iterations, "iterations", low=1))) ** 2
 
 
 def _nc_failure(extra_bits: int) -> float:
@@ -410,17 +325,10 @@ def _nc_failure(extra_bits: int) -> float:
     return 1.0 / (2 * (2**extra_bits - 2))
 
 
-def precision_plan(
-    case: Case,
-    model: SurrogateModel,
-    params: SurrogateParams,
-    *,
-    failure_per_query: float | None = None,
-    error_fraction: float = 0.5,
-) -> PrecisionPlan:
+def precision_plan(case: Case, model, params, *, failure_per_query=None) -> PrecisionPlan:
     """``t`` (and repetitions) for the readout oracle to resolve ``case.tolerance``.
 
-    ``eta = error_fraction * tolerance / sqrt(2)`` per coordinate and
+    ``eta = tolerance / (2 sqrt(2))`` per coordinate (half the tolerance per arm) and
     ``n = ceil(log2(pi R / eta))`` bits. Without ``failure_per_query``: one estimate, the
     fewest extra bits with failure per query ``<= 1/4``; with it, the cheapest odd
     majority of ``r`` estimates (Hoeffding bound ``exp(-2 r (1/2 - q)**2)``) reaching it.
@@ -434,17 +342,14 @@ def precision_plan(
     (15, 18, 1)
     """
     check_surrogate(model, params, case)
-    frac = real(error_fraction, "error_fraction", low=0.0, high=1.0, low_open=True)
-    if failure_per_query is not None:
-        failure_per_query = real(
-            failure_per_query, "failure_per_query", low=0.0, high=0.5, low_open=True
-        )
-    return _plan(case, model, params, failure_per_query, frac)
+    q = failure_per_query
+    q = None if q is None else real(q, "failure_per_query", low=0.0, high=0.5, low_open=True)
+    return _plan(case, model, params, q)
 
 
-def _plan(case, model, params, target: float | None, frac: float = 0.5) -> PrecisionPlan:
+def _plan(case, model, params, target: float | None) -> PrecisionPlan:
     scale = max(float((d.max(axis=1) - d.min(axis=1)).max()) for d in _diagonals(model, params))
-    eta = frac * case.tolerance / math.sqrt(2)
+    eta = 0.5 * case.tolerance / math.sqrt(2)
     n = max(1, math.ceil(math.log2(math.pi * max(scale, 1e-12) / eta)))
     readouts = 2 * len(model.arms)
     if target is None:
@@ -470,7 +375,7 @@ def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> Ga
     ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``; one estimate:
     ``2 V + Z``, a majority ``2 r V + majority(r)`` on ``r`` copies of the ancillas.
     """
-    spec = _readout_oracle(case, model, params, precision, 0.25)
+    spec = _readout_oracle(case, model, params, precision)
     t, V = spec.precision, GateCounts(0, 0, 0, 0, 0, 0, 0)
     for i in range(len(spec.readouts)):
         step = _count(spec.controlled_grover(i, sign=False, ancilla=True))
@@ -504,11 +409,7 @@ def _arithmetic_counts(compiled: CompiledCost) -> GateCounts:
 
 @dataclass(frozen=True)
 class OracleCost:
-    """Logical resources of one oracle on one case: ``call``, ``iteration``, ``total``.
-
-    ``total`` is ``K`` iterations after the Hadamard layer; ``failure_per_query`` is 0 for
-    the exact oracles; ``precision`` and ``repetitions`` only mean something for QML.
-    """
+    """Counts of one oracle ``call``, one ``iteration`` and the ``total`` of ``K`` (after H)."""
 
     oracle: str
     case: str
@@ -524,29 +425,15 @@ class OracleCost:
     def row(self) -> dict:
         """One call's logical counts, and the whole search's non-Clifford gates."""
         c = self.call
-        return {
-            "case": self.case,
-            "oracle": self.oracle,
-            "qubits": c.qubits,
-            "Toffoli": c.toffoli,
-            "T": c.t,
-            "rotations": c.rotations,
-            "rotation depth": c.rotation_depth,
-            "depth": c.depth,
-            "non-Clifford / iteration": self.iteration.non_clifford,
-            "K": self.iterations,
-            "non-Clifford, all K": self.total.non_clifford,
-        }
+        keys = ("case", "oracle", "qubits", "Toffoli", "T", "rotations", "rotation depth", "depth",
+                "non-Clifford / iteration", "K", "non-Clifford, all K")  # fmt: skip
+        per_search = (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
+        values = (self.case, self.oracle, c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth,
+                  c.depth, *per_search)  # fmt: skip
+        return dict(zip(keys, values))
 
 
-def oracle_costs(
-    case: Case,
-    model: SurrogateModel | None = None,
-    params: SurrogateParams | None = None,
-    *,
-    marked: int | None = None,
-    success_loss: float = 0.1,
-) -> tuple[OracleCost, ...]:
+def oracle_costs(case: Case, model=None, params=None, *, marked=None) -> tuple[OracleCost, ...]:
     """Resource rows of the oracles for ``case``, each call, iteration and ``K`` iterations.
 
     In order: QML one estimate and QML majority (given a surrogate), arithmetic, table
@@ -571,12 +458,11 @@ def oracle_costs(
         check_surrogate(model, params, case)
     if marked is not None:
         marked = integer(marked, "marked", low=0)
-    loss = real(success_loss, "success_loss", low=0.0, high=1.0, low_open=True)
-    compiled = compile_case(case)
-    return _oracle_costs(case, compiled, None if model is None else (model, params), marked, loss)
+    surrogate = None if model is None else (model, params)
+    return _oracle_costs(case, compile_case(case), surrogate, marked)
 
 
-def _oracle_costs(case, compiled, surrogate, marked, success_loss) -> tuple[OracleCost, ...]:
+def _oracle_costs(case, compiled, surrogate, marked) -> tuple[OracleCost, ...]:
     n = case.grid.num_qubits
     m = marked_set(case, case.epsilon).count if marked is None else marked
     K = max(1, optimal_iterations(case.grid.size, m))
@@ -588,7 +474,7 @@ def _oracle_costs(case, compiled, surrogate, marked, success_loss) -> tuple[Orac
 
     rows = []
     if surrogate is not None:
-        for target in (None, (success_loss / (4 * K)) ** 2):
+        for target in (None, (0.1 / (4 * K)) ** 2):  # one estimate; tolerable_failure(K)
             plan = _plan(case, *surrogate, target)
             call = _qml_counts(case, *surrogate, plan.precision, plan.repetitions)
             name = "QML readout, " + ("one estimate" if plan.repetitions == 1 else "majority")
@@ -603,23 +489,14 @@ def _oracle_costs(case, compiled, surrogate, marked, success_loss) -> tuple[Orac
 
 @dataclass(frozen=True)
 class FaultTolerantEstimate:
-    """Physical resources of one computation (``None`` where the estimator gave none).
+    """Physical resources of one computation (``None`` where refused); ``runtime`` in s."""
 
-    ``runtime`` in s; ``logical_qubits`` after layout; ``inputs`` the ``LogicalCounts``.
-    """
-
-    label: str
-    qubit_model: str
-    error_budget: float
-    inputs: dict
     status: str
     physical_qubits: int | None = None
     code_distance: int | None = None
     runtime: float | None = None
     logical_qubits: int | None = None
-    logical_depth: int | None = None
     t_factories: int | None = None
-    t_states: int | None = None
 
     @property
     def ok(self) -> bool:
@@ -628,13 +505,9 @@ class FaultTolerantEstimate:
 
     def row(self) -> dict:
         """The estimate as a table row (run time in readable units)."""
-        return {
-            "logical qubits": self.logical_qubits,
-            "physical qubits": self.physical_qubits,
-            "code distance": self.code_distance,
-            "T factories": self.t_factories,
-            "run time": format_duration(self.runtime),
-        }
+        keys = ("logical qubits", "physical qubits", "code distance", "T factories", "run time")
+        values = (self.logical_qubits, self.physical_qubits, self.code_distance, self.t_factories)
+        return dict(zip(keys, (*values, format_duration(self.runtime))))
 
 
 def format_duration(seconds: float | None) -> str:
@@ -654,11 +527,7 @@ def format_duration(seconds: float | None) -> str:
 
 
 def fault_tolerant_estimate(
-    counts: GateCounts,
-    *,
-    qubit_model: str = "qubit_gate_ns_e3",
-    error_budget: float = 0.01,
-    label: str = "",
+    counts: GateCounts, *, qubit_model: str = "qubit_gate_ns_e3", error_budget: float = 0.01
 ) -> FaultTolerantEstimate:
     """Physical qubits, code distance and run time of ``counts`` (``qdk`` estimator, offline).
 
@@ -677,11 +546,13 @@ def fault_tolerant_estimate(
     instance(counts, "counts", GateCounts, "qkinlib.coherent.GateCounts")
     qubit_model = choice(qubit_model, "qubit_model", QUBIT_MODELS)
     budget = real(error_budget, "error_budget", low=0.0, high=0.5, low_open=True, high_open=True)
-    return _estimate(counts, qubit_model, budget, label)
+    return _estimate(counts, qubit_model, budget)
 
 
-def _estimate(counts: GateCounts, qubit_model: str, budget: float, label: str):
-    inputs = counts.logical_counts()
+def _estimate(counts: GateCounts, qubit_model: str, budget: float) -> FaultTolerantEstimate:
+    c = counts  # a Toffoli is one CCZ
+    values = (c.qubits, c.t, c.rotations, c.rotation_depth, c.toffoli)
+    inputs = dict(zip(_QDK_KEYS, map(int, values)))
     with warnings.catch_warnings():  # it points to qdk.qre, which needs pandas
         warnings.simplefilter("ignore", DeprecationWarning)
         from qdk.estimator import EstimatorParams, LogicalCounts, QECScheme
@@ -694,25 +565,20 @@ def _estimate(counts: GateCounts, qubit_model: str, budget: float, label: str):
         try:
             result = LogicalCounts(inputs).estimate(params)
         except Exception as err:  # the estimator's own refusal (e.g. distance > 50)
-            return FaultTolerantEstimate(label, qubit_model, budget, inputs, f"refused: {err}")
+            return FaultTolerantEstimate(f"refused: {err}")
     if result["status"] != "success":
-        return FaultTolerantEstimate(label, qubit_model, budget, inputs, str(result["status"]))
+        return FaultTolerantEstimate(str(result["status"]))
     pc, br = result["physicalCounts"], result["physicalCounts"]["breakdown"]
     return FaultTolerantEstimate(
-        label, qubit_model, budget, inputs, "success", int(pc["physicalQubits"]),
+        "success", int(pc["physicalQubits"]),
         int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9,
-        int(br["algorithmicLogicalQubits"]), int(br["logicalDepth"]), int(br["numTfactories"]),
-        int(br["numTstates"]),
+        int(br["algorithmicLogicalQubits"]), int(br["numTfactories"]),
     )  # fmt: skip
 
 
 @dataclass(frozen=True)
 class SolutionTime:
-    """Seconds to a solution of ``method`` on a grid of ``key_qubits`` qubits.
-
-    ``how``: ``"measured"``, ``"extrapolated"`` or ``"estimated"`` (fault-tolerant);
-    ``seconds`` is ``None`` when the estimator refused.
-    """
+    """Seconds to a solution (``None``: refused); ``how``: measured, extrapolated, estimated."""
 
     method: str
     qubits_per_parameter: int
@@ -722,13 +588,9 @@ class SolutionTime:
 
 
 def solution_times(
-    qubits=(5, 6, 7),
-    *,
-    marked: dict | None = None,
-    qubit_model: str = "qubit_gate_ns_e3",
-    costs: dict | None = None,
-    surrogate: Callable | None = load_pretrained,
-) -> tuple[SolutionTime, ...]:
+    qubits=(5, 6, 7), *, marked=None, qubit_model="qubit_gate_ns_e3", costs=None,
+    surrogate=load_pretrained,
+) -> tuple[SolutionTime, ...]:  # fmt: skip
     """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
 
     Classical rows (exhaustive sweep extrapolated from a timed sample, closed-form IK,
@@ -757,8 +619,8 @@ def solution_times(
             if fitted is not None:
                 check_surrogate(*fitted, case)
             m = (marked or {}).get(n)
-            rows = _oracle_costs(case, compile_case(case), fitted, m, 0.1)
-            pairs = [(r, _estimate(r.total, qubit_model, 0.01, "")) for r in rows]
+            rows = _oracle_costs(case, compile_case(case), fitted, m)
+            pairs = [(r, _estimate(r.total, qubit_model, 0.01)) for r in rows]
         N = case.grid.num_qubits
         for row, est in pairs:
             out.append(SolutionTime(f"Grover: {row.oracle}", n, N, est.runtime, "estimated"))
@@ -772,21 +634,14 @@ def solution_times(
 
 @dataclass(frozen=True)
 class Crossover:
-    """Where a Grover search overtakes a classical method on the computed sizes.
-
-    ``status``: ``"crosses"`` (``key_qubits`` interpolated log-linearly),
-    ``"extrapolated"`` (beyond the largest size, from the last two), ``"quantum ahead"``
-    or ``"classical ahead"`` (at every size, and the gap does not close).
-    """
+    """``status``: crosses, extrapolated (``key_qubits``), quantum ahead or classical ahead."""
 
     status: str
     key_qubits: float | None = None
 
     def __str__(self) -> str:
-        if self.status == "crosses":
-            return f"N ≈ {self.key_qubits:.0f}"
-        if self.status == "extrapolated":
-            return f"N ≈ {self.key_qubits:.0f} (extrapolated)"
+        if self.status in ("crosses", "extrapolated"):
+            return f"N ≈ {self.key_qubits:.0f}" + (" (extrapolated)" * (self.status != "crosses"))
         if self.status == "quantum ahead":
             return "no crossover: Grover is ahead at every size computed"
         return (
@@ -823,12 +678,7 @@ def crossover(times, quantum: str, classical_method: str = "exhaustive sweep") -
 
 @dataclass(frozen=True)
 class QMLVerdict:
-    """The verdict on the QML oracle with the numbers it rests on.
-
-    ``rows`` and ``estimates`` (of each row's ``total``) align; ``checks`` are oracle
-    checks on small instances; ``register_error`` (m) is the largest deviation of
-    ``U_QML |k>`` from :func:`qkinlib.surrogate.predict_grid`.
-    """
+    """The verdict on the QML oracle: cost ``rows`` and their ``estimates`` (aligned), checks."""
 
     register_error: float
     checks: tuple[OracleCheck, ...]
@@ -857,16 +707,8 @@ class QMLVerdict:
         return any(min(v)[1].startswith("QML") for v in by_case.values())
 
 
-def summarize(
-    register_error,
-    checks,
-    rows,
-    estimates=None,
-    *,
-    qubit_model: str = "qubit_gate_ns_e3",
-    error_budget: float = 0.01,
-) -> QMLVerdict:
-    """A :class:`QMLVerdict` from computed pieces; missing estimates are made per row.
+def summarize(register_error, checks, rows, estimates=None) -> QMLVerdict:
+    """A :class:`QMLVerdict` from computed pieces; missing estimates use the defaults.
 
     Examples
     --------
@@ -875,8 +717,5 @@ def summarize(
     """
     rows = tuple(rows)
     if estimates is None:
-        qubit_model = choice(qubit_model, "qubit_model", QUBIT_MODELS)
-        budget = real(error_budget, "error_budget", low=0.0, high=0.5, low_open=True,
-                      high_open=True)  # fmt: skip
-        estimates = tuple(_estimate(r.total, qubit_model, budget, r.oracle) for r in rows)
+        estimates = [_estimate(r.total, QUBIT_MODELS[0], 0.01) for r in rows]
     return QMLVerdict(float(register_error), tuple(checks), rows, tuple(estimates))

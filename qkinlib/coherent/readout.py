@@ -1,20 +1,13 @@
 """The QML oracle: the trained surrogate on ``|k>`` and a coherent readout of its cost.
 
-* ``U_QML`` on the configuration register: data uploads controlled by the bits of
-  ``k`` (``CRY(s 2**j)`` per key bit for angles and linear lengths, a uniformly
-  controlled ``RY`` for arccos-encoded lengths), then the trained layers. The key is only
-  a control, so ``U_QML = sum_k |k><k| (x) U_k``.
-* Readout ``r`` (arm, coordinate) has a diagonal observable with eigenvalues in
-  ``[low_r, low_r + R_r]``; a flag rotation makes ``Pr(flag) = (p_r(k) - low_r) / R_r``,
-  and phase estimation with ``t`` qubits on ``Q_r = -A_r S_0 A_r^dagger S_flag``
-  (Brassard et al. 2002) gives ``p_hat_r(y) = low_r + R_r sin**2(pi y / 2**t)``.
-* Cost tables ``(p_hat_r(y) - target_r)**2`` in units of ``delta``, capped at
-  ``threshold + 1``, are written into a value register; its sign bit is the oracle
-  ``O = V^dagger Z_sign V``, which leaves garbage weight ``1 - alpha_k**2`` with
-  ``alpha_k = 1 - 2 Pr_k(v < 0)`` (exact from the phase-estimation distribution).
-
-Qubits: key ``0 .. N-1`` (Grid bit order), per readout its wires, flag and phase
-register, then the value register (sign bit last).
+``U_QML``'s data uploads are controlled by the key bits (``CRY`` per bit, or a uniformly
+controlled ``RY`` for arccos lengths), so ``U_QML = sum_k |k><k| (x) U_k``. Readout ``r``
+(arm, coordinate): a flag rotation makes ``Pr(flag) = (p_r(k) - low_r) / R_r``; phase
+estimation of ``Q_r = -A_r S_0 A_r^dagger S_flag`` with ``t`` qubits (Brassard et al.
+2002) gives ``p_hat_r(y) = low_r + R_r sin**2(pi y / 2**t)``; capped tables of
+``(p_hat_r - target_r)**2`` go into a value register whose sign bit is the oracle
+``O = V^dagger Z V``. It leaves garbage ``1 - alpha_k**2``, ``alpha_k = 1 - 2 Pr_k(v < 0)``.
+Qubits: key (Grid bit order), per readout wires, flag and phases, then the value register.
 """
 
 from __future__ import annotations
@@ -36,7 +29,7 @@ from ..search.counting import phase_rows
 from ..surrogate import SurrogateModel, SurrogateParams, encode_length, predict_grid, to_qiskit
 from ..surrogate.export import append_trained_layers
 from ..surrogate.model import check_surrogate
-from ..validation import boolean, choice, integer, real
+from ..validation import boolean, choice, integer
 from .compile import _bits, _offset_and_iqft, _phase_diagonal
 
 MAX_PRECISION = 24  # precision qubits of a specification
@@ -45,21 +38,17 @@ MAX_SIMULATED_QUBITS = 26  # one state vector of 1 GiB
 MAX_BLOCK_QUBITS = 22
 
 
-def _mcz(qc: QuantumCircuit, qubits, ancilla: int | None = None) -> None:
+def _mcz(qc: QuantumCircuit, qubits, ancilla: int | None = None):
     """``Z`` on ``|1...1>`` of ``qubits``; with a clean ``ancilla``, Khattar & Gidney 2024."""
     qubits = list(qubits)
-    if len(qubits) == 1:
-        qc.z(qubits[0])
-    elif len(qubits) == 2:
-        qc.cz(*qubits)
-    elif ancilla is None or len(qubits) == 3:
-        qc.h(qubits[-1])
+    if len(qubits) <= 2:
+        return qc.z(qubits[0]) if len(qubits) == 1 else qc.cz(*qubits)
+    qc.h(qubits[-1])
+    if ancilla is None or len(qubits) == 3:
         qc.mcx(qubits[:-1], qubits[-1])
-        qc.h(qubits[-1])
     else:
-        qc.h(qubits[-1])
         qc.compose(synth_mcx_1_clean_kg24(len(qubits) - 1), qubits + [ancilla], inplace=True)
-        qc.h(qubits[-1])
+    qc.h(qubits[-1])
 
 
 def _arm_block(case: Case, model: SurrogateModel, params: SurrogateParams, arm: int):
@@ -115,10 +104,7 @@ class RegisterSurrogate:
         return self.case.grid.num_qubits
 
     def positions(self) -> np.ndarray:
-        """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector.
-
-        On ``2**(-N/2) sum_k |k>|0>`` the block with key ``k`` is ``2**(-N/2) U_k |0>``.
-        """
+        """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector."""
         from qiskit.quantum_info import Statevector
 
         qc = self.circuit
@@ -141,9 +127,7 @@ class RegisterSurrogate:
         return out
 
 
-def register_surrogate(
-    case: Case, model: SurrogateModel, params: SurrogateParams
-) -> RegisterSurrogate:
+def register_surrogate(case: Case, model, params) -> RegisterSurrogate:
     """``U_QML`` of every arm of ``case`` on its configuration register.
 
     Examples
@@ -158,10 +142,6 @@ def register_surrogate(
     True
     """
     check_surrogate(model, params, case)
-    return _register(case, model, params)
-
-
-def _register(case, model, params) -> RegisterSurrogate:
     n = case.grid.num_qubits
     qc = QuantumCircuit(n + model.num_wires, name=f"U_QML_{case.name}")
     for a, arm in enumerate(model.arms):
@@ -172,10 +152,7 @@ def _register(case, model, params) -> RegisterSurrogate:
 
 @dataclass(frozen=True, eq=False)
 class Readout:
-    """One readout: coordinate ``coordinate`` (0 = x, 1 = y) of arm ``arm``.
-
-    ``low``, ``scale``, ``target`` in m; ``flag_angles`` ``(2**w,)`` rad.
-    """
+    """Coordinate (0 = x, 1 = y) of an arm; ``low``, ``scale``, ``target`` m, angles rad."""
 
     arm: int
     coordinate: int
@@ -191,12 +168,10 @@ class Readout:
 
 @dataclass(frozen=True, eq=False)
 class ReadoutOracle:
-    """The coherent readout oracle of a surrogate on a case, and its circuits.
+    """The readout oracle's numbers and circuits (``ancilla=True``: the counted form).
 
-    ``tables[r]`` (int64, ``(2**precision,)``) is readout ``r``'s cost in units of
-    ``delta`` (m^2), capped at ``threshold + 1``; ``v = sum_r T_r - threshold - 1`` fits in
-    ``value_qubits``. Circuits with ``ancilla=True`` synthesize multi-controlled ``Z``
-    with one extra clean qubit (the counted form).
+    ``tables[r]`` (int64, ``(2**precision,)``): readout ``r``'s cost in units of ``delta``
+    (m^2), capped at ``threshold + 1``; ``v = sum_r T_r - threshold - 1``.
     """
 
     case: Case
@@ -208,7 +183,6 @@ class ReadoutOracle:
     threshold: int
     tables: tuple[np.ndarray, ...]
     value_qubits: int
-    fuzz_fraction: float
 
     @property
     def key_qubits(self) -> int:
@@ -219,17 +193,15 @@ class ReadoutOracle:
         """Model wires of readout ``r``'s arm."""
         return self.model.arms[self.readouts[r].arm].num_wires
 
-    def register(self, r: int) -> dict[str, list[int]]:
-        """Qubits of readout ``r``: ``work`` (the arm's wires), ``flag``, ``phase``."""
+    def register(self, r: int) -> list[int]:
+        """Qubits of readout ``r``: the arm's wires, the flag, the phase register."""
         start = self.key_qubits + sum(self.wires(i) + 1 + self.precision for i in range(r))
-        w = self.wires(r)
-        phase = list(range(start + w + 1, start + w + 1 + self.precision))
-        return {"work": list(range(start, start + w)), "flag": [start + w], "phase": phase}
+        return list(range(start, start + self.wires(r) + 1 + self.precision))
 
     @property
     def value_register(self) -> list[int]:
         """Qubits of the value register, least significant first; the last is the sign."""
-        start = self.register(len(self.readouts) - 1)["phase"][-1] + 1
+        start = self.register(len(self.readouts) - 1)[-1] + 1
         return list(range(start, start + self.value_qubits))
 
     @property
@@ -353,9 +325,8 @@ class ReadoutOracle:
         phases = []
         for r in range(len(self.readouts)):
             reg = self.register(r)
-            qubits = [*range(n), *reg["work"], *reg["flag"], *reg["phase"], *extra]
-            V.compose(self.estimation(r, ancilla=ancilla), qubits, inplace=True)
-            phases += reg["phase"]
+            V.compose(self.estimation(r, ancilla=ancilla), [*range(n), *reg, *extra], inplace=True)
+            phases += reg[-self.precision :]
         V.compose(self.value_stage(), phases + self.value_register, inplace=True)
         qc = QuantumCircuit(V.num_qubits, name="O_QML")
         qc.compose(V, inplace=True)
@@ -364,19 +335,11 @@ class ReadoutOracle:
         return qc
 
 
-def readout_oracle(
-    case: Case,
-    model: SurrogateModel,
-    params: SurrogateParams,
-    precision: int,
-    *,
-    fuzz_fraction: float = 0.25,
-) -> ReadoutOracle:
+def readout_oracle(case: Case, model, params, precision: int) -> ReadoutOracle:
     """The coherent readout oracle of ``(model, params)`` on ``case``, ``t = precision``.
 
     ``precision`` in ``[1, MAX_PRECISION]`` (circuits up to ``MAX_CIRCUIT_PRECISION``);
-    ``fuzz_fraction`` in ``(0, 1]`` sets ``delta = 2 fuzz_fraction epsilon / readouts``.
-    No circuit is built until asked for.
+    ``delta = epsilon / (2 readouts)``, a rounding band of a quarter ``epsilon``.
 
     Examples
     --------
@@ -390,11 +353,10 @@ def readout_oracle(
     """
     check_surrogate(model, params, case)
     t = integer(precision, "precision", low=1, high=MAX_PRECISION)
-    fuzz_fraction = real(fuzz_fraction, "fuzz_fraction", low=0.0, high=1.0, low_open=True)
-    return _readout_oracle(case, model, params, t, fuzz_fraction)
+    return _readout_oracle(case, model, params, t)
 
 
-def _readout_oracle(case, model, params, t: int, fuzz_fraction: float) -> ReadoutOracle:
+def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     readouts = []
     for a, diag in enumerate(_diagonals(model, params)):
         for c in (0, 1):
@@ -403,7 +365,7 @@ def _readout_oracle(case, model, params, t: int, fuzz_fraction: float) -> Readou
             g = np.clip((diag[c] - low) / scale, 0.0, 1.0)
             target = float(case.targets[a][c])
             readouts.append(Readout(a, c, low, scale, target, 2 * np.arcsin(np.sqrt(g))))
-    delta = 2 * fuzz_fraction * case.epsilon / len(readouts)
+    delta = 2 * 0.25 * case.epsilon / len(readouts)
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
     y = np.arange(2**t)
     tables = []
@@ -413,16 +375,8 @@ def _readout_oracle(case, model, params, t: int, fuzz_fraction: float) -> Readou
         tables.append(np.minimum(np.rint(exact), threshold + 1).astype(np.int64))
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
     return ReadoutOracle(
-        case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits,
-        fuzz_fraction,
+        case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits
     )  # fmt: skip
-
-
-def _key_grover(oracle: QuantumCircuit, key_qubits: int) -> QuantumCircuit:
-    """``Q = A S_0 A^dagger O`` with ``A = H`` on the key; ``O**2 = 1`` keeps the plane."""
-    prep = QuantumCircuit(oracle.num_qubits)
-    prep.h(range(key_qubits))
-    return grover_operator(oracle, state_preparation=prep)
 
 
 def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
@@ -507,14 +461,7 @@ def _uniform_keys(circuit: QuantumCircuit, n: int) -> QuantumCircuit:
 
 
 def check_readout_oracle(
-    case: Case,
-    model: SurrogateModel,
-    params: SurrogateParams,
-    precision: int,
-    *,
-    method: str = "blockwise",
-    grover: bool = False,
-    fuzz_fraction: float = 0.25,
+    case: Case, model, params, precision: int, *, method: str = "blockwise", grover: bool = False
 ) -> OracleCheck:
     """Simulate the readout oracle on Aer and compare it with the ideal (tabulated) one.
 
@@ -535,7 +482,7 @@ def check_readout_oracle(
     method = choice(method, "method", ("blockwise", "full"))
     if boolean(grover, "grover") and method != "full":
         raise ValueError("grover=True needs method='full' (blockwise runs no Grover circuit)")
-    spec = readout_oracle(case, model, params, precision, fuzz_fraction=fuzz_fraction)
+    spec = readout_oracle(case, model, params, precision)
     R, t, n = len(spec.readouts), spec.precision, spec.key_qubits
     if method == "full":
         qubits, limit = spec.num_qubits, MAX_SIMULATED_QUBITS
@@ -559,7 +506,8 @@ def check_readout_oracle(
         amp = _statevector(_uniform_keys(oracle, n)).reshape(-1, 1 << n) * 2 ** (n / 2)
         phase, garbage = amp[0], np.sum(np.abs(amp[1:]) ** 2, axis=0)
         if grover:
-            qc, Q = _uniform_keys(QuantumCircuit(oracle.num_qubits), n), _key_grover(oracle, n)
+            qc = _uniform_keys(QuantumCircuit(oracle.num_qubits), n)  # also A, H on the key
+            Q = grover_operator(oracle, state_preparation=qc.copy())  # O**2 = 1 keeps the plane
             for _ in range(K):
                 qc.compose(Q, inplace=True)
             probs = np.sum(np.abs(_statevector(qc).reshape(-1, 1 << n)) ** 2, axis=0)
