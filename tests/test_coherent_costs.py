@@ -98,11 +98,9 @@ def test_table_lookup_formula_against_its_circuit(n):
     _same_counts(_table_counts(n, int(marks.sum())), _count(oracle))
     diag = np.diag(Operator(oracle).data)[: 2**n].real  # ancillas in |0>
     np.testing.assert_allclose(diag, np.where(marks, -1, 1))
-
-
-def test_majority_phase_on_five_sign_bits():
-    diag = np.diag(Operator(_majority(5)).data).real[:32]
-    assert np.allclose(diag, [-1 if bin(s).count("1") >= 3 else 1 for s in range(32)])
+    if n == 5:  # the majority vote on five sign bits
+        diag = np.diag(Operator(_majority(5)).data).real[:32]
+        assert np.allclose(diag, [-1 if bin(s).count("1") >= 3 else 1 for s in range(32)])
 
 
 def test_arithmetic_formula_bounds_the_compiled_circuit():

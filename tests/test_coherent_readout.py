@@ -89,7 +89,7 @@ def test_flag_probability_and_grover_eigenphase_follow_the_readout(trained):
 def test_tables_are_capped_squares_and_the_sign_marks_the_rounded_cost(trained):
     spec = readout_oracle(small_instance(), *trained, 4)
     y = np.stack(np.meshgrid(np.arange(16), np.arange(16), indexing="ij"), -1).reshape(-1, 2)
-    err = [(spec.estimate(r, y[:, r]) - ro.target) ** 2 for r, ro in enumerate(spec.readouts)]
+    err = [(ro.estimate(y[:, r], 4) - ro.target) ** 2 for r, ro in enumerate(spec.readouts)]
     rounded = sum(np.minimum(np.rint(e / spec.delta), 99) for e in err)
     assert all(t.min() >= 0 and t.max() <= spec.threshold + 1 for t in spec.tables)
     v = spec.value(y)

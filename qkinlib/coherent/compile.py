@@ -1,13 +1,10 @@
 """The arithmetic oracle: a planar position cost computed by a circuit.
 
-``||p - t||^2 = sum_i L_i^2 + 2 sum_{i<j} L_i L_j cos(a_{i+1} + ... + a_j)
-- 2 sum_i L_i (d . e^{i phi_i}) + ||d||^2`` (``d = t - base``): every angle is a contiguous
-sum of joint registers (their integer sum modulo ``2**n`` on a periodic grid, computed in
-place by modular adders) and lengths are linear in their bits, so the cost is a constant
-plus tables on single registers, some switched on by length bits. Rounded to integers, the
-tables are written into a two's-complement value register (Gilliam, Woerner & Gonciulea
-2021) whose sign bit marks ``C~(x) <= epsilon``. A learned model is fitted on the same
-registers.
+Every angle of ``||p - t||^2`` for planar arms is a contiguous sum of joint registers
+(their sum modulo ``2**n``, formed in place by modular adders) and lengths are linear in
+their bits, so the cost is a constant plus tables on single registers, some switched on
+by length bits. Rounded, the tables are written into a two's-complement value register
+(Gilliam, Woerner & Gonciulea 2021) whose sign bit marks ``C~(x) <= epsilon``.
 """
 
 from __future__ import annotations
@@ -112,6 +109,10 @@ def decompose_case(case: Case) -> Decomposition:
     True
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
+    return _decompose(case)
+
+
+def _decompose(case: Case) -> Decomposition:
     targets = _position_term(case).targets
     axes = [case.grid.axis(a) for arm in case.arms for a in arm.angles]
     if not all(ax.periodic and ax.low == 0.0 and np.isclose(ax.high, 2 * np.pi) for ax in axes):
@@ -291,7 +292,7 @@ def compile_case(
     instance(case, "case", Case, "qkinlib.cases.Case")
     eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, low_open=True)
     fuzz_fraction = real(fuzz_fraction, "fuzz_fraction", low=0.0, high=10.0, low_open=True)
-    return _compile(case, decompose_case(case), eps, fuzz_fraction, 0.0)
+    return _compile(case, _decompose(case), eps, fuzz_fraction, 0.0)
 
 
 def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residual: float):
@@ -339,7 +340,7 @@ def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matr
 
 
 def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
-    structure = decompose_case(case)
+    structure = _decompose(case)
     unknowns = len(structure.pieces) * 2**structure.qubits + 1
     size = case.grid.size
     if samples is None:

@@ -26,7 +26,7 @@ from ..search import marked_set, optimal_iterations
 from ..surrogate import load_pretrained
 from ..surrogate.model import check_surrogate
 from ..validation import choice, function, instance, integer, real
-from .compile import CompiledCost, compile_case
+from .compile import CompiledCost, _compile, _decompose
 from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 
 FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
@@ -459,11 +459,11 @@ def oracle_costs(case: Case, model=None, params=None, *, marked=None) -> tuple[O
     if marked is not None:
         marked = integer(marked, "marked", low=0)
     surrogate = None if model is None else (model, params)
-    return _oracle_costs(case, compile_case(case), surrogate, marked)
+    return _oracle_costs(case, surrogate, marked)
 
 
-def _oracle_costs(case, compiled, surrogate, marked) -> tuple[OracleCost, ...]:
-    n = case.grid.num_qubits
+def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
+    compiled, n = _compile(case, _decompose(case), case.epsilon, 0.5, 0.0), case.grid.num_qubits
     m = marked_set(case, case.epsilon).count if marked is None else marked
     K = max(1, optimal_iterations(case.grid.size, m))
 
@@ -531,11 +531,9 @@ def fault_tolerant_estimate(
 ) -> FaultTolerantEstimate:
     """Physical qubits, code distance and run time of ``counts`` (``qdk`` estimator, offline).
 
-    The estimator lays the logical qubits out on a surface code (Floquet code for the
-    Majorana models) with ``T`` factories and sizes the code distance so that the whole
-    computation fails with probability at most ``error_budget`` in ``(0, 0.5)``.
-    ``qubit_model`` is one of ``QUBIT_MODELS`` (the default: 50 ns gates, error ``1e-3``).
-    A refusal (e.g. code distance above 50) is reported in ``status``.
+    A surface code (Floquet for Majorana ``QUBIT_MODELS``) with ``T`` factories, failing
+    with probability at most ``error_budget`` in ``(0, 0.5)``; the default model has 50 ns
+    gates and error ``1e-3``. A refusal (e.g. code distance above 50) is in ``status``.
 
     Examples
     --------
@@ -593,12 +591,10 @@ def solution_times(
 ) -> tuple[SolutionTime, ...]:  # fmt: skip
     """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
 
-    Classical rows (exhaustive sweep extrapolated from a timed sample, closed-form IK,
-    Nelder-Mead) are measured here; Grover rows are the fault-tolerant run time of ``K``
-    iterations with each oracle of :func:`oracle_costs`. ``marked`` maps qubits per
-    parameter to ``m`` (counted when absent); ``surrogate(case) -> (model, params)``
-    gives the QML rows (``None``: none); ``costs`` maps qubits per parameter to computed
-    ``(OracleCost, FaultTolerantEstimate)`` pairs, used instead of recounting.
+    Classical baselines are timed here; Grover rows are fault-tolerant run times of ``K``
+    iterations with each oracle of :func:`oracle_costs`. Dicts by qubits per parameter:
+    ``marked`` (``m``, counted when absent), ``costs`` (computed ``(OracleCost,
+    FaultTolerantEstimate)`` pairs). ``surrogate(case) -> (model, params)`` or ``None``.
 
     Examples
     --------
@@ -619,7 +615,7 @@ def solution_times(
             if fitted is not None:
                 check_surrogate(*fitted, case)
             m = (marked or {}).get(n)
-            rows = _oracle_costs(case, compile_case(case), fitted, m)
+            rows = _oracle_costs(case, fitted, m)
             pairs = [(r, _estimate(r.total, qubit_model, 0.01)) for r in rows]
         N = case.grid.num_qubits
         for row, est in pairs:

@@ -1,12 +1,9 @@
 """The QML oracle: the trained surrogate on ``|k>`` and a coherent readout of its cost.
 
-``U_QML``'s data uploads are controlled by the key bits (``CRY`` per bit, or a uniformly
-controlled ``RY`` for arccos lengths), so ``U_QML = sum_k |k><k| (x) U_k``. Readout ``r``
-(arm, coordinate): a flag rotation makes ``Pr(flag) = (p_r(k) - low_r) / R_r``; phase
-estimation of ``Q_r = -A_r S_0 A_r^dagger S_flag`` with ``t`` qubits (Brassard et al.
-2002) gives ``p_hat_r(y) = low_r + R_r sin**2(pi y / 2**t)``; capped tables of
-``(p_hat_r - target_r)**2`` go into a value register whose sign bit is the oracle
-``O = V^dagger Z V``. It leaves garbage ``1 - alpha_k**2``, ``alpha_k = 1 - 2 Pr_k(v < 0)``.
+``U_QML``'s data uploads are controlled by the key bits, so ``U_QML = sum_k |k><k| (x) U_k``.
+Each readout (arm, coordinate) is estimated by phase estimation of ``Q_r = -A_r S_0 A_r^dagger
+S_flag`` (Brassard et al. 2002); capped tables of the squared errors go into a value register
+whose sign bit is the oracle ``O = V^dagger Z V``, leaving garbage ``1 - alpha_k**2``.
 Qubits: key (Grid bit order), per readout wires, flag and phases, then the value register.
 """
 
@@ -98,27 +95,19 @@ class RegisterSurrogate:
     circuit: QuantumCircuit
     diagonals: tuple[np.ndarray, ...]
 
-    @property
-    def key_qubits(self) -> int:
-        """Qubits of the configuration register, the case's N."""
-        return self.case.grid.num_qubits
-
     def positions(self) -> np.ndarray:
         """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector."""
         from qiskit.quantum_info import Statevector
 
-        qc = self.circuit
-        if qc.num_qubits > MAX_SIMULATED_QUBITS:
+        q, n, model = self.circuit.num_qubits, self.case.grid.num_qubits, self.model
+        if q > MAX_SIMULATED_QUBITS:
             raise ValueError(
-                f"surrogate: the register circuit of {self.case.grid!r} has {qc.num_qubits} "
-                f"qubits; at most {MAX_SIMULATED_QUBITS} are simulated (use fewer qubits per "
-                "parameter)"
+                f"surrogate: the register circuit of {self.case.grid!r} has {q} qubits; at "
+                f"most {MAX_SIMULATED_QUBITS} are simulated (use fewer qubits per parameter)"
             )
-        require_memory(16 * 2**qc.num_qubits, f"the state vector of {qc.num_qubits} qubits")
-        n, model = self.key_qubits, self.model
-        prep = QuantumCircuit(qc.num_qubits)
-        prep.h(range(n))
-        probs = Statevector(prep.compose(qc)).probabilities().reshape(-1, 1 << n) * 2**n
+        require_memory(16 * 2**q, f"the state vector of {q} qubits")
+        state = Statevector(_uniform_keys(self.circuit, n))
+        probs = state.probabilities().reshape(-1, 1 << n) * 2**n
         out = np.empty((1 << n, len(model.arms), 2))
         work = np.arange(probs.shape[0])
         for a, arm in enumerate(model.arms):
@@ -136,8 +125,8 @@ def register_surrogate(case: Case, model, params) -> RegisterSurrogate:
     >>> case = cases.one_dof(2)
     >>> model, params = surrogate.load_pretrained(case)
     >>> reg = register_surrogate(case, model, params)
-    >>> reg.circuit.num_qubits, reg.key_qubits  # 4 key qubits + 3 wires
-    (7, 4)
+    >>> reg.circuit.num_qubits  # 4 key qubits + 3 wires
+    7
     >>> bool(np.allclose(reg.positions(), surrogate.predict_grid(case, model, params)))
     True
     """
@@ -164,6 +153,10 @@ class Readout:
     def probability(self, position) -> np.ndarray:
         """``a = (p - low) / scale``, the flag's probability for readout values ``p`` (m)."""
         return np.clip((np.asarray(position, dtype=float) - self.low) / self.scale, 0.0, 1.0)
+
+    def estimate(self, y, t: int) -> np.ndarray:
+        """``p_hat(y) = low + scale sin**2(pi y / 2**t)`` (m) for phase outcomes ``y``."""
+        return self.low + self.scale * np.sin(np.pi * np.asarray(y) / 2**t) ** 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -213,11 +206,6 @@ class ReadoutOracle:
     def fuzz(self) -> float:
         """Largest change of the cost by rounding the tables (m^2)."""
         return len(self.readouts) * self.delta / 2
-
-    def estimate(self, r: int, y) -> np.ndarray:
-        """``p_hat_r(y) = low + scale sin**2(pi y / 2**t)`` (m) for phase outcomes ``y``."""
-        ro = self.readouts[r]
-        return ro.low + ro.scale * np.sin(np.pi * np.asarray(y) / 2**self.precision) ** 2
 
     def value(self, outcomes) -> np.ndarray:
         """``v`` for phase outcomes ``(n, len(readouts))`` (int64)."""
@@ -368,11 +356,8 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     delta = 2 * 0.25 * case.epsilon / len(readouts)
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
     y = np.arange(2**t)
-    tables = []
-    for ro in readouts:
-        est = ro.low + ro.scale * np.sin(np.pi * y / 2**t) ** 2
-        exact = (est - ro.target) ** 2 / delta
-        tables.append(np.minimum(np.rint(exact), threshold + 1).astype(np.int64))
+    exact = [(ro.estimate(y, t) - ro.target) ** 2 / delta for ro in readouts]
+    tables = [np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact]
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
     return ReadoutOracle(
         case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits
