@@ -368,13 +368,7 @@ def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
 
 
 def compile_model(
-    case: Case,
-    positions: Callable[[np.ndarray], np.ndarray],
-    epsilon: float | None = None,
-    *,
-    samples: int | None = None,
-    seed: int = 0,
-    fuzz_fraction: float = 0.5,
+    case: Case, positions: Callable, epsilon=None, *, samples=None, seed=0, fuzz_fraction=0.5
 ) -> tuple[CompiledCost, Fit]:
     """Compile a model of forward kinematics into the arithmetic oracle.
 

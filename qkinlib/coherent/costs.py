@@ -292,7 +292,6 @@ class PrecisionPlan:
     precision_bits: int
     extra_bits: int
     repetitions: int
-    failure_per_readout: float
     failure_per_query: float
 
     @property
@@ -355,7 +354,7 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
     if target is None:
         p = next(p for p in range(2, 40) if readouts * _nc_failure(p) <= 0.25)
         q = _nc_failure(p)
-        return PrecisionPlan(scale, eta, n, p, 1, q, min(1.0, readouts * q))
+        return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * q))
     best = None
     for p in range(2, 16):
         q = readouts * _nc_failure(p)
@@ -366,7 +365,7 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
         if best is None or r * 2**p < best[0]:
             best = (r * 2**p, p, r, q)
     _, p, r, q = best
-    return PrecisionPlan(scale, eta, n, p, r, _nc_failure(p), math.exp(-2 * r * (0.5 - q) ** 2))
+    return PrecisionPlan(scale, eta, n, p, r, math.exp(-2 * r * (0.5 - q) ** 2))
 
 
 def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> GateCounts:

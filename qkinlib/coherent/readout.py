@@ -187,15 +187,15 @@ class ReadoutOracle:
         return self.model.arms[self.readouts[r].arm].num_wires
 
     def register(self, r: int) -> list[int]:
-        """Qubits of readout ``r``: the arm's wires, the flag, the phase register."""
-        start = self.key_qubits + sum(self.wires(i) + 1 + self.precision for i in range(r))
-        return list(range(start, start + self.wires(r) + 1 + self.precision))
+        """Qubits of readout ``r`` (the arm's wires, flag, phase register) after the key."""
+        sizes = [self.wires(i) + 1 + self.precision for i in range(len(self.readouts))]
+        start = self.key_qubits + sum(sizes[:r])
+        return list(range(start, start + (sizes + [self.value_qubits])[r]))
 
     @property
     def value_register(self) -> list[int]:
         """Qubits of the value register, least significant first; the last is the sign."""
-        start = self.register(len(self.readouts) - 1)[-1] + 1
-        return list(range(start, start + self.value_qubits))
+        return self.register(len(self.readouts))
 
     @property
     def num_qubits(self) -> int:
@@ -393,12 +393,10 @@ def _amplified(marked_probability, ideal_marked, K: int) -> float:
 
 @dataclass(frozen=True, eq=False)
 class OracleCheck:
-    """Measured action of the readout oracle on every ``k``, against the ideal one.
+    """The readout oracle's action on every ``k`` (``(2**N,)`` arrays) against the ideal.
 
-    ``ideal`` (``+-1``), ``phase`` (``alpha_k``, complex), ``predicted`` (the formula)
-    and ``garbage``: shape ``(2**N,)``. ``success`` is Grover's success with this oracle
-    after ``iterations``, ``ideal_success`` the ideal oracle's, ``simulated_success`` the
-    full Aer run of ``A Q**K`` (``None`` if not run); ``wall_time`` in s.
+    ``phase`` is ``alpha_k``, ``predicted`` the formula's; ``success`` Grover's after
+    ``iterations`` with this oracle; ``simulated_success`` the full Aer run (or ``None``).
     """
 
     precision: int
