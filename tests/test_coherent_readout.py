@@ -52,7 +52,7 @@ def test_single_basis_states_give_the_pennylane_positions():
     block = _arm_block(case, model, params, 0)
     obs = surrogate.to_qiskit(model, params).observables
     n, ks = case.grid.num_qubits, [0, 5, 37, 63]
-    reference = surrogate.pennylane_positions(model, params, case.grid, case.grid.decode(ks))
+    reference = model.positions(params, case.grid, case.grid.decode(ks), method="pennylane")
     for i, k in enumerate(ks):
         prep = QuantumCircuit(block.num_qubits)
         for q in range(n):

@@ -23,7 +23,7 @@ from scipy.sparse.linalg import lsqr
 from .. import budget
 from ..cases import Case
 from ..cost import PositionTerm, position_error
-from ..memory import require_memory
+from ..budget import require_memory
 from ..validation import boolean, finite_result, function, instance, integer, real
 
 

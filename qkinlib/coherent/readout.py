@@ -20,12 +20,11 @@ from qiskit.synthesis import synth_mcx_1_clean_kg24
 
 from .. import cases as case_factories
 from ..cases import Case
-from ..memory import require_memory
+from ..budget import require_memory
 from ..search import optimal_iterations, success_probability
 from ..search.counting import phase_rows
-from ..surrogate import SurrogateModel, SurrogateParams, encode_length, predict_grid, to_qiskit
-from ..surrogate.export import append_trained_layers
-from ..surrogate.model import check_surrogate
+from ..surrogate import SurrogateModel, SurrogateParams, predict_grid, to_qiskit
+from ..surrogate.model import append_trained_layers, check_surrogate, encode_length
 from ..validation import boolean, choice, integer
 from .compile import _bits, _offset_and_iqft, _phase_diagonal
 
