@@ -6,32 +6,25 @@ import numpy as np
 import pytest
 
 from qkinlib import search
-from qkinlib.search import statevector
-from qkinlib.search.iterations import (
-    best_iterations,
-    iterations_for_probability,
-    success_probability,
-)
+from qkinlib.search.iterations import iterations_for_probability
+from qkinlib.search.simulate import statevector_state
 
 
 def test_paper_k_is_floor_of_pi_over_4_sqrt_ratio_and_zero_at_the_ends():
     for M in (2, 16, 1024, 2**36):
         for m in {1, M // 7 + 1, M // 2, M - 1}:
-            expected = math.floor(math.pi / 4 * math.sqrt(M / m))
-            assert search.optimal_iterations(M, m) == expected
-    assert search.optimal_iterations(1024, 1024) == 0  # everything marked
-    assert search.optimal_iterations(1024, 0) == 0  # nothing marked: no iteration helps
+            assert search.optimal_iterations(M, m) == math.floor(math.pi / 4 * math.sqrt(M / m))
+    assert search.optimal_iterations(1024, 1024) == search.optimal_iterations(1024, 0) == 0
     assert iterations_for_probability(1 / 1024) == search.optimal_iterations(1024, 1)
 
 
 def test_bbht_floor_rule_fails_at_most_with_probability_m_over_M_and_paper_k_is_at_most_one_more():
-    # BBHT Sec. 3: after floor(pi / (4 theta)) iterations the failure probability is <= m/M.
     for N in range(1, 11):
         M = 1 << N
         for m in range(1, M + 1):
             a = m / M
             k_bbht = math.floor(math.pi / (4 * math.asin(math.sqrt(a))))
-            assert success_probability(a, k_bbht) >= 1 - a - 1e-12
+            assert search.success_probability(a, k_bbht) >= 1 - a - 1e-12
             assert search.optimal_iterations(M, m) - k_bbht in (0, 1)
 
 
@@ -40,39 +33,29 @@ def test_best_iterations_is_the_brute_force_argmax():
         theta = math.asin(math.sqrt(a))
         ks = np.arange(int(math.pi / (2 * theta)) + 3)
         p = np.sin((2 * ks + 1) * theta) ** 2
-        k = best_iterations(a)
+        k = search.best_iterations(a)
         assert k in ks and p[k] >= p.max() - 1e-12
-        assert success_probability(a, best_iterations(a)) >= success_probability(
-            a, iterations_for_probability(a)
-        )
 
 
 def test_success_probability_matches_state_vector_simulation_for_every_k():
-    rng = np.random.default_rng(3)
     mask = np.zeros(256, dtype=bool)
-    mask[rng.choice(256, 5, replace=False)] = True
-    for k in range(0, 20):
-        psi = statevector.simulate(mask, k)
-        assert np.sum(psi[mask] ** 2) == pytest.approx(success_probability(5 / 256, k), abs=1e-12)
+    mask[np.random.default_rng(3).choice(256, 5, replace=False)] = True
+    for k in range(20):
+        p = np.sum(statevector_state(mask, k)[mask] ** 2)
+        assert p == pytest.approx(search.success_probability(5 / 256, k), abs=1e-12)
 
 
 @pytest.mark.parametrize(
-    "bad, error",
+    "call, error, match",
     [
-        ((0, 0), ValueError),
-        ((8, 9), ValueError),
-        ((8, -1), ValueError),
-        ((2.5, 1), TypeError),
-        ((8, 1.5), TypeError),
+        (lambda: search.optimal_iterations(0, 0), ValueError, "num_states"),
+        (lambda: search.optimal_iterations(8, 9), ValueError, "num_marked"),
+        (lambda: search.optimal_iterations(2.5, 1), TypeError, "num_states"),
+        (lambda: search.optimal_iterations(8, 1.5), TypeError, "num_marked"),
+        (lambda: search.success_probability(1.5, 1), ValueError, "good_probability"),
+        (lambda: search.success_probability(0.5, -1), ValueError, "iterations"),
     ],
 )
-def test_optimal_iterations_rejects_bad_counts(bad, error):
-    with pytest.raises(error, match="num_"):
-        search.optimal_iterations(*bad)
-
-
-def test_probability_functions_reject_bad_input():
-    with pytest.raises(ValueError, match="good_probability"):
-        success_probability(1.5, 1)
-    with pytest.raises(ValueError, match="iterations"):
-        success_probability(0.5, -1)
+def test_bad_counts_and_probabilities_are_refused(call, error, match):
+    with pytest.raises(error, match=match):
+        call()

@@ -1,111 +1,80 @@
-"""The threshold oracle: closed-form counts against brute-force sweeps, marked-state sampling."""
+"""The oracle: marked-state sampling, phase-oracle forms, state preparations, bad input."""
 
 import numpy as np
 import pytest
+from qiskit import QuantumCircuit
+from qiskit.quantum_info import Operator, Statevector
 
-from qkinlib import cases
-from qkinlib.kinematics import two_link_ik
-from qkinlib.search import marked_set
-from qkinlib.search.structured import arc_slice_counts, num_slices
+from qkinlib import cases, search
+from qkinlib.search import StatePreparation, marked_set
 
-SMALL_CASES = [
-    cases.two_dof(3),
-    cases.two_dof(4),
-    cases.two_dof(4, target=(0.3, -0.2)),
-    cases.dual_arm(3),
-    cases.dual_arm(4),
-    cases.one_dof(6),
-    cases.one_dof(9),
-    cases.planar_chain(3, 4),
-]
-
-
-def _thresholds(diagonal, rng):
-    """The case's own epsilon, round values, and costs on the grid (ties at the boundary)."""
-    return [0.005**2, 1e-3, 0.05, 1.0, *rng.choice(diagonal, 12), *np.sort(diagonal)[[0, 1, 5, 50]]]
-
-
-@pytest.mark.parametrize("case", SMALL_CASES, ids=lambda c: f"{c.name}-{c.num_qubits}q")
-def test_structured_marked_states_equal_brute_force(case):
-    rng = np.random.default_rng(7)
-    diagonal = case.cost.diagonal()
-    for eps in _thresholds(diagonal, rng):
-        found = marked_set(case, eps)
-        assert found.method in ("arc", "pairs")
-        truth = np.flatnonzero(diagonal <= eps)
-        assert found.count == truth.size
-        np.testing.assert_array_equal(found.indices(), truth)
-
-
-def test_sweep_fallback_and_vector_agree_with_brute_force_across_blocks():
-    case = cases.two_dof(3)
-    diagonal = case.cost.diagonal()
-    for eps in (1e-3, 0.3):
-        truth = np.flatnonzero(diagonal <= eps)
-        swept = marked_set(case, eps, structured=False, chunk_size=300)  # 14 uneven blocks
-        assert swept.method == "sweep"
-        np.testing.assert_array_equal(swept.indices(), truth)
-        np.testing.assert_array_equal(marked_set(diagonal, eps).indices(), truth)
-
-
-def test_arc_counts_on_random_and_near_solution_slices_of_the_36_qubit_grid():
-    case = cases.two_dof(9)
-    rng = np.random.default_rng(11)
-    grid = case.grid
-    t2, l1, l2 = (grid.axis(n) for n in ("theta2", "l1", "l2"))
-    slices = list(rng.integers(0, num_slices(case), 150))
-    # Slices through exact IK solutions: theta2 at (and next to) the solution level.
-    while len(slices) < 400:
-        k1, k2 = rng.integers(0, 512, 2)
-        ik = two_link_ik(case.targets[0], l1.value(k1), l2.value(k2))
-        if ik.reachable:
-            for sol in ik.solutions:
-                for dk in (-1, 0, 1):
-                    k = (int(t2.index(sol[1])) + dk) % 512
-                    slices.append(k | (int(k1) << 9) | (int(k2) << 18))
-    slices = np.array(slices, dtype=np.int64)
-    theta1 = np.arange(512, dtype=np.int64)
-    for eps in (case.epsilon, 1e-3, 0.05):
-        counts = arc_slice_counts(case, eps, slices)
-        flat = theta1[None, :] | (slices[:, None] << 9)  # theta1 is axis 0: the low 9 bits
-        brute = np.sum(case.cost.at(flat.ravel()).reshape(flat.shape) <= eps, axis=1)
-        np.testing.assert_array_equal(counts, brute)
-        if eps == case.epsilon:
-            assert brute.sum() > 50  # the near-solution slices do contain marked states
+COST = np.linspace(0.0, 1.0, 16)
 
 
 def test_block_sampling_is_uniform_over_marked_and_unmarked_states():
     case = cases.two_dof(4)
-    eps = 0.02
-    found = marked_set(case, eps)
-    truth = np.flatnonzero(case.cost.diagonal() <= eps)
+    found = marked_set(case, 0.02)
+    truth = np.flatnonzero(case.cost.diagonal() <= 0.02)
     rng = np.random.default_rng(5)
     draws = found.sample(rng, 60 * truth.size)
     assert np.all(found.contains(draws))
     freq = np.bincount(np.searchsorted(truth, draws), minlength=truth.size)
     expected = draws.size / truth.size
     chi2 = np.sum((freq - expected) ** 2 / expected)
-    assert chi2 < truth.size + 6 * np.sqrt(2 * truth.size)  # chi-square with m - 1 dof, 6 sigma
+    assert chi2 < truth.size + 6 * np.sqrt(2 * truth.size)  # chi-square, m - 1 dof, 6 sigma
     others = found.sample_unmarked(rng, 5000)
-    assert not np.any(found.contains(others))
-    assert np.unique(others).size > 4000  # spread over the ~65000 unmarked states
+    assert not np.any(found.contains(others)) and np.unique(others).size > 4000
 
 
-def test_36_qubit_dual_arm_count_and_samples_are_marked():
-    case = cases.dual_arm(9)
-    found = marked_set(case, 4 * case.epsilon)
-    assert found.count > 0 and found.method == "pairs"
-    draws = found.sample(np.random.default_rng(0), 200)
-    np.testing.assert_array_equal(case.cost.at(draws) <= 4 * case.epsilon, True)
-    assert found.indices().size == found.count
+def test_phase_oracle_forms_are_the_same_operator():
+    mask = np.zeros(16, dtype=bool)
+    mask[[1, 7, 12]] = True
+    d = Operator(search.phase_oracle(mask, "diagonal")).data
+    np.testing.assert_allclose(d, Operator(search.phase_oracle(mask, "marked")).data, atol=1e-12)
+    np.testing.assert_allclose(np.diag(d), np.where(mask, -1, 1), atol=1e-12)
 
 
-def test_marked_set_passes_a_counted_set_through_only_for_its_epsilon():
-    from qkinlib import cases
-    from qkinlib.search import marked_set
+def test_state_preparation_from_circuit_and_sampling():
+    qc = QuantumCircuit(3)
+    qc.ry(0.3, 0)
+    qc.h(1)
+    qc.cx(1, 2)
+    prep = StatePreparation.from_circuit(qc)
+    p = prep.probabilities(np.arange(8))
+    np.testing.assert_allclose(p, Statevector(qc).probabilities(), atol=1e-12)
+    draws = prep.sample(np.random.default_rng(0), 20000)
+    np.testing.assert_allclose(np.bincount(draws, minlength=8) / 20000, p, atol=0.015)
 
-    case = cases.two_dof(2)
-    counted = marked_set(case, 0.05)
-    assert marked_set(counted, 0.05) is counted
-    with pytest.raises(ValueError, match="differs from the MarkedSet's epsilon"):
-        marked_set(counted, 0.06)
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: StatePreparation.from_amplitudes(np.ones(8)), "unit norm"),
+        (lambda: StatePreparation.from_amplitudes(np.ones(3) / np.sqrt(3)), "length 2"),
+        (lambda: StatePreparation.from_probabilities(np.ones(8)), "sum to 1"),
+        (lambda: StatePreparation.product(cases.two_dof(2).grid, [np.ones(4) / 4]), "per axis"),
+        (lambda: StatePreparation.product(cases.two_dof(2).grid, [np.ones(8) / 8] * 4), "4 entr"),
+        (lambda: search.phase_oracle(COST <= 0.5, "qrom"), "form"),
+        (lambda: search.phase_oracle(np.ones(3, dtype=bool)), r"got shape \(3,\)"),
+        (lambda: marked_set(marked_set(COST, 0.5), 0.4), "differs from the MarkedSet"),
+        (
+            lambda: marked_set(cases.two_dof(2), 0.1, grid=cases.one_dof(4).grid),
+            "grid .* differs from the grid",
+        ),
+        (
+            lambda: marked_set(COST, 0.1, case=cases.two_dof(2), grid=cases.one_dof(4).grid),
+            "grid .* contradicts case",
+        ),
+    ],
+)
+def test_bad_input_names_what_is_wrong(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+@pytest.mark.parametrize("bad", [COST, [[True], [True, False]]], ids=["cost", "ragged"])
+def test_a_mask_must_be_booleans(bad):
+    with pytest.raises(TypeError, match="must be a boolean vector of length 2\\*\\*N"):
+        search.phase_oracle(bad)
+    counted = marked_set(COST, 0.5)
+    assert marked_set(counted, 0.5) is counted

@@ -49,3 +49,14 @@ def test_runs_beyond_memory_are_refused_before_they_start(monkeypatch):
     with pytest.raises(ValueError, match="timing Qiskit Aer on 16 qubits needs"):
         peers.time_simulators(16, simulators=("aer",), iterations=1)
     assert peers.peak_bytes("aer", 20, 50) > 20 * peers.peak_bytes("statevector", 20, 50)
+
+
+def test_peak_bytes_names_the_bad_argument():
+    for args, match in (
+        (("foo", 3, 1), "name"),
+        (("aer", -1, 1), "num_qubits"),
+        (("aer", 3, -1), "iterations"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            peers.peak_bytes(*args)
+    assert peers.peak_bytes("exact", 4, 1) > peers.peak_bytes("exact", 3, 1)

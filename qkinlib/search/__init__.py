@@ -1,81 +1,55 @@
 """Grover search over the cost Hamiltonian (Section III.B stages 3-5, Algorithm 1).
 
-Entry points:
-
 * :func:`grover` -- threshold oracle ``cost <= epsilon``, ``K`` iterations, shots,
-  decoding and verification, on the ``"exact"``, ``"statevector"``, ``"circuit"``
-  (Qiskit Aer) or ``"qulacs"`` simulator; :func:`optimal_iterations` is the paper's ``K``.
-* :func:`marked_set` -- the oracle's marked states (count ``m``; closed-form counting
-  for the cases at any size).
-* :func:`grover_circuit` -- the Qiskit circuit (for Aer and for hardware).
-* :func:`bbht`, :func:`estimate_count` -- unknown ``m``: exponential search and
-  quantum counting.
-* :func:`threshold_descent` -- Durr-Hoyer minimum finding with its history.
-* :class:`StatePreparation` -- the start ``A|0>`` of amplitude amplification (the form
-  a learned state preparation takes).
+  decoding and verification, on one of :data:`METHODS`; :func:`optimal_iterations`
+  is the paper's ``K``.
+* :func:`marked_set` -- the oracle's marked states (closed-form counts for the cases).
+* :func:`grover_circuit`, :func:`run_circuit`, :func:`phase_oracle` -- Qiskit and Aer.
+* :func:`bbht`, :func:`threshold_descent`, :func:`estimate_count` -- unknown ``m``:
+  exponential search, Durr-Hoyer minimum finding, quantum counting.
+* :class:`StatePreparation` -- the start ``A|0>`` of amplitude amplification.
+* :mod:`~qkinlib.search.peers` -- the same search timed on peer simulators.
 """
 
-from .bbht import bbht, bbht_expected_queries, bbht_query_bound
-from .circuit import grover_circuit, phase_oracle, run_circuit
-from .counting import (
-    amplitude_error_bound,
-    amplitude_estimation_circuit,
-    estimate_count,
-    qpe_distribution,
-)
-from .descent import durr_hoyer_budget, threshold_descent
-from .engine import METHODS, grover
-from .iterations import (
-    best_iterations,
-    iterations_for_probability,
-    optimal_iterations,
-    rotation_angle,
-    success_probability,
-)
-from .marked import ArrayMarkedSet, BlockMarkedSet, MarkedSet
-from .oracle import marked_set
-from .results import (
-    AmplitudeEstimate,
+from . import peers
+from .adaptive import (
     BBHTResult,
     DescentResult,
-    DescentRound,
-    GroverResult,
-    Solution,
+    bbht,
+    bbht_expected_queries,
+    bbht_query_bound,
+    durr_hoyer_budget,
+    threshold_descent,
 )
-from .space import SearchSpace, as_search_space
-from .state_preparation import StatePreparation
+from .counting import amplitude_error_bound, estimate_count, marked_set, qpe_distribution
+from .iterations import best_iterations, optimal_iterations, success_probability
+from .oracle import BlockMarkedSet, MarkedSet, StatePreparation, phase_oracle
+from .simulate import METHODS, GroverResult, Solution, grover, grover_circuit, run_circuit
 
 __all__ = [
     "grover",
     "METHODS",
     "optimal_iterations",
     "best_iterations",
-    "iterations_for_probability",
     "success_probability",
-    "rotation_angle",
     "marked_set",
     "MarkedSet",
-    "ArrayMarkedSet",
     "BlockMarkedSet",
-    "SearchSpace",
-    "as_search_space",
     "StatePreparation",
     "grover_circuit",
-    "phase_oracle",
     "run_circuit",
+    "phase_oracle",
     "bbht",
     "bbht_expected_queries",
     "bbht_query_bound",
+    "threshold_descent",
+    "durr_hoyer_budget",
     "estimate_count",
     "qpe_distribution",
     "amplitude_error_bound",
-    "amplitude_estimation_circuit",
-    "threshold_descent",
-    "durr_hoyer_budget",
+    "peers",
     "GroverResult",
     "Solution",
     "BBHTResult",
-    "AmplitudeEstimate",
     "DescentResult",
-    "DescentRound",
 ]

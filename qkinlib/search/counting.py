@@ -1,73 +1,590 @@
-"""Estimating the number of solutions: quantum counting by amplitude estimation.
+"""Counting marked states: exactly (closed forms and sweeps) and by quantum counting.
 
-Phase estimation with ``t`` evaluation qubits (``P = 2**t``) on the Grover operator
-``Q`` (eigenvalues ``exp(+-2i theta)`` on the plane of the start state, which is an
-equal superposition of the two eigenvectors) measures ``y`` with probability
+:func:`marked_set` applies ``cost <= epsilon`` to a whole grid. A case whose cost is
+one :class:`~qkinlib.cost.PositionTerm` is counted in closed form, with the term's own
+targets: one arm by *arcs* in its first joint angle (per slice of the other axes the
+marked angles form one arc; only the slices in the band ``| |w| - |d| | <= sqrt(eps)``
+are visited, ``w`` the tip at angle 0 and ``d`` the target, both from the base), two
+arms on disjoint axes by *pairs* (sort one arm's errors, binary-search the other's).
+Any other cost is swept in blocks (:func:`qkinlib.sweep.imap_blocks`). Every path
+counts exactly what the sweep counts: arc ends, ill-conditioned slices and pair
+boundaries are decided by evaluating the cost itself, and the band is widened far
+beyond rounding. The work is priced before it starts (:func:`qkinlib.budget.require_time`).
 
-    Pr(y) = (F(theta/pi - y/P) + F(-theta/pi - y/P)) / 2,
-    F(d) = sin^2(pi P d) / (P^2 sin^2(pi d))      (F = 1 at integer d),
-
-and ``a_est = sin^2(pi y / P)``, ``m_est = M a_est``. Brassard, Hoyer, Mosca and Tapp
-(2002, Theorem 12): ``|a_est - a| <= 2 pi sqrt(a (1-a)) / P + pi^2 / P^2`` with
-probability at least ``8 / pi^2``, using ``P - 1`` applications of ``Q``.
-
-``method="exact"`` draws ``y`` from this distribution; ``method="circuit"`` builds the
-phase-estimation circuit with ``qiskit.circuit.library.phase_estimation`` around the
-same ``grover_operator`` and runs it on Aer (small grids: the controlled powers of
-``Q`` grow quickly).
+:func:`estimate_count` is quantum counting (BHMT 2002): phase estimation of ``Q`` with
+``t`` qubits measures ``y`` and ``a_est = sin^2(pi y / 2**t)``.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import budget
+from ..cases import Case
+from ..cost import PositionTerm, position_error
+from ..encoding import Axis
+from ..memory import memory_budget_bytes
+from ..sweep import check_executor, imap_blocks
 from ..validation import boolean, choice, generator, integer, real
-from . import guards
-from .circuit import _as_mask, phase_oracle
-from .engine import check_shots
-from .marked import MarkedSet
-from .measure import SHOT_CHUNK, multinomial_counts
-from .oracle import marked_set
-from .oracle_forms import check_oracle
-from .results import AmplitudeEstimate
-from .state_preparation import StatePreparation
+from .oracle import (
+    _CACHE_ENTRIES,
+    ORACLES,
+    SHOT_CHUNK,
+    BlockMarkedSet,
+    IndexBlock,
+    MarkedSet,
+    SearchSpace,
+    _block_set,
+    _check_mask,
+    _check_preparation,
+    _inverse_cdf,
+    _multinomial,
+    _phase_oracle,
+    check_epsilon,
+    resolve,
+)
 
-__all__ = [
-    "qpe_distribution",
-    "amplitude_error_bound",
-    "amplitude_estimation_circuit",
-    "evaluation_order",
-    "estimate_count",
-    "MAX_EVALUATION_QUBITS",
-]
-
-MAX_EVALUATION_QUBITS = 16
-MAX_CIRCUIT_QUBITS = 12  # evaluation + state qubits for method="circuit"
+SLICES_PER_BLOCK = 1 << 18
+MAX_SHOTS = 10**15
+_DEGENERATE = 1e-4  # slices with 2 |w| |d| below this (m^2) are evaluated point by point
+_C_MARGIN = 1e-7  # margin on cos(half-width) beyond [-1, 1] before a slice is empty / full
+_COST_SLACK, _POSITION_SLACK, _LEVEL_SLACK = 1e-12, 1e-9, 1e-6  # m^2, m, of a level
+_BYTES_PER_PREFIX = 120
+_SAMPLE = 4096  # slices or points timed to price a count
+_PAIR_SECONDS = 1e-6  # per configuration of one arm (s)
 
 
-def _check_evaluation_qubits(t) -> int:
-    return integer(t, "evaluation_qubits", low=1, high=MAX_EVALUATION_QUBITS)
+def _insert_zero_bits(x: np.ndarray, offset: int, width: int) -> np.ndarray:
+    return (x & ((1 << offset) - 1)) | ((x >> offset) << (offset + width))
+
+
+def _position_term(case) -> PositionTerm | None:
+    """The case's cost when it is one PositionTerm of weight 1, else ``None``."""
+    active = [t for t in case.cost.terms if t.weight != 0.0]
+    if len(active) == 1 and isinstance(active[0], PositionTerm) and active[0].weight == 1.0:
+        return active[0]
+    return None
+
+
+# ---------------------------------------------------------------- one arm: arcs
+
+
+@dataclass(frozen=True)
+class Band:
+    """The slices that can hold marked states, per prefix ``p`` (all axes but angle and length).
+
+    ``[lo[p, i], hi[p, i]]`` are two level ranges of the last length (``axis``, first
+    qubit ``offset``); ``u``, ``e`` the tip without that length and its direction (m);
+    ``edges`` cut the prefixes into blocks.
+    """
+
+    k_pre: np.ndarray
+    u: np.ndarray
+    e: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    axis: Axis
+    offset: int
+    edges: np.ndarray
+
+    @property
+    def num_blocks(self) -> int:
+        """Blocks of consecutive prefixes."""
+        return self.edges.size - 1
+
+    @property
+    def num_candidates(self) -> int:
+        """Slices in the band."""
+        return int(np.maximum(self.hi - self.lo + 1, 0).sum())
+
+    def slice_bases(self) -> np.ndarray:
+        """Every slice in the band (int64), block after block."""
+        return np.concatenate([self.candidates(b)[0] for b in range(self.num_blocks)])
+
+    def candidates(self, block: int) -> tuple[np.ndarray, np.ndarray]:
+        """Slice bases ``k0`` (int64) and tips ``w`` (``(n, 2)``, m) of one block."""
+        part = slice(int(self.edges[block]), int(self.edges[block + 1]))
+        lo, hi = self.lo[part], self.hi[part]
+        lengths = np.maximum(hi - lo + 1, 0).ravel()
+        keep = lengths > 0
+        which = np.repeat(np.repeat(np.arange(lo.shape[0]), 2), lengths)
+        run = lengths[keep]
+        level = (
+            np.arange(which.size, dtype=np.int64)
+            - np.repeat(np.cumsum(run) - run, run)
+            + np.repeat(lo.ravel()[keep], run)
+        )
+        u, e = self.u[part][which], self.e[part][which]
+        w = u + self.axis.value(level)[:, None] * e
+        return self.k_pre[part][which] | (level << self.offset), w
+
+
+@dataclass(frozen=True)
+class ArcCounter:
+    """The arc count of a one-arm case at one threshold (see the module docstring)."""
+
+    case: Case
+    epsilon: float
+    column: int  # grid column of the first joint angle
+    offset: int  # its first qubit
+    qubits: int
+    low: float
+    step: float
+    base: np.ndarray
+    dist: float  # |d| (m)
+    direction: float  # arg d (rad)
+
+    @staticmethod
+    def build(case: Case, epsilon: float) -> ArcCounter | None:
+        """The counter of ``case`` (one PositionTerm, one arm, full periodic first joint), or None."""
+        term = _position_term(case)
+        if term is None or len(case.arms) != 1:
+            return None
+        arm = case.arms[0]
+        axis = case.grid.axis(arm.angles[0])
+        if not (axis.periodic and abs(axis.high - axis.low - 2 * math.pi) <= 1e-12):
+            return None
+        col = case.grid.column(axis.name)
+        base = np.asarray(arm.base, dtype=float)
+        d = np.asarray(term.targets[0], dtype=float) - base
+        return ArcCounter(
+            case, float(epsilon), col, case.grid.offsets[col], axis.qubits, axis.low,
+            axis.resolution, base, float(np.hypot(*d)), float(np.arctan2(d[1], d[0])),
+        )  # fmt: skip
+
+    @property
+    def levels(self) -> int:
+        """Levels of the first joint angle."""
+        return 1 << self.qubits
+
+    @property
+    def num_slices(self) -> int:
+        """Slices of the grid: ``M / levels``."""
+        return self.case.grid.size >> self.qubits
+
+    def slice_base(self, slices: np.ndarray) -> np.ndarray:
+        """Flat index of each slice number with the first joint angle at level 0."""
+        return _insert_zero_bits(slices, self.offset, self.qubits)
+
+    def flat(self, k0: np.ndarray, level: np.ndarray) -> np.ndarray:
+        """Flat index of first-joint ``level`` (mod ``levels``) in slice ``k0``."""
+        return k0 | (np.mod(level, self.levels).astype(np.int64) << self.offset)
+
+    def marked(self, k: np.ndarray) -> np.ndarray:
+        """``case.cost.at(k) <= epsilon``: the sweep's own test."""
+        return self.case.cost.at(k) <= self.epsilon
+
+    def all_slices(self, block: int) -> np.ndarray:
+        """Slice bases of block ``block`` when every slice is counted."""
+        start = block * SLICES_PER_BLOCK
+        stop = min(start + SLICES_PER_BLOCK, self.num_slices)
+        return self.slice_base(np.arange(start, stop, dtype=np.int64))
+
+    def band(self, slices_per_block: int = SLICES_PER_BLOCK) -> Band | None:
+        """The band in blocks, or ``None`` (count every slice): no last-length axis, or no memory.
+
+        ``|w(l)|^2 = l^2 + 2 l (u . e) + |u|^2`` is a parabola in the last link length
+        ``l``, so the band is at most two level ranges of ``l`` per prefix.
+        """
+        grid, arm = self.case.grid, self.case.arms[0]
+        name = arm.lengths[-1]
+        if not isinstance(name, str) or name in arm.angles or arm.lengths.count(name) != 1:
+            return None
+        col = grid.column(name)
+        axis, offset = grid.axes[col], grid.offsets[col]
+        count = grid.size >> (self.qubits + axis.qubits)
+        if count * _BYTES_PER_PREFIX > memory_budget_bytes():
+            return None
+        k_pre = np.arange(count, dtype=np.int64)
+        for off, width in sorted([(self.offset, self.qubits), (offset, axis.qubits)]):
+            k_pre = _insert_zero_bits(k_pre, off, width)
+        values = grid.decode(k_pre)
+        values[:, self.column] = 0.0
+        values[:, col] = 0.0
+        u = arm.end_effector(grid, values) - self.base
+        values[:, col] = 1.0
+        e = arm.end_effector(grid, values) - self.base - u
+        lo, hi = self._band_levels(u, e, axis)
+        cum = np.cumsum(np.maximum(hi - lo + 1, 0).sum(axis=1))
+        total = int(cum[-1]) if cum.size else 0
+        cuts = np.searchsorted(cum, np.arange(1, -(-total // slices_per_block)) * slices_per_block)
+        edges = np.concatenate([[0], cuts, [count]]).astype(np.int64)
+        return Band(k_pre, u, e, lo, hi, axis, offset, edges)
+
+    def _band_levels(self, u, e, axis: Axis) -> tuple[np.ndarray, np.ndarray]:
+        a, b, uu = np.sum(e * e, axis=1), np.sum(u * e, axis=1), np.sum(u * u, axis=1)
+        reach = math.sqrt(self.epsilon + _COST_SLACK) + _POSITION_SLACK
+        r_hi, r_lo = self.dist + reach, max(self.dist - reach, 0.0)
+        outer, inner = b * b - a * (uu - r_hi**2), b * b - a * (uu - r_lo**2)
+        s_out, s_in = np.sqrt(np.maximum(outer, 0.0)), np.sqrt(np.maximum(inner, 0.0))
+        hole = (inner > 0.0) & (r_lo > 0.0)
+
+        def level(x, up):  # outwards, by _LEVEL_SLACK beyond the rounding of level values
+            k = (x - axis.low) / axis.resolution
+            k = np.floor(k + _LEVEL_SLACK) if up else np.ceil(k - _LEVEL_SLACK)
+            return np.clip(k, -1, axis.levels).astype(np.int64)
+
+        lo1, hi2 = level((-b - s_out) / a, False), level((-b + s_out) / a, True)
+        hi1 = np.where(hole, level((-b - s_in) / a, True), hi2)
+        lo2 = np.where(hole, level((-b + s_in) / a, False), hi2 + 1)
+        merge = hole & (lo2 <= hi1 + 1)  # the two ranges touch: one run
+        hi1, lo2 = np.where(merge, hi2, hi1), np.where(merge, hi2 + 1, lo2)
+        lo = np.clip(np.stack([lo1, lo2], axis=1), 0, None)
+        hi = np.clip(np.stack([hi1, hi2], axis=1), None, axis.levels - 1)
+        hi[outer < 0.0] = -1  # no length reaches the band
+        return lo, hi
+
+    def count(self, k0: np.ndarray, w: np.ndarray | None = None) -> ArcBlock:
+        """Marked states of the slices with bases ``k0`` (tips ``w`` ``(n, 2)`` m, else from FK)."""
+        n = self.levels
+        if w is None:
+            values = self.case.grid.decode(k0)
+            values[:, self.column] = 0.0
+            w = self.case.arms[0].end_effector(self.case.grid, values) - self.base
+        r2 = w[:, 0] ** 2 + w[:, 1] ** 2
+        two_rd = 2.0 * np.sqrt(r2) * self.dist
+        degenerate = two_rd < _DEGENERATE
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(degenerate, 0.0, (r2 + self.dist**2 - self.epsilon) / two_rd)
+        full = (c < -1.0 - _C_MARGIN) & ~degenerate
+        arc = (c <= 1.0 + _C_MARGIN) & ~full & ~degenerate
+        ia = np.flatnonzero(arc)
+        half = np.arccos(np.clip(c[ia], -1.0, 1.0))
+        centre = self.direction - np.arctan2(w[ia, 1], w[ia, 0]) - self.low
+        lo = np.ceil((centre - half) / self.step).astype(np.int64)
+        hi = np.floor((centre + half) / self.step).astype(np.int64)
+        dense = np.zeros(k0.size, dtype=bool)
+        dense[ia[hi - lo + 3 > n]] = True  # nearly the whole circle: aliasing mod n
+        dense |= degenerate | ((c >= -1.0 - _C_MARGIN) & (c <= -1.0 + _C_MARGIN) & ~degenerate)
+        keep = ~dense[ia]
+        ia, lo, hi = ia[keep], lo[keep], hi[keep]
+        interior_start = np.zeros(k0.size, dtype=np.int64)
+        interior = np.zeros(k0.size, dtype=np.int64)
+        interior_start[ia] = lo + 1
+        interior[ia] = np.maximum(hi - lo - 1, 0)
+        interior[full] = n
+        # grid points within one step of the arc ends, and dense slices in full, are evaluated
+        cand = np.stack([lo - 1, lo, hi, hi + 1], axis=1)
+        one = np.ones_like(lo, bool)
+        rows, cols = np.nonzero(np.stack([one, one, hi > lo, hi >= lo], 1))
+        hit = np.zeros(cand.shape, dtype=bool)
+        hit[rows, cols] = self.marked(self.flat(k0[ia[rows]], cand[rows, cols]))
+        slices = [np.repeat(ia, 4)[hit.ravel()]]
+        levels = [np.mod(cand.ravel()[hit.ravel()], n)]
+        idense = np.flatnonzero(dense)
+        if idense.size:
+            every = np.arange(n, dtype=np.int64)
+            flat = self.flat(k0[idense][:, None], every[None, :])
+            rs, ls = np.nonzero(self.marked(flat.ravel()).reshape(flat.shape))
+            slices.append(idense[rs])
+            levels.append(every[ls])
+        es, el = np.concatenate(slices), np.concatenate(levels)
+        order = np.argsort(es, kind="stable")
+        es, el = es[order], el[order]
+        explicit = np.bincount(es, minlength=k0.size)
+        counts = interior + explicit
+        nz = np.flatnonzero(counts)
+        offsets = np.concatenate([[0], np.cumsum(explicit[nz])])
+        return ArcBlock(self, k0[nz], interior_start[nz], interior[nz], offsets, el, counts[nz])
+
+
+@dataclass(frozen=True)
+class ArcBlock:
+    """Marked states of a block of slices: per slice an interior run plus explicit levels."""
+
+    ctx: ArcCounter
+    k0: np.ndarray
+    interior_start: np.ndarray
+    interior: np.ndarray
+    explicit_offsets: np.ndarray
+    explicit_levels: np.ndarray
+    slice_counts: np.ndarray
+
+    @property
+    def count(self) -> int:
+        """Marked states in the block."""
+        return int(self.slice_counts.sum())
+
+    @property
+    def stored(self) -> int:
+        """Entries held in memory."""
+        return 5 * self.k0.size + self.explicit_levels.size
+
+    def select(self, ranks: np.ndarray) -> np.ndarray:
+        """The marked states of the given ranks (slice by slice, run first), int64."""
+        cum = np.cumsum(self.slice_counts)
+        s = np.searchsorted(cum, ranks, side="right")
+        r = ranks - (cum[s] - self.slice_counts[s])
+        inside = r < self.interior[s]
+        level = np.where(inside, self.interior_start[s] + r, 0)
+        out = ~inside
+        at = self.explicit_offsets[s[out]] + r[out] - self.interior[s[out]]
+        level[out] = self.explicit_levels[at]
+        return self.ctx.flat(self.k0[s], level)
+
+
+def _price(seconds: float, what: str) -> None:
+    budget.require_time(seconds, what, force=False, hint="use fewer qubits per parameter")
+
+
+def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
+    band = ctx.band()
+    if band is None:
+        blocks, slices = range(-(-ctx.num_slices // SLICES_PER_BLOCK)), ctx.num_slices
+
+        def load(b):
+            return ctx.count(ctx.all_slices(b))
+
+        def sample(b):
+            return ctx.all_slices(b), None
+    else:
+        blocks, slices = range(band.num_blocks), band.num_candidates
+
+        def load(b):
+            return ctx.count(*band.candidates(b))
+
+        sample = band.candidates
+    if slices > 16 * _SAMPLE:  # priced by the slices it visits, timed on three blocks
+        parts = [sample(b) for b in sorted({0, len(blocks) // 2, len(blocks) - 1})]
+        pick = [np.linspace(0, k.size - 1, _SAMPLE // 3).astype(np.int64) for k, _ in parts]
+        k0 = np.concatenate([k[i] for (k, _), i in zip(parts, pick)])
+        w = None if band is None else np.concatenate([w[i] for (_, w), i in zip(parts, pick)])
+        rate = budget.measured_rate(lambda: ctx.count(k0, w), k0.size)
+        _price(2 * slices / rate, f"counting {slices} slices of the {space.num_qubits}-qubit space")
+    return _block_set(space, ctx.epsilon, list(blocks), load, "arc")
+
+
+def arc_slice_counts(case: Case, epsilon: float, slices) -> np.ndarray:
+    """Marked states in each given slice of a one-arm case (for checks against brute force).
+
+    A slice is numbered by the flat index of all axes but the first joint angle.
+
+    Examples
+    --------
+    >>> from qkinlib import cases
+    >>> case = cases.two_dof(3, tolerance=0.05)
+    >>> np.flatnonzero(arc_slice_counts(case, case.epsilon, np.arange(512))).tolist()
+    [103, 265, 445, 499]
+    """
+    ctx = ArcCounter.build(case, float(epsilon))
+    if ctx is None:
+        raise ValueError("arc counting needs a one-arm position case with a full periodic joint")
+    from ..validation import indices
+
+    k0 = ctx.slice_base(np.atleast_1d(indices(slices, "slices", size=ctx.num_slices)))
+    block = ctx.count(k0)
+    pos = {int(k): int(c) for k, c in zip(block.k0, block.slice_counts)}
+    return np.array([pos.get(int(k), 0) for k in k0], dtype=np.int64)
+
+
+# ---------------------------------------------------------------- two arms: pairs
+
+
+def _arm_axes(arm) -> set[str]:
+    return set(arm.angles) | {x for x in arm.lengths if isinstance(x, str)}
+
+
+@dataclass(frozen=True)
+class _PairBlock:
+    k_a: np.ndarray  # configs of arm A with at least one partner
+    counts: np.ndarray  # partners of each
+    k_b_sorted: np.ndarray  # configs of arm B by ascending error
+
+    @property
+    def count(self) -> int:
+        return int(self.counts.sum())
+
+    @property
+    def stored(self) -> int:
+        return 2 * self.k_a.size + self.k_b_sorted.size
+
+    def select(self, ranks):
+        cum = np.cumsum(self.counts)
+        i = np.searchsorted(cum, ranks, side="right")
+        return self.k_a[i] | self.k_b_sorted[ranks - (cum[i] - self.counts[i])]
+
+
+def _arm_errors(case: Case, i: int, target) -> tuple[np.ndarray, np.ndarray]:
+    """Flat index (other arm's bits zero) and position error of every config of arm ``i``."""
+    grid, arm = case.grid, case.arms[i]
+    cols = sorted(grid.column(a) for a in _arm_axes(arm))
+    sizes = [grid.axes[c].levels for c in cols]
+    total = int(np.prod(sizes))
+    levels = np.zeros((total, len(grid.axes)), dtype=np.int64)
+    flat_sub = np.arange(total, dtype=np.int64)
+    for c, size in zip(cols, sizes):
+        levels[:, c] = flat_sub % size
+        flat_sub //= size
+    k = grid.join(levels)
+    return k, position_error(arm.end_effector(grid, grid.decode(k)), target)
+
+
+def _pair_count(space: SearchSpace, epsilon: float, targets) -> BlockMarkedSet:
+    case = space.case
+    _price(2 * math.isqrt(space.num_states) * _PAIR_SECONDS, "counting the pairs")
+    k_a, e_a = _arm_errors(case, 0, targets[0])
+    k_b, e_b = _arm_errors(case, 1, targets[1])
+    order = np.argsort(e_b, kind="stable")
+    e_bs, k_bs = e_b[order], k_b[order]
+    keep = np.flatnonzero(e_a <= epsilon)  # e_b >= 0, and fl(x + y) >= x for y >= 0
+    ea, n = e_a[keep], e_bs.size
+    idx = np.searchsorted(e_bs, epsilon - ea, side="right")
+    while True:  # move the boundary until exactly the e_b with fl(e_a + e_b) <= eps count
+        up = (idx < n) & (ea + e_bs[np.minimum(idx, n - 1)] <= epsilon)
+        down = (idx > 0) & (ea + e_bs[np.maximum(idx - 1, 0)] > epsilon)
+        if not (up.any() or down.any()):
+            break
+        idx[up] = np.searchsorted(e_bs, e_bs[idx[up]], side="right")
+        idx[down] = np.searchsorted(e_bs, e_bs[idx[down] - 1], side="left")
+    nz = idx > 0
+    block = _PairBlock(k_a[keep][nz], idx[nz].astype(np.int64), k_bs)
+    return _block_set(space, epsilon, [0], lambda _b: block, "pairs")
+
+
+def _closed_form(space: SearchSpace, epsilon: float) -> BlockMarkedSet | None:
+    case = space.case
+    term = _position_term(case)
+    if term is None:
+        return None
+    if len(case.arms) == 1:
+        ctx = ArcCounter.build(case, epsilon)
+        return None if ctx is None else _arc_count(space, ctx)
+    if len(case.arms) == 2:
+        a, b = (_arm_axes(arm) for arm in case.arms)
+        if not a & b and (a | b) == set(case.grid.names):
+            return _pair_count(space, epsilon, term.targets)
+    return None
+
+
+# ---------------------------------------------------------------- any cost: the sweep
+
+
+@dataclass(frozen=True)
+class _SweepBlock:
+    """One block of the sweep: count and, when at most ``keep``, the marked indices."""
+
+    space: SearchSpace
+    epsilon: float
+    keep: int
+
+    def marked(self, start: int, stop: int) -> np.ndarray:
+        costs = self.space.cost_at(np.arange(start, stop, dtype=np.int64))
+        return np.flatnonzero(costs <= self.epsilon).astype(np.int64) + start
+
+    def __call__(self, start: int, stop: int):
+        k = self.marked(start, stop)
+        return int(k.size), (k if k.size <= self.keep else None)
+
+
+def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMarkedSet:
+    size = space.num_states
+    if size > 1 << 22:
+        index = np.linspace(0, size - 1, _SAMPLE).astype(np.int64)
+        rate = budget.measured_rate(lambda: space.cost_at(index), _SAMPLE)
+        _price(
+            2 * size / rate, f"sweeping the {space.num_qubits}-qubit space (2**{space.num_qubits})"
+        )
+    num_blocks = -(-size // chunk)
+    task = _SweepBlock(space, epsilon, max(_CACHE_ENTRIES // num_blocks, 1 << 16))
+    counts = np.zeros(num_blocks, dtype=np.int64)
+    cache, stored = {}, 0
+    for b, (count, marked) in enumerate(
+        imap_blocks(task, size, block_size=chunk, executor=executor)
+    ):
+        counts[b] = count
+        if count and marked is not None and stored + count <= _CACHE_ENTRIES:
+            cache[b], stored = IndexBlock(marked), stored + count
+
+    def load(b: int) -> IndexBlock:
+        return IndexBlock(task.marked(b * chunk, min((b + 1) * chunk, size)))
+
+    return BlockMarkedSet(space, epsilon, counts, load, "sweep", cache)
+
+
+def marked_set(
+    cost,
+    epsilon,
+    *,
+    case: Case | None = None,
+    grid=None,
+    chunk_size: int = 1 << 22,
+    structured: bool = True,
+    executor=None,
+) -> MarkedSet:
+    """Apply the threshold oracle ``cost <= epsilon`` (cost units) to a whole grid.
+
+    ``cost``: a vector of length ``2**N`` (with the ``case`` that verifies, or the
+    ``grid`` that decodes), a :class:`~qkinlib.cases.Case`, a
+    :class:`~qkinlib.cost.Cost`, or a :class:`MarkedSet` of the same ``epsilon``
+    (returned as is). A case's position term is counted in closed form unless
+    ``structured=False``; so is a case with its own exact counter (a method
+    ``structured_count(space, epsilon, *, executor)``). Other costs are swept in
+    chunks of ``chunk_size`` on ``executor`` (``None``: this process). Counts beyond
+    the time budget are refused before they start.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from qkinlib import cases
+    >>> marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2).count
+    2
+    >>> case = cases.two_dof(3, tolerance=0.05)
+    >>> marked_set(case, case.epsilon), int((case.cost.diagonal() <= case.epsilon).sum())
+    (BlockMarkedSet(m=4 of M=4096, epsilon=0.0025, method='arc'), 4)
+    """
+    eps = check_epsilon(epsilon)
+    structured = boolean(structured, "structured")
+    chunk_size = integer(chunk_size, "chunk_size", low=1)
+    pool = check_executor(executor)
+    space, given = resolve(cost, case, grid)
+    if given is not None:
+        if given.epsilon != eps:
+            raise ValueError(
+                f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}"
+            )
+        return given
+    return _mark(space, eps, structured, chunk_size, pool)
+
+
+def _mark(space, eps, structured=True, chunk_size=1 << 22, executor=None) -> MarkedSet:
+    if space.vector is not None:
+        from .oracle import ArrayMarkedSet
+
+        return ArrayMarkedSet(space, eps, space.vector <= eps)
+    if structured and space.case is not None and space.cost is space.case.cost:
+        counter = getattr(space.case, "structured_count", None)
+        found = counter(space, eps, executor=executor) if counter else _closed_form(space, eps)
+        if found is not None:
+            return found
+    return _sweep(space, eps, chunk_size, executor)
+
+
+# ---------------------------------------------------------------- quantum counting
 
 
 def _fejer(d: np.ndarray, P: int) -> np.ndarray:
     s = np.sin(np.pi * d)
     small = np.abs(s) < 1e-12
-    ratio = np.sin(np.pi * P * d) / (P * np.where(small, 1.0, s))
-    return np.where(small, 1.0, ratio**2)
+    return np.where(small, 1.0, (np.sin(np.pi * P * d) / (P * np.where(small, 1.0, s))) ** 2)
 
 
 def phase_rows(omega: np.ndarray, P: int) -> np.ndarray:
-    """``Pr(y)`` rows ``(n, P)`` for phases ``omega = theta / pi`` ``(n,)``, each summing to 1.
+    """``Pr(y)`` rows ``(n, P)`` of phase estimation for phases ``omega = theta / pi`` ``(n,)``.
 
-    The shared kernel of :func:`qpe_distribution` and
-    :func:`qkinlib.coherent.phase_distribution`; the callers check their arguments.
+    ``Pr(y) = (F(omega - y/P) + F(-omega - y/P)) / 2`` with the Fejer kernel ``F``;
+    the callers check their arguments.
     """
     y = np.arange(P)[None, :] / P
     omega = np.asarray(omega, dtype=float)[:, None]
     p = 0.5 * (_fejer(omega - y, P) + _fejer(-omega - y, P))
     return p / p.sum(axis=1, keepdims=True)
+
+
+def _t(t) -> int:
+    return integer(t, "evaluation_qubits", low=1, high=16)
 
 
 def qpe_distribution(good_probability: float, evaluation_qubits: int) -> np.ndarray:
@@ -77,17 +594,13 @@ def qpe_distribution(good_probability: float, evaluation_qubits: int) -> np.ndar
     --------
     >>> qpe_distribution(0.5, 3).round(3).tolist()  # theta = pi/4: y = 2 or 6 of 8, exactly
     [0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.5, 0.0]
-    >>> p = qpe_distribution(0.25, 3)
-    >>> p.shape, int(p.argmax()), round(float(p.max()), 3)
-    ((8,), 1, 0.353)
     """
     a = real(good_probability, "good_probability", low=0.0, high=1.0)
-    P = 1 << _check_evaluation_qubits(evaluation_qubits)
-    return phase_rows(np.array([math.asin(math.sqrt(a)) / math.pi]), P)[0]
+    return phase_rows(np.array([math.asin(math.sqrt(a)) / math.pi]), 1 << _t(evaluation_qubits))[0]
 
 
-def amplitude_error_bound(good_probability: float, evaluation_qubits: int, k: int = 1) -> float:
-    """``2 pi k sqrt(a(1-a)) / P + k^2 pi^2 / P^2`` (BHMT Theorem 12).
+def amplitude_error_bound(good_probability: float, evaluation_qubits: int) -> float:
+    """BHMT Theorem 12: ``|a_est - a| <= 2 pi sqrt(a(1-a)) / P + pi^2 / P^2`` w.p. ``>= 8/pi^2``.
 
     Examples
     --------
@@ -95,95 +608,86 @@ def amplitude_error_bound(good_probability: float, evaluation_qubits: int, k: in
     (0.1336, 0.0061)
     """
     a = real(good_probability, "good_probability", low=0.0, high=1.0)
-    P = 1 << _check_evaluation_qubits(evaluation_qubits)
-    k = integer(k, "k", low=1, high=1 << 30)
-    return 2 * math.pi * k * math.sqrt(a * (1 - a)) / P + (k * math.pi / P) ** 2
+    P = 1 << _t(evaluation_qubits)
+    return 2 * math.pi * math.sqrt(a * (1 - a)) / P + (math.pi / P) ** 2
 
 
-def amplitude_estimation_circuit(
-    mask,
-    evaluation_qubits: int,
-    state_preparation: StatePreparation | None = None,
-    *,
-    oracle: str = "marked",
-    measure: bool = True,
-):
-    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits, then ``N`` state qubits.
+def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None, *,
+                                 oracle: str = "marked", measure: bool = True):  # fmt: skip
+    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits (register ``eval``), then ``N``.
 
-    Qubits ``0..t-1`` are the evaluation register, the state qubits follow.
-
-    ``qiskit.circuit.library.phase_estimation`` (Qiskit 2.6) leaves ``y`` on the
-    evaluation register with qubit 0 as its *most* significant bit; the measurement
-    maps evaluation qubit ``j`` to classical bit ``t-1-j``, so the register ``c``
-    (``t`` bits) reads ``y``. Without measurement, read it with
-    ``Statevector(qc).probabilities(evaluation_order(t))``.
-
-    Examples
-    --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
-    >>> qc = amplitude_estimation_circuit(mask, 3)
-    >>> qc.num_qubits, qc.num_clbits, [r.name for r in qc.qregs]
-    (6, 3, ['eval', 'q'])
+    Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant;
+    the register ``c`` reads ``y`` (unmeasured: ``probabilities(list(range(t))[::-1])``).
     """
     from qiskit import ClassicalRegister, QuantumCircuit, QuantumRegister
     from qiskit.circuit.library import grover_operator, phase_estimation
 
-    mask = _as_mask(mask)
-    n = mask.size.bit_length() - 1
-    t = _check_evaluation_qubits(evaluation_qubits)
-    oracle = check_oracle(oracle)
-    measure = boolean(measure, "measure")
-    state_preparation = guards.check_state_preparation(state_preparation, n)
-    guards.require_simulation("circuit", n, (1 << t) - 1, int(mask.sum()), oracle=oracle)
-    uniform = state_preparation.uniform_start
-    a_circuit = None if uniform else state_preparation.circuit()
-    q = grover_operator(phase_oracle(mask, oracle), state_preparation=a_circuit)
+    mask = _check_mask(mask)
+    n, t = mask.size.bit_length() - 1, _t(evaluation_qubits)
+    oracle, measure = choice(oracle, "oracle", ORACLES), boolean(measure, "measure")
+    prep = _check_preparation(state_preparation, n)
+    a_circuit = None if prep.uniform_start else prep.circuit()
+    q = grover_operator(_phase_oracle(mask, oracle), state_preparation=a_circuit)
     ev, st = QuantumRegister(t, "eval"), QuantumRegister(n, "q")
     qc = QuantumCircuit(ev, st, name="amplitude_estimation")
-    if uniform:
-        qc.h(st)
-    else:
-        qc.compose(a_circuit, st, inplace=True)
+    qc.h(st) if a_circuit is None else qc.compose(a_circuit, st, inplace=True)
     qc.compose(phase_estimation(t, q), qc.qubits, inplace=True)
     if measure:
-        c = ClassicalRegister(t, "c")
-        qc.add_register(c)
-        qc.measure(evaluation_order(t), c)
+        qc.add_register(ClassicalRegister(t, "c"))
+        qc.measure(list(range(t))[::-1], qc.cregs[-1])
     return qc
 
 
-def evaluation_order(t: int) -> list[int]:
-    """Evaluation qubits from the least to the most significant bit of ``y``.
-
-    Examples
-    --------
-    >>> evaluation_order(4)  # qubit 0 holds the most significant bit
-    [3, 2, 1, 0]
-    """
-    return list(range(integer(t, "t", low=1)))[::-1]
-
-
-def _circuit_distribution(mask, t, prep, shots, seed) -> tuple[np.ndarray, dict[int, int]]:
+def _aer_counting(mask, t, prep, shots, seed) -> tuple[np.ndarray, dict[int, int]]:
     from qiskit import ClassicalRegister, transpile
     from qiskit_aer import AerSimulator
 
     qc = amplitude_estimation_circuit(mask, t, prep, measure=False)
-    qc.save_probabilities(evaluation_order(t), label="probabilities")
-    c = ClassicalRegister(t, "c")
-    qc.add_register(c)
-    qc.measure(evaluation_order(t), c)
+    order = list(range(t))[::-1]
+    qc.save_probabilities(order, label="probabilities")
+    qc.add_register(ClassicalRegister(t, "c"))
+    qc.measure(order, qc.cregs[-1])
     sim = AerSimulator(method="statevector", seed_simulator=seed, max_parallel_threads=1)
     aer_shots = shots if shots <= SHOT_CHUNK else 1  # beyond: only the probabilities are used
     result = sim.run(transpile(qc, sim, seed_transpiler=0), shots=aer_shots).result()
-    probabilities = np.asarray(result.data()["probabilities"], dtype=float)
-    if shots > SHOT_CHUNK:  # Aer keeps one outcome per shot: draw the counts here instead
-        ys, cs = multinomial_counts(
-            np.arange(probabilities.size), probabilities, shots, np.random.default_rng(seed)
-        )
-        return probabilities, {int(y): int(c) for y, c in zip(ys, cs)}
-    counts = {int(k.replace(" ", ""), 2): int(v) for k, v in result.get_counts().items()}
-    return probabilities, counts
+    p = np.asarray(result.data()["probabilities"], dtype=float)
+    if shots > SHOT_CHUNK:
+        ys, cs = _multinomial(np.arange(p.size), p, shots, np.random.default_rng(seed))
+        return p, {int(y): int(c) for y, c in zip(ys, cs)}
+    return p, {int(k.replace(" ", ""), 2): int(v) for k, v in result.get_counts().items()}
+
+
+@dataclass(frozen=True)
+class AmplitudeEstimate:
+    """Quantum counting (:func:`estimate_count`): ``a_est = sin^2(pi y / 2**t)``, ``m_est = M a_est``.
+
+    ``error_bound`` is BHMT's bound, ``distribution`` the exact law of ``y``
+    ``(2**t,)``; ``oracle_queries`` counts ``2**t - 1`` controlled-``Q`` per shot.
+    """
+
+    good_probability: float
+    estimate: float
+    num_qubits: int
+    marked_count: int
+    count_estimate: float
+    outcome: int
+    evaluation_qubits: int
+    shots: int
+    error_bound: float
+    oracle_queries: int
+    method: str
+    counts: dict[int, int]
+    distribution: np.ndarray = field(repr=False, compare=False)
+
+    @property
+    def within_bound(self) -> bool:
+        """Whether ``|a_est - a| <= error_bound``."""
+        return abs(self.estimate - self.good_probability) <= self.error_bound
+
+    @property
+    def count_error_bound(self) -> float:
+        """The bound on ``|m_est - m|``: ``M`` times ``error_bound``."""
+        return self.error_bound * (1 << self.num_qubits)
 
 
 def estimate_count(
@@ -194,99 +698,62 @@ def estimate_count(
     shots: int = 1,
     seed=None,
     method: str = "exact",
-    state_preparation: StatePreparation | None = None,
+    state_preparation=None,
     case=None,
     grid=None,
-    progress: bool = False,
-    force: bool = False,
 ) -> AmplitudeEstimate:
-    """Estimate ``a`` (and ``m = M a`` for the uniform start) by amplitude estimation.
+    """Estimate ``a`` (and ``m = M a``) by amplitude estimation, from the most frequent outcome.
 
-    ``cost``/``epsilon`` as for :func:`qkinlib.search.grover` (``epsilon`` may be
-    omitted for a MarkedSet). The estimate uses the most frequent of ``shots``
-    phase-estimation outcomes (one run by default, as in BHMT). Work estimated beyond
-    the time budget of :mod:`qkinlib.budget` is refused before it starts unless ``force``.
-
-    Parameters
-    ----------
-    cost, epsilon, case, grid :
-        The oracle, as for :func:`qkinlib.search.grover`.
-    evaluation_qubits : int
-        ``t`` in ``[1, 16]``; ``2**t - 1`` applications of ``Q`` per shot.
-    shots : int
-        Phase-estimation runs; the most frequent outcome is used.
-    seed :
-        Seed of the numpy Generator (and of Aer for ``method="circuit"``).
-    method : str
-        ``"exact"`` (the distribution above, any size) or ``"circuit"`` (Aer, up to
-        12 evaluation plus state qubits).
-    state_preparation : StatePreparation, optional
-        ``A``; default the Hadamard layer.
-    progress, force : bool
-        Progress bar of the marking; run beyond the time budget.
-
-    Returns
-    -------
-    AmplitudeEstimate
+    ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`
+    (``epsilon`` may be omitted for a MarkedSet). ``evaluation_qubits``: ``t`` in
+    ``[1, 16]``. ``method``: ``"exact"`` (the distribution, any size) or ``"circuit"``
+    (Aer, ``t + N <= 12``).
 
     Examples
     --------
     >>> e = estimate_count(np.arange(16.0), 3.5, evaluation_qubits=6, seed=0)  # 4 marked
-    >>> e.marked_count, round(e.count_estimate, 1), e.oracle_queries
-    (4, 4.2, 63)
-    >>> abs(e.estimate - e.good_probability) <= e.error_bound
-    True
+    >>> e.marked_count, round(e.count_estimate, 1), e.oracle_queries, e.within_bound
+    (4, 4.2, 63, True)
     """
     method = choice(method, "method", ("exact", "circuit"))
-    t = _check_evaluation_qubits(evaluation_qubits)
-    shots = check_shots(shots)
+    t = _t(evaluation_qubits)
+    shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
     rng = generator(seed)
-    progress, force = boolean(progress, "progress"), boolean(force, "force")
     if epsilon is None:
         if not isinstance(cost, MarkedSet):
             raise ValueError("epsilon is required unless cost is a MarkedSet")
         epsilon = cost.epsilon
-    space, given = guards.resolve(cost, case, grid)
+    eps = check_epsilon(epsilon)
+    space, given = resolve(cost, case, grid)
     n = space.num_qubits
-    prep = guards.check_state_preparation(state_preparation, n)
-    if method == "circuit" and n + t > MAX_CIRCUIT_QUBITS:
-        raise ValueError(
-            f"method='circuit' supports evaluation + state qubits <= {MAX_CIRCUIT_QUBITS}, "
-            f"got evaluation_qubits={t} + {n}"
-        )
-    marked = marked_set(given or space, epsilon, progress=progress, force=force)
-    M = marked.num_states
-    a = prep.good_probability(marked)
-    exact = qpe_distribution(a, t)
-    if method == "exact":
-        if shots <= SHOT_CHUNK:
-            ys = np.minimum(
-                np.searchsorted(np.cumsum(exact), rng.random(shots), side="right"), exact.size - 1
+    prep = _check_preparation(state_preparation, n)
+    if method == "circuit":
+        if n + t > 12:
+            raise ValueError(
+                f"method='circuit' supports evaluation + state qubits <= 12, "
+                f"got evaluation_qubits={t} + {n}"
             )
-            ks, cs = np.unique(ys, return_counts=True)
-        else:  # counts, not one outcome per shot
-            ks, cs = multinomial_counts(np.arange(exact.size), exact, shots, rng)
-        counts = {int(k): int(c) for k, c in zip(ks, cs)}
-        distribution = exact
-    else:
-        guards.require_simulation("circuit", n + t, (1 << t) - 1, marked.count, force=force)
-        distribution, counts = _circuit_distribution(
+        seconds = (1 << t) * (2e-3 + (1 << (n + t)) * budget.CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE)
+        budget.require_time(seconds, f"evaluation_qubits={t} on Aer", force=False)
+    if given is not None and given.epsilon != eps:
+        raise ValueError(f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}")
+    marked = given or _mark(space, eps)
+    a = prep.good_probability(marked)
+    distribution = qpe_distribution(a, t)
+    if method == "circuit":
+        distribution, counts = _aer_counting(
             marked.mask(), t, prep, shots, int(rng.integers(0, 2**31 - 1))
         )
+    elif shots <= SHOT_CHUNK:
+        ks, cs = np.unique(_inverse_cdf(distribution, rng, shots), return_counts=True)
+        counts = {int(k): int(c) for k, c in zip(ks, cs)}
+    else:
+        ks, cs = _multinomial(np.arange(distribution.size), distribution, shots, rng)
+        counts = {int(k): int(c) for k, c in zip(ks, cs)}
     y = min(counts, key=lambda k: (-counts[k], k))
     estimate = math.sin(math.pi * y / (1 << t)) ** 2
     return AmplitudeEstimate(
-        good_probability=float(a),
-        estimate=float(estimate),
-        num_qubits=n,
-        marked_count=marked.count,
-        count_estimate=float(M * estimate),
-        outcome=int(y),
-        evaluation_qubits=t,
-        shots=shots,
-        error_bound=amplitude_error_bound(a, t),
-        oracle_queries=shots * ((1 << t) - 1),
-        method=method,
-        counts=counts,
-        distribution=distribution,
-    )
+        float(a), float(estimate), n, marked.count, float(marked.num_states * estimate), int(y),
+        t, shots, amplitude_error_bound(a, t), shots * ((1 << t) - 1), method, counts,
+        distribution,
+    )  # fmt: skip

@@ -1,26 +1,11 @@
 """The same Grover search on peer simulators, timed against a memory-bandwidth floor.
 
-Every simulator gets the same marked set (a boolean mask of ``2**N`` states), runs the
-same ``K`` iterations of ``Q = (2|s><s| - I) S_f`` from the uniform start, and returns
-the outcome distribution (shape ``(2**N,)``), which is checked against the exact one:
-
-* ``"qulacs"``: Qulacs gate level (``qkinlib.search.qulacs_sim``; diagonal oracle,
-  diffusion from H, X and a multi-controlled Z), the simulator of the paper's figures;
-* ``"lightning"``: PennyLane ``lightning.qubit``: the oracle as a sparse diagonal
-  ``QubitUnitary`` (a dense ``DiagonalQubitUnitary`` is expanded to a ``2**N x 2**N``
-  matrix there) and PennyLane's ``GroverOperator``;
-* ``"aer"``: Qiskit Aer: ``grover_operator`` of a ``DiagonalGate`` oracle, transpiled
-  once for Aer and composed ``K`` times (transpiling the ``K``-copy circuit instead
-  spends most of its time copying the ``2**N`` diagonal entries ``K`` times; an Aer
-  ``for_loop`` ran slower still), then run with ``save_probabilities``;
-* ``"statevector"``, ``"exact"``: ``qkinlib.search.statevector`` and the
-  two-dimensional model of ``qkinlib.search.exact``.
-
-The floor is ``K`` in-place numpy passes over a float64 vector of ``2**N``
-(``np.negative(x, out=x)``): one read and one write of a real state per iteration, the
-least memory traffic a state-vector iteration can have. Threads: the peers use what
-their libraries are given (``OMP_NUM_THREADS`` for Qulacs and Lightning, ``threads``
-for Aer); qkinlib is single-threaded numpy.
+Every simulator runs ``K`` iterations on the same random marked set (``2**N / 4096``
+states) from the uniform start and returns the outcome distribution, checked against
+the exact one: Qulacs (gate level), PennyLane ``lightning.qubit`` (a sparse diagonal
+``QubitUnitary`` oracle and ``GroverOperator``), Qiskit Aer (``grover_operator`` of a
+``DiagonalGate``, transpiled once and composed ``K`` times), qkinlib's state vector and
+exact model. The floor is ``K`` in-place numpy passes over a float64 vector of ``2**N``.
 """
 
 from __future__ import annotations
@@ -33,18 +18,9 @@ import numpy as np
 from ..memory import require_memory
 from ..report import best_of
 from ..validation import choice, integer
-from . import exact, qulacs_sim, statevector
 from .iterations import optimal_iterations
-
-__all__ = [
-    "SIMULATORS",
-    "peak_bytes",
-    "LABELS",
-    "SimulatorTiming",
-    "random_mask",
-    "time_simulators",
-    "table_rows",
-]
+from .oracle import StatePreparation
+from .simulate import _qulacs_run, _statevector, outcome_probabilities, peak_bytes
 
 SIMULATORS = ("qulacs", "lightning", "aer", "statevector", "exact")
 LABELS = {
@@ -113,7 +89,10 @@ def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
 
 
 def _qulacs(mask, k, threads):
-    return np.abs(qulacs_sim.simulate(mask, k, oracle="diagonal")) ** 2
+    state, phase = _qulacs_run(
+        mask, k, StatePreparation.uniform(mask.size.bit_length() - 1), "diagonal"
+    )
+    return np.abs(state.get_vector() * phase) ** 2
 
 
 def _lightning(mask, k, threads):
@@ -164,48 +143,20 @@ def _aer(mask, k, threads):
     return np.asarray(result.data()["p"], dtype=float)
 
 
-def _statevector(mask, k, threads):
-    psi = statevector.simulate(mask, k)
+def _sv(mask, k, threads):
+    psi = _statevector(mask, k, StatePreparation.uniform(mask.size.bit_length() - 1))
     return psi * psi
 
 
 def _exact(mask, k, threads):
-    return exact.outcome_probabilities(mask, k)
-
-
-def peak_bytes(name: str, num_qubits: int, iterations: int) -> int:
-    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
-
-    Aer holds the ``2**N`` diagonal entries as Python complex numbers (about 40 bytes
-    each) in the oracle, the Grover operator, its transpiled copy and every one of the
-    ``K`` copies composed into the circuit.
-
-    Examples
-    --------
-    >>> peak_bytes("statevector", 20, 50) == 26 * 2**20  # bytes per state times 2**N
-    True
-    >>> round(peak_bytes("aer", 20, 50) / 2**30, 2)  # GiB: grows with K
-    2.1
-    """
-    name = choice(name, "name", SIMULATORS)
-    num_qubits = integer(num_qubits, "num_qubits", low=1, high=64)
-    iterations = integer(iterations, "iterations", low=0)
-    size = 1 << num_qubits
-    per_state = {
-        "qulacs": qulacs_sim.qulacs_bytes(num_qubits) / size + 8,
-        "lightning": 16 + 40 + 8 + 8 + 8,
-        "aer": 40 * (iterations + 3) + 16 + 8,
-        "statevector": 8 + 8 + 1,
-        "exact": 8 + 8 + 1,
-    }[name]
-    return int((per_state + 8 + 1) * size)  # + the reference distribution and the mask
+    return outcome_probabilities(mask, k)
 
 
 _RUNNERS: dict[str, Callable] = {
     "qulacs": _qulacs,
     "lightning": _lightning,
     "aer": _aer,
-    "statevector": _statevector,
+    "statevector": _sv,
     "exact": _exact,
 }
 
@@ -276,7 +227,7 @@ def time_simulators(
     for name in names:
         k_run = k_peer if name in _PEERS else k
         if k_run not in references:
-            references[k_run] = exact.outcome_probabilities(mask, k_run)
+            references[k_run] = outcome_probabilities(mask, k_run)
         _warm_up(name, threads)
         rows.append(_time_one(name, mask, k, k_run, threads, repeat, floor, references[k_run]))
     return rows
