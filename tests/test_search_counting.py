@@ -205,7 +205,7 @@ def test_qpe_distribution_matches_the_phase_estimation_circuit():
 
     mask = _vector(4, 3, seed=2) <= 0.5
     for t in (3, 5):
-        qc = amplitude_estimation_circuit(mask, t, measure=False)
+        qc = amplitude_estimation_circuit(mask, t)
         probs = Statevector(qc).probabilities(list(range(t))[::-1])
         np.testing.assert_allclose(probs, qpe_distribution(3 / 16, t), atol=1e-9)
 
@@ -226,14 +226,6 @@ def test_estimate_count_on_a_case_within_its_error_bound():
     assert np.mean([r.within_bound for r in runs]) >= 8 / math.pi**2 - 4 * math.sqrt(0.2 / 300)
     good = [r for r in runs if r.within_bound]
     assert all(abs(r.count_estimate - m) <= r.count_error_bound + 1e-9 for r in good)
-
-
-def test_estimate_count_on_an_aer_circuit():
-    r = search.estimate_count(
-        _vector(4, 3, seed=4), 0.5, evaluation_qubits=5, shots=400, seed=3, method="circuit"
-    )
-    np.testing.assert_allclose(r.distribution, qpe_distribution(3 / 16, 5), atol=1e-9)
-    assert r.within_bound and sum(r.counts.values()) == 400
 
 
 @pytest.mark.parametrize(

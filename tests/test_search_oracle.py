@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from qiskit import QuantumCircuit
 from qiskit.quantum_info import Operator, Statevector
 
 from qkinlib import cases, search
@@ -34,16 +33,14 @@ def test_phase_oracle_forms_are_the_same_operator():
     np.testing.assert_allclose(np.diag(d), np.where(mask, -1, 1), atol=1e-12)
 
 
-def test_state_preparation_from_circuit_and_sampling():
-    qc = QuantumCircuit(3)
-    qc.ry(0.3, 0)
-    qc.h(1)
-    qc.cx(1, 2)
-    prep = StatePreparation.from_circuit(qc)
-    p = prep.probabilities(np.arange(8))
-    np.testing.assert_allclose(p, Statevector(qc).probabilities(), atol=1e-12)
+def test_state_preparation_probabilities_and_sampling_agree_with_its_circuit():
+    rng = np.random.default_rng(1)
+    prep = StatePreparation.product(cases.one_dof(2).grid, [rng.dirichlet(np.ones(4))] * 2)
+    p = prep.probabilities(np.arange(16))
+    np.testing.assert_allclose(p, Statevector(prep.circuit()).probabilities(), atol=1e-12)
+    np.testing.assert_allclose(p, prep.amplitudes() ** 2, atol=1e-15)
     draws = prep.sample(np.random.default_rng(0), 20000)
-    np.testing.assert_allclose(np.bincount(draws, minlength=8) / 20000, p, atol=0.015)
+    np.testing.assert_allclose(np.bincount(draws, minlength=16) / 20000, p, atol=0.015)
 
 
 @pytest.mark.parametrize(

@@ -67,13 +67,9 @@ def test_final_states_agree_with_qiskit_and_qulacs_to_1e9(n, m, k):
 def test_non_uniform_preparations_agree_on_every_simulator_and_with_qiskit():
     rng = np.random.default_rng(4)
     v = rng.normal(size=32) + 1j * rng.normal(size=32)
-    qc = QuantumCircuit(5)
-    qc.ry(0.4, range(5))
-    qc.cx(0, 3)
-    qc.rz(1.1, 3)
     preps = [
         StatePreparation.from_amplitudes(v / np.linalg.norm(v)),
-        StatePreparation.from_circuit(qc),
+        StatePreparation.from_probabilities(rng.dirichlet(np.ones(32))),
         StatePreparation.product(cases.two_dof(1, target=(0.5, 0.5)).grid, [[0.3, 0.7]] * 4),
     ]
     for prep in preps:

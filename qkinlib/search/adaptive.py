@@ -21,12 +21,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import budget
-from ..memory import memory_budget_bytes, require_memory
+from ..memory import memory_budget_bytes
 from ..validation import choice, generator, integer, real
-from .counting import _mark
+from .counting import _mark, _price_sweep
 from .iterations import _counts
 from .oracle import MarkedSet, SearchSpace, _check_preparation, _inverse_cdf, check_epsilon, resolve
-from .simulate import Solution, _statevector, peak_bytes, verify_counts
+from .simulate import Solution, _require_statevector, _statevector, verify_counts
 
 DEFAULT_LAMBDA = 6.0 / 5.0
 
@@ -230,18 +230,13 @@ def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]
     method, lam = choice(method, "method", ("exact", "statevector")), _lam(lam)
     M, n = space.num_states, space.num_qubits
     if method == "statevector":
-        require_memory(peak_bytes("statevector", n, 0), f"a {n}-qubit state-vector simulation")
-    queries = (
-        default(M)
-        if max_queries is None
-        else integer(max_queries, "max_queries", low=0, high=1 << 62)
-    )
+        _require_statevector(n)
+    queries = integer(default(M) if max_queries is None else max_queries, "max_queries", low=0)
     cap = math.sqrt(M)  # rounds: growth to sqrt(M), then queries / mean j
     rounds = math.ceil(math.log(max(cap, 1.0)) / math.log(lam)) + 1
     rounds += queries / max((math.ceil(cap) - 1) / 2, 0.5)
-    per_round = budget.LOOP_SECONDS + (
-        M * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE if method == "statevector" else 0
-    )
+    sv = method == "statevector"
+    per_round = budget.LOOP_SECONDS + sv * M * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
     budget.require_time(
         rounds * per_round, f"max_queries={queries} ({rounds:.3g} rounds of measurement and check)",
         force=False, hint="lower max_queries (the default is the algorithm's own budget)",
@@ -249,8 +244,10 @@ def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]
     return method, lam, queries
 
 
-def bbht(cost, epsilon, *, method: str = "exact", seed=None, max_queries: int | None = None,
-         lam: float = DEFAULT_LAMBDA, case=None, grid=None) -> BBHTResult:  # fmt: skip
+def bbht(
+    cost, epsilon, *, method="exact", seed=None, max_queries=None, lam=DEFAULT_LAMBDA, case=None,
+    grid=None,
+) -> BBHTResult:  # fmt: skip
     """Find one state with ``cost <= epsilon`` without knowing how many there are.
 
     ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`;
@@ -268,10 +265,8 @@ def bbht(cost, epsilon, *, method: str = "exact", seed=None, max_queries: int | 
     """
     start = time.perf_counter()
     rng, eps = generator(seed), check_epsilon(epsilon)
-    space, given = resolve(cost, case, grid)
+    space, given = resolve(cost, case, grid, eps)
     method, lam, queries = _checked(method, lam, max_queries, space, default_budget)
-    if given is not None and given.epsilon != eps:
-        raise ValueError(f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}")
     marked = given or _mark(space, eps)
     x, rounds = _run_bbht(marked, _sampler(marked, rng, method), rng, queries, lam)
     M, m = space.num_states, marked.count
@@ -303,8 +298,9 @@ class _BelowThreshold(MarkedSet):
         return self._order[ranks]
 
 
-def threshold_descent(cost, *, method: str = "exact", seed=None, max_queries: int | None = None,
-                      lam: float = DEFAULT_LAMBDA, case=None, grid=None) -> DescentResult:  # fmt: skip
+def threshold_descent(
+    cost, *, method="exact", seed=None, max_queries=None, lam=DEFAULT_LAMBDA, case=None, grid=None
+) -> DescentResult:
     """Durr-Hoyer minimum finding over a cost vector, a case or a Cost.
 
     ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
@@ -321,11 +317,11 @@ def threshold_descent(cost, *, method: str = "exact", seed=None, max_queries: in
     start = time.perf_counter()
     rng = generator(seed)
     space, given = resolve(cost, case, grid)
-    space = space if given is None else given.space
     method, lam, queries = _checked(method, lam, max_queries, space, durr_hoyer_budget)
     M = space.num_states
     vector = space.vector
     if vector is None and space.num_qubits <= 26:
+        _price_sweep(space)
         vector = space.cost.diagonal()
     if vector is not None:
         evaluated = SearchSpace(space.grid, vector=vector, case=space.case)

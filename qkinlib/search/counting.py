@@ -28,10 +28,9 @@ from ..cost import PositionTerm, position_error
 from ..encoding import Axis
 from ..memory import memory_budget_bytes
 from ..sweep import check_executor, imap_blocks
-from ..validation import boolean, choice, generator, integer, real
+from ..validation import boolean, generator, integer, real
 from .oracle import (
     _CACHE_ENTRIES,
-    ORACLES,
     SHOT_CHUNK,
     BlockMarkedSet,
     IndexBlock,
@@ -40,7 +39,6 @@ from .oracle import (
     _block_set,
     _check_mask,
     _check_preparation,
-    _inverse_cdf,
     _multinomial,
     _phase_oracle,
     check_epsilon,
@@ -479,14 +477,18 @@ class _SweepBlock:
         return int(k.size), (k if k.size <= self.keep else None)
 
 
-def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMarkedSet:
-    size = space.num_states
+def _price_sweep(space: SearchSpace) -> None:
+    """Refuse evaluating the cost at every point beyond the time budget (timed on a sample)."""
+    size, n = space.num_states, space.num_qubits
     if size > 1 << 22:
         index = np.linspace(0, size - 1, _SAMPLE).astype(np.int64)
         rate = budget.measured_rate(lambda: space.cost_at(index), _SAMPLE)
-        _price(
-            2 * size / rate, f"sweeping the {space.num_qubits}-qubit space (2**{space.num_qubits})"
-        )
+        _price(2 * size / rate, f"evaluating the cost on the {n}-qubit space (2**{n} points)")
+
+
+def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMarkedSet:
+    size = space.num_states
+    _price_sweep(space)
     num_blocks = -(-size // chunk)
     task = _SweepBlock(space, epsilon, max(_CACHE_ENTRIES // num_blocks, 1 << 16))
     counts = np.zeros(num_blocks, dtype=np.int64)
@@ -539,12 +541,8 @@ def marked_set(
     structured = boolean(structured, "structured")
     chunk_size = integer(chunk_size, "chunk_size", low=1)
     pool = check_executor(executor)
-    space, given = resolve(cost, case, grid)
+    space, given = resolve(cost, case, grid, eps)
     if given is not None:
-        if given.epsilon != eps:
-            raise ValueError(
-                f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}"
-            )
         return given
     return _mark(space, eps, structured, chunk_size, pool)
 
@@ -612,49 +610,24 @@ def amplitude_error_bound(good_probability: float, evaluation_qubits: int) -> fl
     return 2 * math.pi * math.sqrt(a * (1 - a)) / P + (math.pi / P) ** 2
 
 
-def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None, *,
-                                 oracle: str = "marked", measure: bool = True):  # fmt: skip
+def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None):
     """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits (register ``eval``), then ``N``.
 
-    Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant;
-    the register ``c`` reads ``y`` (unmeasured: ``probabilities(list(range(t))[::-1])``).
+    Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant:
+    read it with ``Statevector(qc).probabilities(list(range(t))[::-1])``.
     """
-    from qiskit import ClassicalRegister, QuantumCircuit, QuantumRegister
+    from qiskit import QuantumCircuit, QuantumRegister
     from qiskit.circuit.library import grover_operator, phase_estimation
 
     mask = _check_mask(mask)
     n, t = mask.size.bit_length() - 1, _t(evaluation_qubits)
-    oracle, measure = choice(oracle, "oracle", ORACLES), boolean(measure, "measure")
     prep = _check_preparation(state_preparation, n)
     a_circuit = None if prep.uniform_start else prep.circuit()
-    q = grover_operator(_phase_oracle(mask, oracle), state_preparation=a_circuit)
-    ev, st = QuantumRegister(t, "eval"), QuantumRegister(n, "q")
-    qc = QuantumCircuit(ev, st, name="amplitude_estimation")
+    q = grover_operator(_phase_oracle(mask, "marked"), state_preparation=a_circuit)
+    st = QuantumRegister(n, "q")
+    qc = QuantumCircuit(QuantumRegister(t, "eval"), st, name="amplitude_estimation")
     qc.h(st) if a_circuit is None else qc.compose(a_circuit, st, inplace=True)
-    qc.compose(phase_estimation(t, q), qc.qubits, inplace=True)
-    if measure:
-        qc.add_register(ClassicalRegister(t, "c"))
-        qc.measure(list(range(t))[::-1], qc.cregs[-1])
-    return qc
-
-
-def _aer_counting(mask, t, prep, shots, seed) -> tuple[np.ndarray, dict[int, int]]:
-    from qiskit import ClassicalRegister, transpile
-    from qiskit_aer import AerSimulator
-
-    qc = amplitude_estimation_circuit(mask, t, prep, measure=False)
-    order = list(range(t))[::-1]
-    qc.save_probabilities(order, label="probabilities")
-    qc.add_register(ClassicalRegister(t, "c"))
-    qc.measure(order, qc.cregs[-1])
-    sim = AerSimulator(method="statevector", seed_simulator=seed, max_parallel_threads=1)
-    aer_shots = shots if shots <= SHOT_CHUNK else 1  # beyond: only the probabilities are used
-    result = sim.run(transpile(qc, sim, seed_transpiler=0), shots=aer_shots).result()
-    p = np.asarray(result.data()["probabilities"], dtype=float)
-    if shots > SHOT_CHUNK:
-        ys, cs = _multinomial(np.arange(p.size), p, shots, np.random.default_rng(seed))
-        return p, {int(y): int(c) for y, c in zip(ys, cs)}
-    return p, {int(k.replace(" ", ""), 2): int(v) for k, v in result.get_counts().items()}
+    return qc.compose(phase_estimation(t, q), qc.qubits)
 
 
 @dataclass(frozen=True)
@@ -675,7 +648,6 @@ class AmplitudeEstimate:
     shots: int
     error_bound: float
     oracle_queries: int
-    method: str
     counts: dict[int, int]
     distribution: np.ndarray = field(repr=False, compare=False)
 
@@ -690,24 +662,13 @@ class AmplitudeEstimate:
         return self.error_bound * (1 << self.num_qubits)
 
 
-def estimate_count(
-    cost,
-    epsilon=None,
-    *,
-    evaluation_qubits: int = 8,
-    shots: int = 1,
-    seed=None,
-    method: str = "exact",
-    state_preparation=None,
-    case=None,
-    grid=None,
-) -> AmplitudeEstimate:
+def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int = 1, seed=None,
+                   state_preparation=None, case=None, grid=None) -> AmplitudeEstimate:  # fmt: skip
     """Estimate ``a`` (and ``m = M a``) by amplitude estimation, from the most frequent outcome.
 
     ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`
-    (``epsilon`` may be omitted for a MarkedSet). ``evaluation_qubits``: ``t`` in
-    ``[1, 16]``. ``method``: ``"exact"`` (the distribution, any size) or ``"circuit"``
-    (Aer, ``t + N <= 12``).
+    (``epsilon`` may be omitted for a MarkedSet); ``evaluation_qubits``: ``t`` in
+    ``[1, 16]``; ``y`` is drawn from its exact distribution (any size).
 
     Examples
     --------
@@ -715,45 +676,26 @@ def estimate_count(
     >>> e.marked_count, round(e.count_estimate, 1), e.oracle_queries, e.within_bound
     (4, 4.2, 63, True)
     """
-    method = choice(method, "method", ("exact", "circuit"))
     t = _t(evaluation_qubits)
     shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
     rng = generator(seed)
-    if epsilon is None:
-        if not isinstance(cost, MarkedSet):
-            raise ValueError("epsilon is required unless cost is a MarkedSet")
-        epsilon = cost.epsilon
-    eps = check_epsilon(epsilon)
-    space, given = resolve(cost, case, grid)
-    n = space.num_qubits
-    prep = _check_preparation(state_preparation, n)
-    if method == "circuit":
-        if n + t > 12:
-            raise ValueError(
-                f"method='circuit' supports evaluation + state qubits <= 12, "
-                f"got evaluation_qubits={t} + {n}"
-            )
-        seconds = (1 << t) * (2e-3 + (1 << (n + t)) * budget.CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE)
-        budget.require_time(seconds, f"evaluation_qubits={t} on Aer", force=False)
-    if given is not None and given.epsilon != eps:
-        raise ValueError(f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}")
+    if epsilon is None and not isinstance(cost, MarkedSet):
+        raise ValueError("epsilon is required unless cost is a MarkedSet")
+    eps = cost.epsilon if epsilon is None else check_epsilon(epsilon)
+    space, given = resolve(cost, case, grid, eps)
+    prep = _check_preparation(state_preparation, space.num_qubits)
     marked = given or _mark(space, eps)
     a = prep.good_probability(marked)
-    distribution = qpe_distribution(a, t)
-    if method == "circuit":
-        distribution, counts = _aer_counting(
-            marked.mask(), t, prep, shots, int(rng.integers(0, 2**31 - 1))
-        )
-    elif shots <= SHOT_CHUNK:
-        ks, cs = np.unique(_inverse_cdf(distribution, rng, shots), return_counts=True)
-        counts = {int(k): int(c) for k, c in zip(ks, cs)}
+    p = qpe_distribution(a, t)
+    if shots <= SHOT_CHUNK:
+        ys = np.minimum(np.searchsorted(np.cumsum(p), rng.random(shots), side="right"), p.size - 1)
+        ks, cs = np.unique(ys, return_counts=True)
     else:
-        ks, cs = _multinomial(np.arange(distribution.size), distribution, shots, rng)
-        counts = {int(k): int(c) for k, c in zip(ks, cs)}
+        ks, cs = _multinomial(np.arange(p.size), p, shots, rng)
+    counts = {int(k): int(c) for k, c in zip(ks, cs)}
     y = min(counts, key=lambda k: (-counts[k], k))
     estimate = math.sin(math.pi * y / (1 << t)) ** 2
     return AmplitudeEstimate(
-        float(a), float(estimate), n, marked.count, float(marked.num_states * estimate), int(y),
-        t, shots, amplitude_error_bound(a, t), shots * ((1 << t) - 1), method, counts,
-        distribution,
+        float(a), float(estimate), space.num_qubits, marked.count, marked.num_states * estimate,
+        int(y), t, shots, amplitude_error_bound(a, t), shots * ((1 << t) - 1), counts, p,
     )  # fmt: skip

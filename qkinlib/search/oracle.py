@@ -1,12 +1,7 @@
-"""The threshold oracle ``cost <= epsilon``: what it reads, what it marks, its circuit.
-
-* :class:`SearchSpace` -- a grid and a cost over it (a vector in memory, or a
-  :class:`~qkinlib.cost.Cost` evaluated on demand), with the case that verifies;
-* :class:`MarkedSet` -- the marked states: count ``m``, membership, uniform sampling
-  of marked and unmarked states; :class:`ArrayMarkedSet` holds a mask,
-  :class:`BlockMarkedSet` per-block counts and rebuilds a block on demand;
-* :func:`phase_oracle` -- ``S_f`` as a Qiskit circuit (``"diagonal"`` or ``"marked"``);
-* :class:`StatePreparation` -- the start ``A|0>`` of amplitude amplification.
+"""The threshold oracle ``cost <= epsilon``: what it reads (:class:`SearchSpace`), what it
+marks (:class:`MarkedSet`: count, membership, uniform sampling; a mask, or per-block counts
+with blocks rebuilt on demand), its circuit (:func:`phase_oracle`) and the start ``A|0>``
+it amplifies (:class:`StatePreparation`).
 """
 
 from __future__ import annotations
@@ -79,10 +74,10 @@ def _vector_space(cost, case, grid) -> SearchSpace:
     return SearchSpace(grid, vector=v, case=case)
 
 
-def resolve(cost, case=None, grid=None) -> tuple[SearchSpace, MarkedSet | None]:
+def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, MarkedSet | None]:
     """The space of ``cost`` (vector, Case, Cost or MarkedSet), checked against case and grid.
 
-    Returns the space and ``cost`` itself when it is an already counted MarkedSet.
+    Returns the space and ``cost`` itself when it is a MarkedSet counted for ``epsilon``.
     """
     if case is not None:
         instance(case, "case", Case, "qkinlib.cases.Case")
@@ -98,6 +93,8 @@ def resolve(cost, case=None, grid=None) -> tuple[SearchSpace, MarkedSet | None]:
             raise ValueError("case contradicts the MarkedSet given as cost (leave case out)")
         if grid is not None and grid != cost.space.grid:
             raise ValueError(f"grid {grid!r} differs from the MarkedSet's grid {cost.space.grid!r}")
+        if epsilon is not None and cost.epsilon != epsilon:
+            raise ValueError(f"epsilon={epsilon!r} differs from the MarkedSet's {cost.epsilon!r}")
         return cost.space, cost
     if not isinstance(cost, (Case, Cost)):
         return _vector_space(cost, case, grid), None
@@ -223,21 +220,12 @@ class ArrayMarkedSet(MarkedSet):
         return self._marked[ranks]
 
 
-@dataclass(frozen=True)
 class IndexBlock:
-    """A block whose marked states are listed (ascending int64): ``count``, ``stored``, ``select``."""
+    """A block whose ``marked`` states are listed (int64): ``count``, ``stored``, ``select``."""
 
-    marked: np.ndarray
-
-    @property
-    def count(self) -> int:
-        """Marked states in the block."""
-        return int(self.marked.size)
-
-    @property
-    def stored(self) -> int:
-        """Entries held in memory (counted against ``_CACHE_ENTRIES``)."""
-        return int(self.marked.size)
+    def __init__(self, marked: np.ndarray):
+        self.marked, self.count = marked, int(marked.size)
+        self.stored = self.count  # entries held, counted against _CACHE_ENTRIES
 
     def select(self, ranks):
         """The marked states of the given ranks, int64."""
@@ -266,11 +254,6 @@ class BlockMarkedSet(MarkedSet):
         self._offsets = np.concatenate([[0], np.cumsum(self._counts)])
         self._load, self._cache, self.method = load, dict(cache or {}), method
         super().__init__(space, epsilon, int(self._offsets[-1]))
-
-    @property
-    def block_counts(self) -> np.ndarray:
-        """Marked states per block (int64)."""
-        return self._counts.copy()
 
     def block(self, b: int):
         """Block ``b``: from the cache if kept, else rebuilt."""
@@ -406,7 +389,7 @@ class StatePreparation:
     """A state preparation ``A|0> = sum_x alpha_x |x>`` on ``num_qubits`` qubits (Qiskit order).
 
     Build it with :meth:`uniform` (the Hadamard layer), :meth:`from_amplitudes`,
-    :meth:`from_probabilities`, :meth:`from_circuit` (small grids) or :meth:`product`
+    :meth:`from_probabilities` (small grids) or :meth:`product`
     (independent per-axis level distributions, any size). The good probability is
     ``a = sum_{x marked} |alpha_x|^2``.
 
@@ -424,7 +407,6 @@ class StatePreparation:
 
     num_qubits: int
     vector: np.ndarray | None = None
-    qc: object | None = None
     grid: Grid | None = None
     marginals: tuple[np.ndarray, ...] | None = None
     name: str = "custom"
@@ -468,25 +450,8 @@ class StatePreparation:
         return cls.from_amplitudes(np.sqrt(p), name=name)
 
     @classmethod
-    def from_circuit(cls, circuit, *, name: str | None = None) -> StatePreparation:
-        """Any measurement-free Qiskit circuit ``A`` on up to 26 qubits."""
-        from qiskit import QuantumCircuit
-        from qiskit.quantum_info import Statevector
-
-        instance(circuit, "circuit", QuantumCircuit, "qiskit QuantumCircuit")
-        if name is not None:
-            text(name, "name")
-        if circuit.num_clbits:
-            raise ValueError("a state preparation circuit must not have classical bits")
-        n = integer(circuit.num_qubits, "num_qubits", low=1, high=26)
-        require_memory(16 << n, f"the statevector of a {n}-qubit state preparation")
-        v = np.asarray(Statevector(circuit).data)
-        v = v.real.copy() if np.allclose(v.imag, 0.0, atol=1e-12) else v
-        return cls(n, vector=v, qc=circuit, name=name or circuit.name)
-
-    @classmethod
     def product(cls, grid: Grid, marginals: Sequence, *, name: str = "product") -> StatePreparation:
-        """Independent axes: ``p(x) = prod_i marginals[i][k_i]`` (``k_i`` the level of axis ``i``)."""
+        """Independent axes: ``p(x) = prod_i marginals[i][k_i]``, ``k_i`` the level of axis ``i``."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
         text(name, "name")
         if isinstance(marginals, (str, bytes)) or not isinstance(marginals, Sequence):
@@ -549,8 +514,8 @@ class StatePreparation:
         return v
 
     def circuit(self):
-        """``A`` as a Qiskit circuit (the given one, or synthesised once into ``u``/``cx``)."""
-        return self.qc if self.qc is not None else self._synthesised
+        """``A`` as a Qiskit circuit, synthesised once into ``u`` and ``cx`` gates."""
+        return self._synthesised
 
     @cached_property
     def _synthesised(self):

@@ -37,13 +37,10 @@ FRACTION = 4096  # m = M / 4096 marked states: K = floor(pi/4 * 64) = 50
 class SimulatorTiming:
     """Wall times (s) of one simulator on one size.
 
-    ``seconds`` runs ``iterations_run`` iterations to the outcome distribution, set-up
-    included; ``setup`` is the same with zero iterations; ``per_iteration`` is
-    ``(seconds - setup) / iterations_run`` (NaN for ``"exact"``, whose time does not
-    grow with ``K``, and where the iterations took less than the run-to-run noise);
-    ``floor`` is the floor's time per iteration. ``iterations`` is the search's ``K``;
-    :attr:`search_seconds` is what the whole search takes. ``deviation`` is the largest
-    difference of the distribution from the exact one.
+    ``seconds`` runs ``iterations_run`` iterations (set-up included), ``setup`` none;
+    ``per_iteration = (seconds - setup) / iterations_run`` (NaN for ``"exact"`` and
+    below the noise); ``floor`` the floor's per iteration; ``deviation`` the largest
+    difference from the exact distribution.
     """
 
     simulator: str
@@ -71,16 +68,7 @@ class SimulatorTiming:
 
 
 def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
-    """``2**N / 4096`` (at least one) marked states drawn at random, shape ``(2**N,)``.
-
-    Examples
-    --------
-    >>> mask = random_mask(20)
-    >>> mask.shape, int(mask.sum())  # so K = floor(pi/4 * 64) = 50
-    ((1048576,), 256)
-    >>> int(random_mask(4).sum())
-    1
-    """
+    """``2**N / 4096`` (at least one) marked states drawn at random, shape ``(2**N,)``."""
     n = integer(num_qubits, "num_qubits", low=1, high=30)
     size = 1 << n
     mask = np.zeros(size, dtype=bool)
@@ -89,10 +77,12 @@ def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
 
 
 def _qulacs(mask, k, threads):
-    state, phase = _qulacs_run(
-        mask, k, StatePreparation.uniform(mask.size.bit_length() - 1), "diagonal"
-    )
+    state, phase = _qulacs_run(mask, k, _uniform(mask), "diagonal")
     return np.abs(state.get_vector() * phase) ** 2
+
+
+def _uniform(mask):
+    return StatePreparation.uniform(mask.size.bit_length() - 1)
 
 
 def _lightning(mask, k, threads):
@@ -144,7 +134,7 @@ def _aer(mask, k, threads):
 
 
 def _sv(mask, k, threads):
-    psi = _statevector(mask, k, StatePreparation.uniform(mask.size.bit_length() - 1))
+    psi = _statevector(mask, k, _uniform(mask))
     return psi * psi
 
 
@@ -162,11 +152,7 @@ _RUNNERS: dict[str, Callable] = {
 
 
 def _floor_per_iteration(size: int, repeat: int) -> float:
-    """One in-place pass over a float64 state: read and write every entry once.
-
-    (A copy into a second array moves half as much again: the destination is read
-    before it is written, and two arrays fall out of the cache sooner than one.)
-    """
+    """One in-place pass over a float64 state: read and write every entry once."""
     state = np.full(size, size**-0.5)
     return best_of(lambda: np.negative(state, out=state), repeat=max(5, repeat))
 
@@ -183,29 +169,11 @@ def time_simulators(
 ) -> list[SimulatorTiming]:
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
-    Parameters
-    ----------
-    num_qubits : int
-        ``N`` (2 to 26); ``2**N / 4096`` states are marked.
-    simulators : sequence of str
-        Names from ``SIMULATORS``.
-    iterations : int, optional
-        The search's ``K``; default ``floor(pi/4 sqrt(M/m))`` (50 from 12 qubits).
-    peer_iterations : int, optional
-        Iterations the gate-level peers (Qulacs, Lightning, Aer) actually run, when
-        fewer than ``K`` keep the run short; their time per iteration is measured on
-        these and :attr:`SimulatorTiming.search_seconds` extrapolates. Default ``K``.
-    repeat : int
-        Best of ``repeat`` runs for each time.
-    threads : int
-        Aer's ``max_parallel_threads`` (Qulacs and Lightning read ``OMP_NUM_THREADS``).
-    seed : int
-        Seed of the marked set.
-
-    Returns
-    -------
-    list of SimulatorTiming
-        One per simulator, in the order given.
+    ``num_qubits``: 2 to 26 (``2**N / 4096`` marked); ``simulators``: names from
+    ``SIMULATORS``; ``iterations``: ``K`` (default the paper's, 50 from 12 qubits);
+    ``peer_iterations``: what Qulacs, Lightning and Aer run (their ``search_seconds``
+    extrapolate to ``K``); best of ``repeat``; ``threads`` for Aer (Qulacs and
+    Lightning read ``OMP_NUM_THREADS``); ``seed`` of the marked set.
 
     Examples
     --------
@@ -260,10 +228,8 @@ def _warm_up(name: str, threads: int) -> None:
 
 
 def table_rows(timings) -> list[dict]:
-    """One row per timing for ``qkinlib.report.markdown_table`` (times in s and ms).
-
-    ``vs state vector`` divides each search time by qkinlib's state vector on the same
-    size (NaN where it was not timed).
+    """One row per timing for ``qkinlib.report.markdown_table``; ``vs state vector`` divides
+    by qkinlib's state vector on the same size.
 
     Examples
     --------

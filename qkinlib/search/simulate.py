@@ -1,16 +1,11 @@
 """Grover search end to end (Algorithm 1) on four simulators that agree to rounding.
 
-* ``"exact"`` -- the two-dimensional subspace: from ``|s> = A|0>`` with good
-  probability ``a``, ``Q^K|s> = sin((2K+1) theta)|g> + cos((2K+1) theta)|b>``; shots
-  are drawn from ``|<x|s>|^2`` on the marked or unmarked states, any size;
-* ``"statevector"`` -- one float64 vector; a uniform-start diffusion is one pass
-  ``psi <- 2 mean - psi`` (the sum is updated, not recomputed);
-* ``"circuit"`` -- ``A`` and ``K`` copies of Qiskit's ``grover_operator`` on Aer
-  (``(2|s><s| - I) S_f``, phase included), up to 20 qubits;
-* ``"qulacs"`` -- the same gates on Qulacs (the paper's simulator).
-
-Bit order: qubit ``i`` is bit ``i`` of the flat grid index. Each measured bitstring is
-decoded through the grid and verified with the case's analytic kinematics.
+``"exact"``: the two-dimensional subspace, ``Q^K|s> = sin((2K+1) theta)|g> +
+cos((2K+1) theta)|b>``, any size; ``"statevector"``: one float64 vector (a uniform-start
+diffusion is one pass ``psi <- 2 mean - psi``); ``"circuit"``: ``A`` and ``K`` copies of
+Qiskit's ``grover_operator`` (``(2|s><s| - I) S_f``) on Aer; ``"qulacs"``: the same
+gates on Qulacs. Qubit ``i`` is bit ``i`` of the flat grid index; every measured
+configuration is decoded and verified with the case's analytic kinematics.
 """
 
 from __future__ import annotations
@@ -45,7 +40,6 @@ from .oracle import (
 METHODS = ("exact", "statevector", "circuit", "qulacs")
 _LISTABLE = 1 << 22  # outcome sets up to this size are drawn by one multinomial
 _OUTCOME_BYTES = 1536  # a counts entry and its verified Solution
-_DENSE_QULACS_QUBITS = 14  # a dense A is synthesised into about 2**N CNOTs
 
 
 # ---------------------------------------------------------------- results
@@ -196,18 +190,11 @@ def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solutio
         verified, error, feasible = cost, None, cost <= epsilon
     order = np.lexsort((k, verified, ~np.asarray(feasible, dtype=bool)))
     return [
-        Solution(
-            int(k[i]),
-            grid.bitstring(int(k[i])),
-            {name: float(values[i, j]) for j, name in enumerate(grid.names)},
-            float(cost[i]),
-            float(verified[i]),
-            None if error is None else float(error[i]),
-            bool(feasible[i]),
-            int(hits[i]),
-        )  # fmt: skip
+        Solution(int(k[i]), grid.bitstring(int(k[i])), dict(zip(grid.names, map(float, values[i]))),
+                 float(cost[i]), float(verified[i]), None if error is None else float(error[i]),
+                 bool(feasible[i]), int(hits[i]))
         for i in order
-    ]
+    ]  # fmt: skip
 
 
 # ---------------------------------------------------------------- the exact simulator
@@ -260,36 +247,35 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
     m, M = marked.count, marked.num_states
     p = 0.0 if m == 0 else 1.0 if m == M else math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2
     n_good = int(rng.binomial(shots, p))
-    weighted = None if prep.uniform_start else prep
+    uniform = prep.uniform_start
+
+    def good(size):
+        return marked.sample(rng, size) if uniform else _weighted_marked(marked, prep, rng, size)
+
+    def bad(size):
+        return marked.sample_unmarked(rng, size) if uniform else _rejected(marked, prep, rng, size)
+
     if shots <= SHOT_CHUNK:  # one index per shot
         require_memory(16 * shots, f"the {shots} measured indices")
-        if weighted is None:
-            good, bad = marked.sample(rng, n_good), marked.sample_unmarked(rng, shots - n_good)
-        else:
-            good = _weighted_marked(marked, prep, rng, n_good)
-            bad = _rejected(marked, prep, rng, shots - n_good)
-        keys, c = np.unique(np.concatenate([good, bad]), return_counts=True)
+        keys, c = np.unique(np.concatenate([good(n_good), bad(shots - n_good)]), return_counts=True)
         return p, keys, c.astype(np.int64)
-    parts = []
-    for listable, listed, draw, n in (
-        (m <= _LISTABLE, marked.indices, marked.sample, n_good),
-        (M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), marked.sample_unmarked, shots - n_good),
-    ):  # fmt: skip
-        if n == 0:
-            continue
-        if listable:
-            idx = np.asarray(listed(), dtype=np.int64)
-            w = np.ones(idx.size) if weighted is None else prep.probabilities(idx)
-            parts.append(_multinomial(idx, w, n, rng))
-        elif weighted is None:
-            parts.append(_draw_counts(lambda size, d=draw: d(rng, size), n))
-        else:
-            pick = _weighted_marked if draw == marked.sample else _rejected
-            parts.append(_draw_counts(lambda size, f=pick: f(marked, prep, rng, size), n))
-    k_all = np.concatenate([q[0] for q in parts] or [np.empty(0, np.int64)])
-    c_all = np.concatenate([q[1] for q in parts] or [np.empty(0, np.int64)])
-    order = np.argsort(k_all)
-    return p, k_all[order], c_all[order]
+    parts = [  # as counts: memory of the listed outcomes or of one batch, whatever the shots
+        _counts_of(m <= _LISTABLE, marked.indices, good, n_good, prep, rng),
+        _counts_of(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good,
+                   prep, rng),
+    ]  # fmt: skip
+    keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+    order = np.argsort(keys)
+    return p, keys[order], c[order]
+
+
+def _counts_of(listable: bool, listed, draw, n: int, prep, rng):
+    if n == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
+    if listable:  # one multinomial over the listed outcomes
+        idx = np.asarray(listed(), dtype=np.int64)
+        return _multinomial(idx, prep.probabilities(idx), n, rng)
+    return _draw_counts(draw, n)
 
 
 # ---------------------------------------------------------------- the state vector
@@ -310,8 +296,12 @@ def statevector_state(mask, iterations: int, prep: StatePreparation | None = Non
     iterations = integer(iterations, "iterations", low=0, high=MAX_ITERATIONS)
     n = mask.size.bit_length() - 1
     prep = _check_preparation(prep, n)
-    require_memory(peak_bytes("statevector", n, 0, prep), f"a {n}-qubit state-vector simulation")
+    _require_statevector(n, prep)
     return _statevector(mask, iterations, prep)
+
+
+def _require_statevector(n: int, prep=None) -> None:
+    require_memory(peak_bytes("statevector", n, 0, prep), f"a {n}-qubit state-vector simulation")
 
 
 def _flip_sum(psi, mask, marked, weights=None):
@@ -353,28 +343,13 @@ def _statevector(mask: np.ndarray, iterations: int, prep: StatePreparation) -> n
 # ---------------------------------------------------------------- Qulacs
 
 
-def _qulacs_problem(prep: StatePreparation) -> str | None:
-    """Why ``prep`` cannot be built as a Qulacs circuit, or ``None``."""
-    if prep.uniform_start or prep.qc is not None:
-        return None
-    if prep.vector is not None and prep.num_qubits > _DENSE_QULACS_QUBITS:
-        return (
-            f"an explicit amplitude vector on {prep.num_qubits} qubits (synthesis needs "
-            f"about 2**{prep.num_qubits} CNOTs; at most {_DENSE_QULACS_QUBITS} qubits)"
-        )
-    if prep.marginals is not None:
-        wide = [a.name for a in prep.grid.axes if a.qubits > _DENSE_QULACS_QUBITS]
-        if wide:
-            return f"a product state with axes {wide} wider than {_DENSE_QULACS_QUBITS}"
-    return None
-
-
 def _check_qulacs(n: int, prep: StatePreparation, oracle: str) -> None:
-    problem = _qulacs_problem(prep)
-    if problem is not None:
+    """Refuse what Qulacs cannot hold, or an ``A`` whose synthesis needs beyond 2**14 CNOTs."""
+    width = prep.num_qubits if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
+    if not prep.uniform_start and width > 14:
         raise ValueError(
-            f"method='qulacs' cannot build the state preparation {prep.name!r}: {problem}; "
-            f"use method='statevector' or 'exact', or pass it with StatePreparation.from_circuit"
+            f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
+            f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or 'circuit'"
         )
     form = "marked" if oracle == "marked" else "diagonal"
     require_memory(peak_bytes("qulacs", n, 0, form=form), f"a {n}-qubit Qulacs simulation")
@@ -605,20 +580,14 @@ def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="
     >>> round(peak_bytes("aer", 20, 50) / 2**30, 2)  # GiB: grows with K
     2.1
     """
-    names = ("qulacs", "lightning", "aer", "statevector", "exact")
-    name = choice(name, "name", names)
+    name = choice(name, "name", ("qulacs", "lightning", "aer", "statevector", "exact"))
     n = integer(num_qubits, "num_qubits", low=1, high=64)
     k = integer(iterations, "iterations", low=0)
-    item = 8 if prep is None or prep.uniform_start or prep.is_real else 16
-    vectors = 1 if prep is None or prep.uniform_start else 3
-    per_state = {
-        "qulacs": 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8,
-        "lightning": 16 + 40 + 8 + 8 + 8,
-        "aer": 40 * (k + 3) + 16 + 8,
-        "statevector": vectors * item + 8 + 1,
-        "exact": 8 + 8 + 1,
-    }[name]
-    return int((per_state + 8 + 1) * (1 << n))
+    uniform = prep is None or prep.uniform_start
+    sv = 9 + (8 if uniform else 3 * (8 if prep.is_real else 16))  # state(s), mask
+    qulacs = 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8  # state, oracle, copy, p
+    per_state = dict(qulacs=qulacs, lightning=80, aer=40 * (k + 3) + 24, statevector=sv, exact=17)
+    return int((per_state[name] + 9) * (1 << n))  # + the probabilities and the mask
 
 
 def _require_run(method, n, k, m, prep, oracle, shots) -> None:
@@ -657,30 +626,15 @@ def grover(
 ) -> GroverResult:
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
-    Parameters
-    ----------
-    cost : array_like (2**N,), Case, Cost or MarkedSet
-        A cost vector (e.g. a surrogate's prediction), a case (its analytic cost,
-        counted in closed form at any size), a Cost, or a counted MarkedSet.
-    epsilon : float
-        Threshold in cost units (m^2 for the cases: ``case.epsilon`` is 5 mm squared).
-    method : str
-        ``"exact"``, ``"statevector"``, ``"circuit"`` (Aer, up to 20 qubits) or ``"qulacs"``.
-    iterations : int, optional
-        ``K``; default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))`` from ``A``).
-    shots, seed :
-        Measurements, and the seed of every random choice (Aer and Qulacs seeds too).
-    state_preparation : StatePreparation, optional
-        ``A``; default the Hadamard layer.
-    case, grid :
-        For a cost vector: the case that verifies candidates, or the grid that decodes.
-    oracle : str
-        ``S_f`` form for ``"circuit"`` and ``"qulacs"`` (``"auto"``, ``"diagonal"``, ``"marked"``).
-
-    Returns
-    -------
-    GroverResult
-        Nothing (or everything) marked is a status, not an exception.
+    ``cost``: a vector ``(2**N,)`` (e.g. a surrogate's prediction, with the ``case``
+    that verifies or the ``grid`` that decodes), a Case (counted in closed form at any
+    size), a Cost, or a counted MarkedSet. ``epsilon``: cost units (m^2 for the cases;
+    ``case.epsilon`` is 5 mm squared). ``method``: one of :data:`METHODS`.
+    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))``
+    from ``A``). ``seed`` seeds every random choice. ``state_preparation``: ``A``
+    (default the Hadamard layer). ``oracle``: the ``S_f`` form of ``"circuit"`` and
+    ``"qulacs"``. Nothing (or everything) marked is a status, not an exception; runs
+    beyond memory or the time budget are refused before the marking.
 
     Examples
     --------
@@ -695,15 +649,11 @@ def grover(
         iterations = integer(iterations, "iterations", low=0, high=MAX_ITERATIONS)
     rng, eps = generator(seed), check_epsilon(epsilon)
     oracle = choice(oracle, "oracle", ORACLES)
-    space, given = resolve(cost, case, grid)
+    space, given = resolve(cost, case, grid, eps)
     n = space.num_qubits
     prep = _check_preparation(state_preparation, n)
-    if given is not None and given.epsilon != eps:
-        raise ValueError(f"epsilon={eps!r} differs from the MarkedSet's epsilon={given.epsilon!r}")
     if method == "statevector":
-        require_memory(
-            peak_bytes("statevector", n, 0, prep), f"a {n}-qubit state-vector simulation"
-        )
+        _require_statevector(n, prep)
     elif method == "circuit" and n > 20:
         raise ValueError(f"method='circuit' supports up to 20 qubits, got {n}; use 'statevector'")
     elif method == "qulacs":
@@ -717,9 +667,8 @@ def grover(
     if iterations is None:
         iterations = uniform_k if prep.uniform_start else iterations_for_probability(a)
     _require_run(method, n, iterations, marked.count, prep, oracle, shots)
-    p_k, counts, probabilities = _SIMULATORS[method](
-        marked, a, iterations, prep, shots, rng, oracle
-    )
+    run = _SIMULATORS[method]
+    p_k, counts, probabilities = run(marked, a, iterations, prep, shots, rng, oracle)
 
     solutions = verify_counts(space, eps, counts)
     if type(marked).contains is MarkedSet.contains:  # cost <= epsilon: read from the solutions
