@@ -63,9 +63,11 @@ def test_threshold_descent_history_is_monotone_and_finds_the_minimum(method):
     reached = 0
     for seed in range(20):
         r = search.threshold_descent(cost, method=method, seed=seed)
-        assert np.all(np.diff(r.thresholds) < 0) and np.all(np.diff(r.best_costs) <= 0)
+        thresholds = np.array([h.threshold for h in r.history])
+        assert np.all(np.diff(thresholds) < 0)
+        assert np.all(np.diff([h.best_cost for h in r.history]) <= 0)
         assert all(h.best_cost < h.threshold for h in r.history if h.improved)
-        below = [np.sum(cost < t) for t in r.thresholds]
+        below = [np.sum(cost < t) for t in thresholds]
         assert [h.marked_count for h in r.history] == below
         assert r.oracle_queries <= r.query_budget == search.durr_hoyer_budget(256)
         reached += r.reached_minimum

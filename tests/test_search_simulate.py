@@ -259,7 +259,7 @@ def _never_mark(*args, **kwargs):
     [
         (lambda: search.grover(cases.two_dof(9), 1e-4, method="circuit"), "up to 20 qubits"),
         (lambda: search.grover(cases.two_dof(4), 0.02, method="qulacs"), "16-qubit Qulacs"),
-        (lambda: search.grover(cases.one_dof(15), 1e-4, method="statevector"), "30-qubit state-vec"),
+        (lambda: search.grover(cases.one_dof(15), 1e-4, method="statevector"), "30-qubit state"),
         (
             lambda: search.grover(
                 np.zeros(1 << 15), 0.5, method="qulacs",

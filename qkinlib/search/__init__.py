@@ -1,14 +1,10 @@
 """Grover search over the cost Hamiltonian (Section III.B stages 3-5, Algorithm 1).
 
-* :func:`grover` -- threshold oracle ``cost <= epsilon``, ``K`` iterations, shots,
-  decoding and verification, on one of :data:`METHODS`; :func:`optimal_iterations`
-  is the paper's ``K``.
-* :func:`marked_set` -- the oracle's marked states (closed-form counts for the cases).
-* :func:`grover_circuit`, :func:`run_circuit`, :func:`phase_oracle` -- Qiskit and Aer.
-* :func:`bbht`, :func:`threshold_descent`, :func:`estimate_count` -- unknown ``m``:
-  exponential search, Durr-Hoyer minimum finding, quantum counting.
-* :class:`StatePreparation` -- the start ``A|0>`` of amplitude amplification.
-* :mod:`~qkinlib.search.peers` -- the same search timed on peer simulators.
+:func:`grover` (threshold oracle ``cost <= epsilon``, ``K`` iterations, shots, decoding,
+verification) on one of :data:`METHODS`; :func:`marked_set` (closed-form counts for the
+cases); Qiskit circuits; :func:`bbht`, :func:`threshold_descent` and
+:func:`estimate_count` for an unknown ``m``; :class:`StatePreparation` (``A|0>``);
+:mod:`~qkinlib.search.peers` (the same search on peer simulators, timed).
 """
 
 from . import peers

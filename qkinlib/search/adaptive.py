@@ -86,16 +86,6 @@ class DescentResult:
     global_minimum: float | None = None
 
     @property
-    def thresholds(self) -> np.ndarray:
-        """Threshold of each round, ``(rounds,)``."""
-        return np.array([r.threshold for r in self.history])
-
-    @property
-    def best_costs(self) -> np.ndarray:
-        """Incumbent cost after each round, ``(rounds,)``."""
-        return np.array([r.best_cost for r in self.history])
-
-    @property
     def cumulative_queries(self) -> np.ndarray:
         """Oracle queries up to and including each round, ``(rounds,)``."""
         return np.cumsum([r.oracle_queries for r in self.history])

@@ -67,9 +67,6 @@ def _position_term(case) -> PositionTerm | None:
     return None
 
 
-# ---------------------------------------------------------------- one arm: arcs
-
-
 @dataclass(frozen=True)
 class Band:
     """The slices that can hold marked states, per prefix ``p`` (all axes but angle and length).
@@ -137,7 +134,7 @@ class ArcCounter:
 
     @staticmethod
     def build(case: Case, epsilon: float) -> ArcCounter | None:
-        """The counter of ``case`` (one PositionTerm, one arm, full periodic first joint), or None."""
+        """The counter of ``case`` (one PositionTerm, one arm, periodic first joint), or None."""
         term = _position_term(case)
         if term is None or len(case.arms) != 1:
             return None
@@ -355,32 +352,6 @@ def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
     return _block_set(space, ctx.epsilon, list(blocks), load, "arc")
 
 
-def arc_slice_counts(case: Case, epsilon: float, slices) -> np.ndarray:
-    """Marked states in each given slice of a one-arm case (for checks against brute force).
-
-    A slice is numbered by the flat index of all axes but the first joint angle.
-
-    Examples
-    --------
-    >>> from qkinlib import cases
-    >>> case = cases.two_dof(3, tolerance=0.05)
-    >>> np.flatnonzero(arc_slice_counts(case, case.epsilon, np.arange(512))).tolist()
-    [103, 265, 445, 499]
-    """
-    ctx = ArcCounter.build(case, float(epsilon))
-    if ctx is None:
-        raise ValueError("arc counting needs a one-arm position case with a full periodic joint")
-    from ..validation import indices
-
-    k0 = ctx.slice_base(np.atleast_1d(indices(slices, "slices", size=ctx.num_slices)))
-    block = ctx.count(k0)
-    pos = {int(k): int(c) for k, c in zip(block.k0, block.slice_counts)}
-    return np.array([pos.get(int(k), 0) for k in k0], dtype=np.int64)
-
-
-# ---------------------------------------------------------------- two arms: pairs
-
-
 def _arm_axes(arm) -> set[str]:
     return set(arm.angles) | {x for x in arm.lengths if isinstance(x, str)}
 
@@ -457,9 +428,6 @@ def _closed_form(space: SearchSpace, epsilon: float) -> BlockMarkedSet | None:
     return None
 
 
-# ---------------------------------------------------------------- any cost: the sweep
-
-
 @dataclass(frozen=True)
 class _SweepBlock:
     """One block of the sweep: count and, when at most ``keep``, the marked indices."""
@@ -507,14 +475,7 @@ def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMar
 
 
 def marked_set(
-    cost,
-    epsilon,
-    *,
-    case: Case | None = None,
-    grid=None,
-    chunk_size: int = 1 << 22,
-    structured: bool = True,
-    executor=None,
+    cost, epsilon, *, case=None, grid=None, chunk_size=1 << 22, structured=True, executor=None
 ) -> MarkedSet:
     """Apply the threshold oracle ``cost <= epsilon`` (cost units) to a whole grid.
 
@@ -558,9 +519,6 @@ def _mark(space, eps, structured=True, chunk_size=1 << 22, executor=None) -> Mar
         if found is not None:
             return found
     return _sweep(space, eps, chunk_size, executor)
-
-
-# ---------------------------------------------------------------- quantum counting
 
 
 def _fejer(d: np.ndarray, P: int) -> np.ndarray:
@@ -611,7 +569,7 @@ def amplitude_error_bound(good_probability: float, evaluation_qubits: int) -> fl
 
 
 def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None):
-    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits (register ``eval``), then ``N``.
+    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits ``eval``, then ``N``.
 
     Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant:
     read it with ``Statevector(qc).probabilities(list(range(t))[::-1])``.
@@ -632,7 +590,7 @@ def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation
 
 @dataclass(frozen=True)
 class AmplitudeEstimate:
-    """Quantum counting (:func:`estimate_count`): ``a_est = sin^2(pi y / 2**t)``, ``m_est = M a_est``.
+    """Quantum counting (:func:`estimate_count`): ``a_est = sin^2(pi y / 2**t)``, ``m = M a``.
 
     ``error_bound`` is BHMT's bound, ``distribution`` the exact law of ``y``
     ``(2**t,)``; ``oracle_queries`` counts ``2**t - 1`` controlled-``Q`` per shot.

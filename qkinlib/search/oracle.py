@@ -1,7 +1,7 @@
-"""The threshold oracle ``cost <= epsilon``: what it reads (:class:`SearchSpace`), what it
-marks (:class:`MarkedSet`: count, membership, uniform sampling; a mask, or per-block counts
-with blocks rebuilt on demand), its circuit (:func:`phase_oracle`) and the start ``A|0>``
-it amplifies (:class:`StatePreparation`).
+"""The threshold oracle ``cost <= epsilon``, its marked states, circuit and start state.
+
+:class:`SearchSpace` is what it reads; :class:`MarkedSet` what it marks (count,
+membership, uniform sampling; a mask, or per-block counts with blocks rebuilt on demand).
 """
 
 from __future__ import annotations
@@ -112,9 +112,6 @@ def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, Mark
 def check_epsilon(epsilon) -> float:
     """A finite threshold in cost units."""
     return real(epsilon, "epsilon", unit="(cost units)")
-
-
-# ---------------------------------------------------------------- marked sets
 
 
 class MarkedSet:
@@ -280,9 +277,6 @@ def _block_set(space, epsilon, blocks, load, method: str) -> BlockMarkedSet:
     return BlockMarkedSet(space, epsilon, counts, lambda b: load(blocks[b]), method, cache)
 
 
-# ---------------------------------------------------------------- sampling
-
-
 def _multinomial(support, weights, shots: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """Distinct outcomes and counts of ``shots`` draws from ``support`` (memory of the support)."""
     w = np.asarray(weights, dtype=float)
@@ -308,9 +302,6 @@ def _inverse_cdf(p: np.ndarray, rng, size: int) -> np.ndarray:
     cdf = np.cumsum(p)
     pick = np.searchsorted(cdf, rng.random(size) * cdf[-1], side="right")
     return np.minimum(pick, cdf.size - 1).astype(np.int64)
-
-
-# ---------------------------------------------------------------- the phase oracle
 
 
 def _oracle_form(oracle: str, marked_count: int) -> str:
@@ -372,9 +363,6 @@ def _phase_oracle(mask: np.ndarray, form: str):
         if zeros:
             qc.x(zeros)
     return qc
-
-
-# ---------------------------------------------------------------- the start state
 
 
 def _probability_vector(p, what: str) -> np.ndarray:
@@ -451,7 +439,7 @@ class StatePreparation:
 
     @classmethod
     def product(cls, grid: Grid, marginals: Sequence, *, name: str = "product") -> StatePreparation:
-        """Independent axes: ``p(x) = prod_i marginals[i][k_i]``, ``k_i`` the level of axis ``i``."""
+        """Independent axes: ``p(x) = prod_i marginals[i][k_i]`` (``k_i``: level of axis ``i``)."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
         text(name, "name")
         if isinstance(marginals, (str, bytes)) or not isinstance(marginals, Sequence):

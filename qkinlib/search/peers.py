@@ -158,15 +158,9 @@ def _floor_per_iteration(size: int, repeat: int) -> float:
 
 
 def time_simulators(
-    num_qubits: int,
-    *,
-    simulators=SIMULATORS,
-    iterations: int | None = None,
-    peer_iterations: int | None = None,
-    repeat: int = 1,
-    threads: int = 1,
-    seed: int = 0,
-) -> list[SimulatorTiming]:
+    num_qubits, *, simulators=SIMULATORS, iterations=None, peer_iterations=None, repeat=1,
+    threads=1, seed=0,
+) -> list[SimulatorTiming]:  # fmt: skip
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
     ``num_qubits``: 2 to 26 (``2**N / 4096`` marked); ``simulators``: names from
@@ -190,46 +184,35 @@ def time_simulators(
     k = integer(k, "iterations", low=1)
     k_peer = k if peer_iterations is None else integer(peer_iterations, "peer_iterations", low=1)
     floor = _floor_per_iteration(mask.size, repeat)
-    references: dict[int, np.ndarray] = {}
     rows = []
     for name in names:
-        k_run = k_peer if name in _PEERS else k
-        if k_run not in references:
-            references[k_run] = outcome_probabilities(mask, k_run)
-        _warm_up(name, threads)
-        rows.append(_time_one(name, mask, k, k_run, threads, repeat, floor, references[k_run]))
+        k_run = k_peer if name in ("qulacs", "lightning", "aer") else k
+        require_memory(peak_bytes(name, n, k_run), f"timing {LABELS[name]} on {n} qubits")
+        seconds, setup, out = _time(_RUNNERS[name], name, mask, k_run, threads, repeat)
+        per = (seconds - setup) / k_run
+        if name == "exact" or per <= 0.0:  # no K dependence, or below the run-to-run noise
+            per = float("nan")
+        deviation = float(np.max(np.abs(out["p"] - outcome_probabilities(mask, k_run))))
+        args = (seconds, setup, per, floor, deviation)
+        rows.append(SimulatorTiming(name, n, int(mask.sum()), k, k_run, *args))
     return rows
 
 
-def _time_one(name, mask, k, k_run, threads, repeat, floor, reference) -> SimulatorTiming:
-    n = mask.size.bit_length() - 1
-    require_memory(peak_bytes(name, n, k_run), f"timing {LABELS[name]} on {n} qubits")
-    run, out = _RUNNERS[name], {}
-    seconds = best_of(lambda: out.update(p=run(mask, k_run, threads)), repeat=repeat)
-    setup = best_of(lambda: run(mask, 0, threads), repeat=repeat)
-    per = (seconds - setup) / k_run
-    if name == "exact" or per <= 0.0:  # no K dependence, or below the run-to-run noise
-        per = float("nan")
-    deviation = float(np.max(np.abs(out["p"] - reference)))
-    return SimulatorTiming(
-        name, n, int(mask.sum()), k, k_run, seconds, setup, per, floor, deviation
-    )
-
-
-_PEERS = ("qulacs", "lightning", "aer")
 _WARM: set[str] = set()
 
 
-def _warm_up(name: str, threads: int) -> None:
-    """Run a simulator once on 4 qubits: imports and first-call costs stay out of the times."""
-    if name not in _WARM:
-        _RUNNERS[name](random_mask(4), 1, threads)
+def _time(run, name, mask, k, threads, repeat):
+    """Best times with ``k`` and with no iterations, and the distribution."""
+    if name not in _WARM:  # imports and first-call costs stay out of the times
+        run(random_mask(4), 1, threads)
         _WARM.add(name)
+    out = {}
+    seconds = best_of(lambda: out.update(p=run(mask, k, threads)), repeat=repeat)
+    return seconds, best_of(lambda: run(mask, 0, threads), repeat=repeat), out
 
 
 def table_rows(timings) -> list[dict]:
-    """One row per timing for ``qkinlib.report.markdown_table``; ``vs state vector`` divides
-    by qkinlib's state vector on the same size.
+    """One row per timing for ``qkinlib.report.markdown_table`` (``vs state vector``: ratio).
 
     Examples
     --------

@@ -42,9 +42,6 @@ _LISTABLE = 1 << 22  # outcome sets up to this size are drawn by one multinomial
 _OUTCOME_BYTES = 1536  # a counts entry and its verified Solution
 
 
-# ---------------------------------------------------------------- results
-
-
 @dataclass(frozen=True)
 class Solution:
     """One measured configuration, decoded (``values``, grid units) and verified.
@@ -152,9 +149,6 @@ class GroverResult:
         )
 
 
-# ---------------------------------------------------------------- measurement records
-
-
 def _counts_dict(grid, k, c) -> dict[str, int]:
     """Distinct outcomes and counts -> ``{bitstring: count}``, most frequent first."""
     k, c = np.asarray(k, dtype=np.int64), np.asarray(c, dtype=np.int64)
@@ -197,20 +191,8 @@ def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solutio
     ]  # fmt: skip
 
 
-# ---------------------------------------------------------------- the exact simulator
-
-
 def final_state(mask: np.ndarray, iterations: int, prep: StatePreparation | None = None):
-    """``Q^K A|0>`` as a full vector from the two-dimensional model (small grids).
-
-    Examples
-    --------
-    >>> mask = np.zeros(16, dtype=bool)
-    >>> mask[5] = True
-    >>> psi = final_state(mask, 3)  # the paper's K = 3
-    >>> round(float(psi[5]), 4), round(float(psi[0]), 4)
-    (0.9805, -0.0508)
-    """
+    """``Q^K A|0>`` as a full vector from the two-dimensional model (small grids)."""
     mask = np.asarray(mask, dtype=bool)
     s = (prep or StatePreparation.uniform(mask.size.bit_length() - 1)).amplitudes()
     a = min(float(np.sum(np.abs(s[mask]) ** 2)), 1.0)
@@ -278,20 +260,8 @@ def _counts_of(listable: bool, listed, draw, n: int, prep, rng):
     return _draw_counts(draw, n)
 
 
-# ---------------------------------------------------------------- the state vector
-
-
 def statevector_state(mask, iterations: int, prep: StatePreparation | None = None):
-    """``Q^K A|0>`` by the vectorised state-vector simulation, shape ``(2**N,)``.
-
-    Examples
-    --------
-    >>> mask = np.zeros(16, dtype=bool)
-    >>> mask[5] = True
-    >>> psi = statevector_state(mask, 3)
-    >>> round(float(psi[5] ** 2), 4), bool(np.allclose(psi, final_state(mask, 3)))
-    (0.9613, True)
-    """
+    """``Q^K A|0>`` by the vectorised state-vector simulation, shape ``(2**N,)``."""
     mask = _check_mask(mask)
     iterations = integer(iterations, "iterations", low=0, high=MAX_ITERATIONS)
     n = mask.size.bit_length() - 1
@@ -338,9 +308,6 @@ def _statevector(mask: np.ndarray, iterations: int, prep: StatePreparation) -> n
         if (i + 1) % 64 == 0:
             overlap = np.vdot(s, psi)
     return psi
-
-
-# ---------------------------------------------------------------- Qulacs
 
 
 def _check_qulacs(n: int, prep: StatePreparation, oracle: str) -> None:
@@ -432,16 +399,6 @@ def qulacs_state(mask, iterations: int, prep=None, *, oracle: str = "diagonal", 
 
     Returns the state, or ``(indices, state)`` when ``shots > 0`` (``seed`` seeds
     Qulacs' sampler).
-
-    Examples
-    --------
-    >>> mask = np.zeros(16, dtype=bool)
-    >>> mask[5] = True
-    >>> bool(np.allclose(qulacs_state(mask, 3), final_state(mask, 3)))  # phase too
-    True
-    >>> idx, psi = qulacs_state(mask, 3, shots=100, seed=7)
-    >>> idx.shape, int((idx == 5).sum())
-    ((100,), 97)
     """
     mask = _check_mask(mask)
     n = mask.size.bit_length() - 1
@@ -455,9 +412,6 @@ def qulacs_state(mask, iterations: int, prep=None, *, oracle: str = "diagonal", 
         return state.get_vector() * phase
     drawn = np.asarray(state.sampling(shots, int(seed)), dtype=np.int64)
     return drawn, state.get_vector() * phase
-
-
-# ---------------------------------------------------------------- Qiskit and Aer
 
 
 def _circuit_cost(n: int, iterations: int, m: int, oracle: str) -> tuple[float, int]:
@@ -563,9 +517,6 @@ def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
     return {k.replace(" ", ""): int(v) for k, v in result.get_counts().items()}, p
 
 
-# ---------------------------------------------------------------- budget
-
-
 def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="diagonal") -> int:
     """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
 
@@ -608,22 +559,10 @@ def _require_run(method, n, k, m, prep, oracle, shots) -> None:
     _price(distinct * 2e-5 + draw, f"drawing and verifying shots={shots}")
 
 
-# ---------------------------------------------------------------- grover
-
-
 def grover(
-    cost,
-    epsilon,
-    *,
-    method: str = "exact",
-    iterations: int | None = None,
-    shots: int = 1024,
-    seed=None,
-    state_preparation: StatePreparation | None = None,
-    case=None,
-    grid=None,
-    oracle: str = "auto",
-) -> GroverResult:
+    cost, epsilon, *, method="exact", iterations=None, shots=1024, seed=None,
+    state_preparation=None, case=None, grid=None, oracle="auto",
+) -> GroverResult:  # fmt: skip
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
     ``cost``: a vector ``(2**N,)`` (e.g. a surrogate's prediction, with the ``case``
