@@ -61,7 +61,7 @@ import numpy as np  # noqa: E402
 from qkinlib import cases  # noqa: E402
 from qkinlib.report import best_of, markdown_table  # noqa: E402
 from qkinlib.search import grover, marked_set, peers  # noqa: E402
-from qkinlib.search.arcs import SLICES_PER_BLOCK, ArcCounter  # noqa: E402
+from qkinlib.search.counting import SLICES_PER_BLOCK, ArcCounter  # noqa: E402
 
 SHOTS = 1024
 
@@ -124,8 +124,7 @@ def count(args) -> None:
 
     def arcs():
         for b in range(band.num_blocks):
-            cand = band.candidates(b)
-            ctx.count(cand.k0, cand.w)
+            ctx.count(*band.candidates(b))
 
     t_slices = best_of(arcs, repeat=3)
     sample = 8  # blocks of the old path (every slice), extrapolated to all 512
@@ -183,7 +182,7 @@ def paper_grids(args) -> None:
     rows = []
     for factory in (cases.two_dof, cases.dual_arm):
         case = factory()
-        r = grover(case, case.epsilon, method="exact", shots=SHOTS, seed=1, progress=False)
+        r = grover(case, case.epsilon, method="exact", shots=SHOTS, seed=1)
         rows.append(
             {
                 "case": case.name,

@@ -613,7 +613,6 @@ SEARCH = [
             case=None,
             grid=None,
             oracle="auto",
-            progress=False,
         ),
         cost=arrays(COST16, wrong_shape=np.zeros(15)) + [("int", 3), ("complex", COST16 * 1j)],
         epsilon=reals(0.3),
@@ -626,27 +625,17 @@ SEARCH = [
         case=objects(optional=True) + [("wrong size", C1)],
         grid=objects(optional=True) + [("wrong size", C1.grid)],
         oracle=choices(),
-        progress=bools(),
     ),
     T(
         "search.marked_set",
         search.marked_set,
-        dict(cost=C2, epsilon=C2.epsilon, progress=False, chunk_size=64, structured=True),
+        dict(cost=C2, epsilon=C2.epsilon, chunk_size=64, structured=True),
         cost=objects() + [("nan vector", [0.1, NAN]), ("short", np.zeros(3))],
         epsilon=reals(0.01),
-        progress=bools(),
         chunk_size=ints(64, low=1, huge=False),
         structured=bools(),
         case=objects(optional=True) + [("another case", C1)],
         grid=objects(optional=True) + [("another grid", C1.grid)],
-    ),
-    T(
-        "search.as_search_space",
-        search.as_search_space,
-        dict(cost=COST16, case=None, grid=None),
-        cost=arrays(COST16, wrong_shape=np.zeros((4, 4))),
-        case=objects(optional=True),
-        grid=objects(optional=True) + [("wrong size", GRID)],
     ),
     T(
         "search.optimal_iterations",
@@ -662,8 +651,8 @@ SEARCH = [
         good_probability=reals(0.1, low=0.0) + [("above", 1.5)],
     ),
     T(
-        "search.iterations_for_probability",
-        search.iterations_for_probability,
+        "search.iterations.iterations_for_probability",
+        search.iterations.iterations_for_probability,
         dict(good_probability=0.1),
         good_probability=reals(0.1, low=0.0) + [("above", 1.5)],
     ),
@@ -673,12 +662,6 @@ SEARCH = [
         dict(good_probability=0.1, iterations=2),
         good_probability=reals(0.1, low=0.0),
         iterations=ints(2, low=0),
-    ),
-    T(
-        "search.rotation_angle",
-        search.rotation_angle,
-        dict(good_probability=0.1),
-        good_probability=reals(0.1, low=0.0) + [("above", 2.0)],
     ),
     T(
         "StatePreparation.uniform",
@@ -700,13 +683,6 @@ SEARCH = [
         dict(probabilities=np.full(4, 0.25), name="p"),
         probabilities=arrays(np.full(4, 0.25), wrong_shape=np.full(3, 1 / 3), negative=True),
         name=texts(),
-    ),
-    T(
-        "StatePreparation.from_circuit",
-        search.StatePreparation.from_circuit,
-        dict(circuit=QuantumCircuit(2), name=None),
-        circuit=objects() + [("measured", GHZ)],
-        name=texts(optional=True),
     ),
     T(
         "StatePreparation.product",
@@ -794,7 +770,6 @@ SEARCH = [
         lam=reals(1.2) + [("outside", 2.0)],
         case=objects(optional=True),
         grid=objects(optional=True),
-        progress=bools(),
     ),
     T(
         "search.bbht_expected_queries",
@@ -815,17 +790,15 @@ SEARCH = [
     T(
         "search.estimate_count",
         search.estimate_count,
-        dict(cost=COST16, epsilon=0.3, evaluation_qubits=4, shots=1, seed=1, method="exact"),
+        dict(cost=COST16, epsilon=0.3, evaluation_qubits=4, shots=1, seed=1),
         cost=arrays(COST16, wrong_shape=np.zeros(15)),
         epsilon=reals(0.3, optional=True),
         evaluation_qubits=ints(4, low=1),
         shots=ints(1, low=1),
         seed=seeds(),
-        method=choices(),
         state_preparation=objects(optional=True),
         case=objects(optional=True),
         grid=objects(optional=True),
-        progress=bools(),
     ),
     T(
         "search.qpe_distribution",
@@ -837,22 +810,17 @@ SEARCH = [
     T(
         "search.amplitude_error_bound",
         search.amplitude_error_bound,
-        dict(good_probability=0.2, evaluation_qubits=4, k=1),
+        dict(good_probability=0.2, evaluation_qubits=4),
         good_probability=reals(0.2, low=0.0) + [("above", 1.5)],
         evaluation_qubits=ints(4, low=1),
-        k=ints(1, low=1),
     ),
     T(
-        "search.amplitude_estimation_circuit",
-        search.amplitude_estimation_circuit,
-        dict(
-            mask=MASK16, evaluation_qubits=2, state_preparation=None, oracle="marked", measure=True
-        ),
+        "search.counting.amplitude_estimation_circuit",
+        search.counting.amplitude_estimation_circuit,
+        dict(mask=MASK16, evaluation_qubits=2, state_preparation=None),
         mask=objects() + [("costs", COST16)],
         evaluation_qubits=ints(2, low=1),
         state_preparation=objects(optional=True),
-        oracle=choices(),
-        measure=bools(),
     ),
     T(
         "search.threshold_descent",
@@ -865,34 +833,12 @@ SEARCH = [
         lam=reals(1.2) + [("outside", 0.5)],
         case=objects(optional=True),
         grid=objects(optional=True),
-        progress=bools(),
     ),
     T(
         "search.durr_hoyer_budget",
         search.durr_hoyer_budget,
         dict(num_states=16),
         num_states=ints(16, low=1),
-    ),
-]
-
-INDEX_GRID = search.as_search_space(COST16).grid
-SEARCH += [
-    T(
-        "search.SearchSpace",
-        search.SearchSpace,
-        dict(grid=INDEX_GRID, vector=COST16, cost=None, case=None),
-        grid=objects(),
-        vector=[("shape", np.zeros(8)), ("complex", COST16 * 1j), ("str", "abc")],
-        cost=[("str", "x"), ("another grid", C1.cost)],
-        case=objects(optional=True),
-    ),
-    T(
-        "search.ArrayMarkedSet",
-        search.ArrayMarkedSet,
-        dict(space=search.as_search_space(COST16), epsilon=0.3, mask=MASK16),
-        space=objects(),
-        epsilon=reals(0.3),
-        mask=[("float", COST16), ("short", MASK16[:4]), ("str", "abc"), ("None", None)],
     ),
 ]
 

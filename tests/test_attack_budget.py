@@ -16,7 +16,6 @@ from attack_spec import COST16, RESOURCES
 from attack_support import run_limited
 
 from qkinlib import budget, cases, search
-from qkinlib.search import guards
 
 LIMIT_SECONDS = 40.0
 LIMIT_MEMORY = 3 << 30
@@ -58,11 +57,12 @@ def test_many_shots_on_a_grid_too_large_to_list_are_drawn_in_batches():
     assert result.good_shots / shots == pytest.approx(result.success_probability, abs=3e-3)
 
 
-def test_the_time_budget_is_an_environment_setting_and_force_goes_ahead(monkeypatch):
+def test_the_time_budget_is_an_environment_setting(monkeypatch):
     monkeypatch.setenv(budget.TIME_BUDGET_ENV, "0.001")
-    with pytest.raises(ValueError, match=r"iterations=200 .* pass force=True"):
+    with pytest.raises(ValueError, match=r"iterations=200 .* would take about"):
         search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4)
-    result = search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4, force=True)
+    monkeypatch.setenv(budget.TIME_BUDGET_ENV, "60")
+    result = search.grover(COST16, 0.3, method="statevector", iterations=200, shots=4)
     assert result.iterations == 200
     monkeypatch.setenv(budget.TIME_BUDGET_ENV, "soon")
     with pytest.raises(ValueError, match=budget.TIME_BUDGET_ENV):
@@ -75,16 +75,3 @@ def test_a_state_vector_beyond_memory_is_refused_before_the_marking():
         lambda: search.bbht(case, case.epsilon, method="statevector"), seconds=20.0
     )
     assert outcome.clear("state-vector") and outcome.seconds < 2.0, outcome.describe()
-
-
-def test_forced_marking_is_not_estimated(monkeypatch):
-    def _never(*args, **kwargs):
-        raise AssertionError("marking_seconds was called although force=True")
-
-    space = search.as_search_space(cases.two_dof(9))
-    monkeypatch.setattr(guards, "marking_seconds", _never)
-    guards.require_marking(space, 2.5e-5, structured=False, force=True)
-    with pytest.raises(AssertionError, match="marking_seconds"):
-        guards.require_marking(space, 2.5e-5, structured=False, force=False)
-    with pytest.raises(TypeError, match="force"):
-        guards.require_marking(space, 2.5e-5, structured=False, force="yes")

@@ -16,7 +16,7 @@ from ..cases import Case
 from ..cost import Cost
 from ..encoding import Axis, Grid
 from ..memory import require_memory
-from ..validation import array, choice, instance, integer, real, text
+from ..validation import array, choice, indices, instance, integer, real, text
 
 # Marked states of blocks are kept after counting while their total stays below this
 # many entries (int64); beyond it blocks are recomputed when a sample falls in them.
@@ -114,6 +114,13 @@ def check_epsilon(epsilon) -> float:
     return real(epsilon, "epsilon", unit="(cost units)")
 
 
+def _check_draw(rng, size) -> int:
+    instance(rng, "rng", np.random.Generator, "numpy.random.Generator")
+    size = integer(size, "size", low=0)
+    require_memory(16 * size, f"size={size} sampled states")
+    return size
+
+
 class MarkedSet:
     """The states with ``cost <= epsilon`` of a :class:`SearchSpace`.
 
@@ -151,18 +158,20 @@ class MarkedSet:
         """``m / M``."""
         return self.count / self.num_states
 
-    def contains(self, indices) -> np.ndarray:
-        """Whether flat indices (any shape) are marked."""
-        return self.space.cost_at(np.asarray(indices, dtype=np.int64)) <= self.epsilon
+    def contains(self, k) -> np.ndarray:
+        """Whether flat indices ``k`` (any shape) are marked."""
+        return self.space.cost_at(indices(k, "indices", size=self.num_states)) <= self.epsilon
 
     def sample(self, rng: np.random.Generator, size: int) -> np.ndarray:
         """``size`` marked states drawn uniformly (with replacement), int64."""
+        size = _check_draw(rng, size)
         if size and self.count == 0:
             raise ValueError("cannot sample marked states: nothing is marked")
         return self._select(rng.integers(0, self.count, size=size))
 
     def sample_unmarked(self, rng: np.random.Generator, size: int) -> np.ndarray:
         """``size`` unmarked states drawn uniformly (rejection from the uniform), int64."""
+        size = _check_draw(rng, size)
         if size and self.count == self.num_states:
             raise ValueError("cannot sample unmarked states: everything is marked")
         out = np.empty(0, dtype=np.int64)
@@ -201,9 +210,9 @@ class ArrayMarkedSet(MarkedSet):
         self._marked = np.flatnonzero(self._mask)
         super().__init__(space, epsilon, self._marked.size)
 
-    def contains(self, indices) -> np.ndarray:
-        """Whether flat indices are marked, read from the mask."""
-        return self._mask[np.asarray(indices, dtype=np.int64)]
+    def contains(self, k) -> np.ndarray:
+        """Whether flat indices ``k`` are marked, read from the mask."""
+        return self._mask[indices(k, "indices", size=self._mask.size)]
 
     def indices(self) -> np.ndarray:
         """All marked states, ascending int64 (a copy)."""
@@ -466,9 +475,9 @@ class StatePreparation:
         """Whether all amplitudes are real."""
         return self.vector is None or not np.iscomplexobj(self.vector)
 
-    def probabilities(self, indices) -> np.ndarray:
+    def probabilities(self, x) -> np.ndarray:
         """``|<x|A|0>|^2`` at flat indices ``x`` (int, any shape)."""
-        k = np.asarray(indices, dtype=np.int64)
+        k = indices(x, "indices", size=1 << self.num_qubits)
         if self.uniform_start:
             return np.full(k.shape, 2.0**-self.num_qubits)
         if self.vector is not None:
@@ -481,6 +490,7 @@ class StatePreparation:
 
     def sample(self, rng: np.random.Generator, size: int) -> np.ndarray:
         """``size`` indices drawn from ``|<x|A|0>|^2`` (int64)."""
+        size = _check_draw(rng, size)
         if self.uniform_start:
             return rng.integers(0, 1 << self.num_qubits, size=size, dtype=np.int64)
         if self.vector is not None:

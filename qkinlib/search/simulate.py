@@ -239,7 +239,9 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
 
     if shots <= SHOT_CHUNK:  # one index per shot
         require_memory(16 * shots, f"the {shots} measured indices")
-        keys, c = np.unique(np.concatenate([good(n_good), bad(shots - n_good)]), return_counts=True)
+        out = np.concatenate([good(n_good), bad(shots - n_good)])
+        rng.shuffle(out)  # no effect on the counts; keeps a shared generator's stream as it was
+        keys, c = np.unique(out, return_counts=True)
         return p, keys, c.astype(np.int64)
     parts = [  # as counts: memory of the listed outcomes or of one batch, whatever the shots
         _counts_of(m <= _LISTABLE, marked.indices, good, n_good, prep, rng),
