@@ -727,19 +727,11 @@ SEARCH = [
     T(
         "search.grover_circuit",
         search.grover_circuit,
-        dict(
-            marked=MASK16,
-            iterations=1,
-            state_preparation=None,
-            measure=True,
-            epsilon=None,
-            oracle="auto",
-        ),
+        dict(marked=MASK16, iterations=1, state_preparation=None, measure=True, oracle="auto"),
         marked=objects() + [("costs", COST16), ("short mask", np.ones(3, bool))],
         iterations=ints(1, low=0),
         state_preparation=objects(optional=True),
         measure=bools(),
-        epsilon=reals(0.3, optional=True),
         oracle=choices(),
     ),
     T(

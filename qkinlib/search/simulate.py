@@ -438,13 +438,12 @@ def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
     _price(seconds, what)
 
 
-def grover_circuit(marked, iterations: int, state_preparation=None, measure: bool = True, *,
-                   epsilon=None, oracle: str = "auto"):  # fmt: skip
+def grover_circuit(marked, iterations: int, state_preparation=None, measure=True, *, oracle="auto"):
     """The Qiskit circuit ``Q^K A|0>`` (``A``, ``K`` copies of ``grover_operator``, measurements).
 
-    ``marked``: a boolean mask ``(2**N,)``, a MarkedSet, or with ``epsilon`` a cost to
-    threshold. ``measure`` appends ``measure_all``; ``oracle``: the form of
-    :func:`phase_oracle`. Building beyond memory or the time budget is refused.
+    ``marked``: a boolean mask ``(2**N,)`` or a MarkedSet. ``measure`` appends
+    ``measure_all``; ``oracle``: the form of :func:`phase_oracle`. Building beyond
+    memory or the time budget is refused.
 
     Examples
     --------
@@ -456,12 +455,7 @@ def grover_circuit(marked, iterations: int, state_preparation=None, measure: boo
     """
     iterations = integer(iterations, "iterations", low=0, high=MAX_ITERATIONS)
     measure, oracle = boolean(measure, "measure"), choice(oracle, "oracle", ORACLES)
-    if epsilon is not None:
-        mask = _mark(resolve(marked)[0], check_epsilon(epsilon)).mask()
-    elif isinstance(marked, MarkedSet):
-        mask = marked.mask()
-    else:
-        mask = _check_mask(marked, "marked")
+    mask = marked.mask() if isinstance(marked, MarkedSet) else _check_mask(marked, "marked")
     n = mask.size.bit_length() - 1
     prep = _check_preparation(state_preparation, n)
     _require_circuit(n, iterations, int(mask.sum()), oracle)
