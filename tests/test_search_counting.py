@@ -28,6 +28,10 @@ def _slices(case):
     return np.arange(ArcCounter.build(case, case.epsilon).num_slices, dtype=np.int64)
 
 
+def _bases(band):
+    return np.concatenate([band.candidates(b)[0] for b in range(band.num_blocks)])
+
+
 def arc_slice_counts(case, eps, slices):
     """Marked states of each slice (numbered by all axes but the first joint), by the counter."""
     ctx = ArcCounter.build(case, eps)
@@ -118,7 +122,7 @@ def test_band_holds_every_slice_with_a_marked_state(target):
     slices = _slices(case)
     for eps in (case.epsilon, 1e-3, 0.02, 0.3, float(np.sort(diagonal)[7])):
         ctx = ArcCounter.build(case, eps)
-        cand = ctx.band().slice_bases()
+        cand = _bases(ctx.band())
         assert np.unique(cand).size == cand.size  # no slice counted twice
         counts = arc_slice_counts(case, eps, slices)
         assert set(ctx.slice_base(slices[counts > 0])) <= set(cand)
@@ -133,7 +137,7 @@ def test_band_at_paper_scale_drops_no_marked_slice_and_stays_in_bounded_blocks()
     slices = (prefixes[:, None] | (np.arange(512)[None, :] << 18)).ravel()
     for eps in (case.epsilon, 1e-3):
         ctx = ArcCounter.build(case, eps)
-        cand = set(ctx.band().slice_bases())
+        cand = set(_bases(ctx.band()))
         counts = arc_slice_counts(case, eps, slices)
         outside = np.array([k not in cand for k in ctx.slice_base(slices)])
         assert counts[outside].sum() == 0 and outside.mean() > 0.9
@@ -151,7 +155,7 @@ def test_band_blocks_cover_the_band_once_and_chains_without_a_length_count_every
     assert whole.num_blocks == 1 and small.num_blocks > 20
     sizes = [small.candidates(b)[0].size for b in range(small.num_blocks)]
     assert max(sizes) <= 40 + 2 * 32  # a block may end inside one prefix's two runs
-    np.testing.assert_array_equal(small.slice_bases(), whole.slice_bases())
+    np.testing.assert_array_equal(_bases(small), _bases(whole))
     truth = np.flatnonzero(case.cost.diagonal() <= 0.05)
     blocks = [ctx.count(*small.candidates(b)) for b in range(small.num_blocks)]
     found = np.sort(np.concatenate([b.select(np.arange(b.count)) for b in blocks]))

@@ -13,9 +13,18 @@ from qulacs import gate
 from qkinlib import budget, cases, memory, search
 from qkinlib.search import StatePreparation, grover_circuit, run_circuit, simulate
 from qkinlib.search.oracle import SHOT_CHUNK, ArrayMarkedSet, _multinomial, resolve
-from qkinlib.search.simulate import final_state, qulacs_state, statevector_state
+from qkinlib.search.simulate import _qulacs_run, final_state, statevector_state
 
 COST = np.linspace(0.0, 1.0, 16)
+
+
+def qulacs_state(mask, k, prep=None, *, oracle="diagonal", shots=0, seed=0):
+    """Qulacs' final state (and ``shots`` indices from its own sampler)."""
+    prep = prep or StatePreparation.uniform(mask.size.bit_length() - 1)
+    state, phase = _qulacs_run(mask, k, prep, oracle)
+    if not shots:
+        return state.get_vector() * phase
+    return np.asarray(state.sampling(shots, seed)), state.get_vector() * phase
 
 
 def _random_mask(n, m, seed):

@@ -95,10 +95,6 @@ class Band:
         """Slices in the band."""
         return int(np.maximum(self.hi - self.lo + 1, 0).sum())
 
-    def slice_bases(self) -> np.ndarray:
-        """Every slice in the band (int64), block after block."""
-        return np.concatenate([self.candidates(b)[0] for b in range(self.num_blocks)])
-
     def candidates(self, block: int) -> tuple[np.ndarray, np.ndarray]:
         """Slice bases ``k0`` (int64) and tips ``w`` (``(n, 2)``, m) of one block."""
         part = slice(int(self.edges[block]), int(self.edges[block + 1]))

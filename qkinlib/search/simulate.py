@@ -395,27 +395,6 @@ def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
     return state, (-1.0) ** iterations * np.exp(1j * float(phase))
 
 
-def qulacs_state(mask, iterations: int, prep=None, *, oracle: str = "diagonal", shots: int = 0,
-                 seed: int = 0):  # fmt: skip
-    """``Q^K A|0>`` on Qulacs (complex128), and ``shots`` indices sampled by Qulacs if asked.
-
-    Returns the state, or ``(indices, state)`` when ``shots > 0`` (``seed`` seeds
-    Qulacs' sampler).
-    """
-    mask = _check_mask(mask)
-    n = mask.size.bit_length() - 1
-    iterations = integer(iterations, "iterations", low=0, high=MAX_ITERATIONS)
-    oracle = choice(oracle, "oracle", ORACLES)
-    shots = integer(shots, "shots", low=0, high=SHOT_CHUNK)
-    prep = _check_preparation(prep, n)
-    _check_qulacs(n, prep, oracle)
-    state, phase = _qulacs_run(mask, iterations, prep, oracle)
-    if not shots:
-        return state.get_vector() * phase
-    drawn = np.asarray(state.sampling(shots, int(seed)), dtype=np.int64)
-    return drawn, state.get_vector() * phase
-
-
 def _circuit_cost(n: int, iterations: int, m: int, oracle: str) -> tuple[float, int]:
     """Seconds and bytes of building and running ``iterations`` Grover operators on Aer."""
     size = 1 << n
