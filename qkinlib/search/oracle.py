@@ -406,6 +406,7 @@ class StatePreparation:
     vector: np.ndarray | None = None
     grid: Grid | None = None
     marginals: tuple[np.ndarray, ...] | None = None
+    qc: object | None = None  # a Qiskit circuit implementing A, if given
     name: str = "custom"
     uniform_start: bool = field(default=False)
 
@@ -512,8 +513,8 @@ class StatePreparation:
         return v
 
     def circuit(self):
-        """``A`` as a Qiskit circuit, synthesised once into ``u`` and ``cx`` gates."""
-        return self._synthesised
+        """``A`` as a Qiskit circuit: ``qc`` if given, else synthesised once into ``u``/``cx``."""
+        return self.qc if self.qc is not None else self._synthesised
 
     @cached_property
     def _synthesised(self):

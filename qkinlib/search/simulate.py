@@ -315,7 +315,7 @@ def _statevector(mask: np.ndarray, iterations: int, prep: StatePreparation) -> n
 def _check_qulacs(n: int, prep: StatePreparation, oracle: str) -> None:
     """Refuse what Qulacs cannot hold, or an ``A`` whose synthesis needs beyond 2**14 CNOTs."""
     width = prep.num_qubits if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
-    if not prep.uniform_start and width > 14:
+    if not prep.uniform_start and prep.qc is None and width > 14:
         raise ValueError(
             f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
             f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or 'circuit'"
