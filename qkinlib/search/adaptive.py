@@ -1,15 +1,10 @@
 """Searches that do not know ``m``: BBHT exponential search and Durr-Hoyer threshold descent.
 
-BBHT (Boyer, Brassard, Hoyer, Tapp 1998, Sec. 4): with a bound ``b = 1``, draw ``j``
-uniformly below ``ceil(b)``, run ``j`` iterations, measure and check; on failure
-``b = min(lambda b, sqrt(M))`` (``lambda = 6/5``). A round succeeds with probability
-``1/2 - sin(4 J theta) / (4 J sin(2 theta))`` (Lemma 1), and by Theorem 3 the expected
-iterations stay below ``9 M / (2 sqrt(m (M - m)))`` for ``0 < m <= 3M/4``.
-
-Durr-Hoyer (1996): from a random ``y``, repeat BBHT for ``cost < cost(y)`` and move to
-what it finds, within ``22.5 sqrt(M) + 1.4 log2(M)^2`` iterations; it finds the
-minimum with probability at least 1/2. The strict ``<`` is the oracle
-``cost <= nextafter(cost(y), -inf)``; every round is recorded.
+BBHT (1998, Sec. 4): draw ``j`` uniformly below ``ceil(b)``, run ``j`` iterations,
+measure and check; on failure ``b = min(6/5 b, sqrt(M))``. Expected iterations stay
+below ``9 M / (2 sqrt(m (M - m)))`` for ``0 < m <= 3M/4`` (Theorem 3). Durr-Hoyer
+(1996): repeat BBHT for ``cost < cost(y)`` (the oracle ``cost <= nextafter(cost(y),
+-inf)``) and move to what it finds, within ``22.5 sqrt(M) + 1.4 log2(M)^2`` iterations.
 """
 
 from __future__ import annotations

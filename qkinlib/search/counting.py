@@ -1,18 +1,12 @@
 """Counting marked states: exactly (closed forms and sweeps) and by quantum counting.
 
-:func:`marked_set` applies ``cost <= epsilon`` to a whole grid. A case whose cost is
-one :class:`~qkinlib.cost.PositionTerm` is counted in closed form, with the term's own
-targets: one arm by *arcs* in its first joint angle (per slice of the other axes the
-marked angles form one arc; only the slices in the band ``| |w| - |d| | <= sqrt(eps)``
-are visited, ``w`` the tip at angle 0 and ``d`` the target, both from the base), two
-arms on disjoint axes by *pairs* (sort one arm's errors, binary-search the other's).
-Any other cost is swept in blocks (:func:`qkinlib.sweep.imap_blocks`). Every path
-counts exactly what the sweep counts: arc ends, ill-conditioned slices and pair
-boundaries are decided by evaluating the cost itself, and the band is widened far
-beyond rounding. The work is priced before it starts (:func:`qkinlib.budget.require_time`).
-
-:func:`estimate_count` is quantum counting (BHMT 2002): phase estimation of ``Q`` with
-``t`` qubits measures ``y`` and ``a_est = sin^2(pi y / 2**t)``.
+:func:`marked_set` counts a case whose cost is one :class:`~qkinlib.cost.PositionTerm`
+in closed form with the term's own targets: one arm by *arcs* in its first joint angle,
+visiting only the slices in the band ``| |w| - |d| | <= sqrt(eps)`` (``w`` the tip at
+angle 0, ``d`` the target, from the base); two arms on disjoint axes by *pairs*. Other
+costs are swept in blocks. Every path counts exactly what the sweep counts (arc ends,
+ill-conditioned slices and pair boundaries are decided by the cost itself), and the work
+is priced before it starts. :func:`estimate_count` is quantum counting (BHMT 2002).
 """
 
 from __future__ import annotations
