@@ -18,7 +18,7 @@ from contextvars import ContextVar
 from pathlib import Path
 
 from .report import best_of
-from .validation import boolean, real
+from .validation import real
 
 __all__ = ["require_time", "limit", "unlimited", "require_memory"]
 
@@ -93,17 +93,17 @@ def duration(seconds: float) -> str:
     return f"{seconds:.3g} s"
 
 
-def require_time(seconds: float, what: str, *, force: bool = False, hint: str = "") -> None:
+def require_time(seconds: float, what: str, *, hint: str = "") -> None:
     """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget.
 
     ``what`` names the argument that sets the size; ``hint`` says what else to do.
-    ``force=True`` goes ahead (transitional; prefer :func:`limit`).
+    It goes ahead within :func:`limit` or :func:`unlimited`, or under ``QKINLIB_TIME_BUDGET``.
 
     Examples
     --------
     >>> require_time(12.0, "a short loop")
     """
-    if boolean(force, "force") or seconds <= time_budget():
+    if seconds <= time_budget():
         return
     extra = f"; {hint}" if hint else ""
     raise ValueError(

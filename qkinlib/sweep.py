@@ -101,14 +101,13 @@ def map_blocks(
     *,
     block_size: int,
     executor: Executor | None = None,
-    progress: None = None,
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> list:
     """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
 
     ``function`` must be deterministic (and picklable for executors elsewhere); ``desc``
-    labels the progress bar; ``progress`` is ignored (transitional: see :func:`progress`).
+    labels the progress bar; a bar shows within :func:`progress`.
 
     Examples
     --------
@@ -126,7 +125,6 @@ def imap_blocks(
     *,
     block_size: int,
     executor: Executor | None = None,
-    progress: None = None,
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> Iterator:

@@ -102,7 +102,6 @@ def test_the_time_budget_is_lifted_by_a_context_manager_or_the_variable(monkeypa
             budget.require_time(5400.0, "a sweep")  # the innermost limit counts
     with budget.unlimited():
         budget.require_time(1e12, "a sweep")
-    budget.require_time(1e12, "a sweep", force=True)  # transitional keyword
     monkeypatch.setenv(budget.TIME_BUDGET_ENV, "7200")
     budget.require_time(5400.0, "a sweep")
     for bad in ("soon", "0", "-1"):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from qkinlib import memory
+from qkinlib import budget
 from qkinlib.search import peers
 
 
@@ -45,7 +45,18 @@ def test_the_marked_fraction_and_bad_input():
 
 
 def test_runs_beyond_memory_are_refused_before_they_start(monkeypatch):
-    monkeypatch.setattr(memory, "available_bytes", lambda *a: 4 << 20)  # 2 MiB budget
+    monkeypatch.setattr(budget, "available_bytes", lambda *a: 4 << 20)  # 2 MiB budget
     with pytest.raises(ValueError, match="timing Qiskit Aer on 16 qubits needs"):
         peers.time_simulators(16, simulators=("aer",), iterations=1)
     assert peers.peak_bytes("aer", 20, 50) > 20 * peers.peak_bytes("statevector", 20, 50)
+
+
+def test_peak_bytes_names_the_bad_argument():
+    for args, match in (
+        (("foo", 3, 1), "name"),
+        (("aer", -1, 1), "num_qubits"),
+        (("aer", 3, -1), "iterations"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            peers.peak_bytes(*args)
+    assert peers.peak_bytes("exact", 4, 1) > peers.peak_bytes("exact", 3, 1)

@@ -106,7 +106,7 @@ def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, m
     map_blocks(_span, 100, block_size=10)
     assert "block" not in capsys.readouterr().err
     with sweep.progress():
-        map_blocks(_span, 100, block_size=10, progress=False)  # the keyword is ignored
+        map_blocks(_span, 100, block_size=10)
     assert "10/10" in capsys.readouterr().err
     monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
     map_blocks(_span, 100, block_size=10, desc="count")

@@ -107,8 +107,7 @@ def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None
     pool = check_executor(executor)
     grid = case.grid
     budget.require_time(grid.size * _SECONDS_PER_POINT,
-                        f"exhaustive search over M = 2**{grid.num_qubits} points",
-                        force=False)  # fmt: skip
+                        f"exhaustive search over M = 2**{grid.num_qubits} points")  # fmt: skip
     best_cost, best_index, marked = math.inf, 0, 0
     t0 = time.perf_counter()
     for cost, index, count in imap_blocks(

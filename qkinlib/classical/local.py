@@ -77,7 +77,7 @@ def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bou
     space = box(case, bounds)
     rng = generator(seed)
     budget.require_time(n_starts * calls_per_start * _SECONDS_PER_CALL,
-                        f"{name} with n_starts={n_starts} (at most)", force=False)  # fmt: skip
+                        f"{name} with n_starts={n_starts} (at most)")  # fmt: skip
     starts = space.sample(rng, n_starts)
     if x0 is not None:
         starts[0] = space.check_point(x0)
@@ -248,9 +248,10 @@ def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia:
     case, tol, objective = _check_common(case, tolerance, objective)
     swarm_size = integer(swarm_size, "swarm_size", low=2, high=100_000)
     max_iterations = integer(max_iterations, "max_iterations", low=1, high=1 << 62)
-    budget.require_time(max_iterations * (1 + swarm_size / 50) * _SECONDS_PER_CALL,
-                        f"pso with max_iterations={max_iterations} and swarm_size={swarm_size}",
-                        force=False)  # fmt: skip
+    budget.require_time(
+        max_iterations * (1 + swarm_size / 50) * _SECONDS_PER_CALL,
+        f"pso with max_iterations={max_iterations} and swarm_size={swarm_size}",
+    )
     inertia = real(inertia, "inertia", low=0.0, high=1.0, high_open=True)
     cognitive = real(cognitive, "cognitive", low=0.0, high=4.0)
     social = real(social, "social", low=0.0, high=4.0)

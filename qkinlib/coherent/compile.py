@@ -21,9 +21,9 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.linalg import lsqr
 
 from .. import budget
+from ..budget import require_memory
 from ..cases import Case
 from ..cost import PositionTerm, position_error
-from ..budget import require_memory
 from ..validation import boolean, finite_result, function, instance, integer, real
 
 
@@ -239,7 +239,7 @@ class CompiledCost:
         blocks = 2 * len(self.tables) * self.value_qubits + 4  # instructions of one Q
         what = f"a circuit of iterations={iterations} copies of Q"
         require_memory(iterations * blocks * 4096, what)
-        budget.require_time(iterations * blocks * 1e-4, what, force=False)
+        budget.require_time(iterations * blocks * 1e-4, what)
         N = self.key_qubits
         qc = QuantumCircuit(self.num_qubits, N + 1 if measure else 0)
         qc.compose(self.state_preparation(), inplace=True)

@@ -19,8 +19,8 @@ from qiskit.circuit.library import QFTGate, UCRYGate, grover_operator
 from qiskit.synthesis import synth_mcx_1_clean_kg24
 
 from .. import cases as case_factories
-from ..cases import Case
 from ..budget import require_memory
+from ..cases import Case
 from ..search import optimal_iterations, success_probability
 from ..search.counting import phase_rows
 from ..surrogate import SurrogateModel, SurrogateParams, predict_grid, to_qiskit

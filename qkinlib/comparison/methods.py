@@ -20,7 +20,7 @@ from ..cases import Case
 from ..classical.box import box
 from ..cost import Cost, PositionTerm
 from ..report import timed
-from ..search.bbht import default_budget
+from ..search.adaptive import default_budget
 from ..validation import array, frozen, instance, integer, real
 from .separable import _split_solve
 from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve

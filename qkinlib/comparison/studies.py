@@ -210,7 +210,7 @@ def _stats(case: Case, shots: int, rng) -> SearchStats:
     if case.grasp_object is not None:  # few marked grasps: check every one
         feasible = int(case.verify(case.grid.decode(marked.indices())).feasible.sum())
     r = search.grover(marked, case.epsilon, method="exact", shots=shots, seed=rng)
-    keys, hits = search.measure.indices_from_counts(case.grid, r.counts)
+    keys, hits = search.simulate.indices_from_counts(case.grid, r.counts)
     check = case.verify(case.grid.decode(keys))
     errors = np.repeat(check.error[check.feasible], hits[check.feasible])
     best = float(errors.min()) if errors.size else math.nan

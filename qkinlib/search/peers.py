@@ -1,26 +1,11 @@
 """The same Grover search on peer simulators, timed against a memory-bandwidth floor.
 
-Every simulator gets the same marked set (a boolean mask of ``2**N`` states), runs the
-same ``K`` iterations of ``Q = (2|s><s| - I) S_f`` from the uniform start, and returns
-the outcome distribution (shape ``(2**N,)``), which is checked against the exact one:
-
-* ``"qulacs"``: Qulacs gate level (``qkinlib.search.qulacs_sim``; diagonal oracle,
-  diffusion from H, X and a multi-controlled Z), the simulator of the paper's figures;
-* ``"lightning"``: PennyLane ``lightning.qubit``: the oracle as a sparse diagonal
-  ``QubitUnitary`` (a dense ``DiagonalQubitUnitary`` is expanded to a ``2**N x 2**N``
-  matrix there) and PennyLane's ``GroverOperator``;
-* ``"aer"``: Qiskit Aer: ``grover_operator`` of a ``DiagonalGate`` oracle, transpiled
-  once for Aer and composed ``K`` times (transpiling the ``K``-copy circuit instead
-  spends most of its time copying the ``2**N`` diagonal entries ``K`` times; an Aer
-  ``for_loop`` ran slower still), then run with ``save_probabilities``;
-* ``"statevector"``, ``"exact"``: ``qkinlib.search.statevector`` and the
-  two-dimensional model of ``qkinlib.search.exact``.
-
-The floor is ``K`` in-place numpy passes over a float64 vector of ``2**N``
-(``np.negative(x, out=x)``): one read and one write of a real state per iteration, the
-least memory traffic a state-vector iteration can have. Threads: the peers use what
-their libraries are given (``OMP_NUM_THREADS`` for Qulacs and Lightning, ``threads``
-for Aer); qkinlib is single-threaded numpy.
+Every simulator runs ``K`` iterations on the same random marked set (``2**N / 4096``
+states) from the uniform start and returns the outcome distribution, checked against
+the exact one: Qulacs (gate level), PennyLane ``lightning.qubit`` (a sparse diagonal
+``QubitUnitary`` oracle and ``GroverOperator``), Qiskit Aer (``grover_operator`` of a
+``DiagonalGate``, transpiled once and composed ``K`` times), qkinlib's state vector and
+exact model. The floor is ``K`` in-place numpy passes over a float64 vector of ``2**N``.
 """
 
 from __future__ import annotations
@@ -30,21 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..memory import require_memory
+from ..budget import require_memory
 from ..report import best_of
 from ..validation import choice, integer
-from . import exact, qulacs_sim, statevector
 from .iterations import optimal_iterations
-
-__all__ = [
-    "SIMULATORS",
-    "peak_bytes",
-    "LABELS",
-    "SimulatorTiming",
-    "random_mask",
-    "time_simulators",
-    "table_rows",
-]
+from .oracle import StatePreparation
+from .simulate import _qulacs_run, _statevector, outcome_probabilities, peak_bytes
 
 SIMULATORS = ("qulacs", "lightning", "aer", "statevector", "exact")
 LABELS = {
@@ -61,13 +37,10 @@ FRACTION = 4096  # m = M / 4096 marked states: K = floor(pi/4 * 64) = 50
 class SimulatorTiming:
     """Wall times (s) of one simulator on one size.
 
-    ``seconds`` runs ``iterations_run`` iterations to the outcome distribution, set-up
-    included; ``setup`` is the same with zero iterations; ``per_iteration`` is
-    ``(seconds - setup) / iterations_run`` (NaN for ``"exact"``, whose time does not
-    grow with ``K``, and where the iterations took less than the run-to-run noise);
-    ``floor`` is the floor's time per iteration. ``iterations`` is the search's ``K``;
-    :attr:`search_seconds` is what the whole search takes. ``deviation`` is the largest
-    difference of the distribution from the exact one.
+    ``seconds`` runs ``iterations_run`` iterations (set-up included), ``setup`` none;
+    ``per_iteration = (seconds - setup) / iterations_run`` (NaN for ``"exact"`` and
+    below the noise); ``floor`` the floor's per iteration; ``deviation`` the largest
+    difference from the exact distribution.
     """
 
     simulator: str
@@ -95,16 +68,7 @@ class SimulatorTiming:
 
 
 def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
-    """``2**N / 4096`` (at least one) marked states drawn at random, shape ``(2**N,)``.
-
-    Examples
-    --------
-    >>> mask = random_mask(20)
-    >>> mask.shape, int(mask.sum())  # so K = floor(pi/4 * 64) = 50
-    ((1048576,), 256)
-    >>> int(random_mask(4).sum())
-    1
-    """
+    """``2**N / 4096`` (at least one) marked states drawn at random, shape ``(2**N,)``."""
     n = integer(num_qubits, "num_qubits", low=1, high=30)
     size = 1 << n
     mask = np.zeros(size, dtype=bool)
@@ -113,7 +77,12 @@ def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
 
 
 def _qulacs(mask, k, threads):
-    return np.abs(qulacs_sim.simulate(mask, k, oracle="diagonal")) ** 2
+    state, phase = _qulacs_run(mask, k, _uniform(mask), "diagonal")
+    return np.abs(state.get_vector() * phase) ** 2
+
+
+def _uniform(mask):
+    return StatePreparation.uniform(mask.size.bit_length() - 1)
 
 
 def _lightning(mask, k, threads):
@@ -164,97 +133,41 @@ def _aer(mask, k, threads):
     return np.asarray(result.data()["p"], dtype=float)
 
 
-def _statevector(mask, k, threads):
-    psi = statevector.simulate(mask, k)
+def _sv(mask, k, threads):
+    psi = _statevector(mask, k, _uniform(mask))
     return psi * psi
 
 
 def _exact(mask, k, threads):
-    return exact.outcome_probabilities(mask, k)
-
-
-def peak_bytes(name: str, num_qubits: int, iterations: int) -> int:
-    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
-
-    Aer holds the ``2**N`` diagonal entries as Python complex numbers (about 40 bytes
-    each) in the oracle, the Grover operator, its transpiled copy and every one of the
-    ``K`` copies composed into the circuit.
-
-    Examples
-    --------
-    >>> peak_bytes("statevector", 20, 50) == 26 * 2**20  # bytes per state times 2**N
-    True
-    >>> round(peak_bytes("aer", 20, 50) / 2**30, 2)  # GiB: grows with K
-    2.1
-    """
-    name = choice(name, "name", SIMULATORS)
-    num_qubits = integer(num_qubits, "num_qubits", low=1, high=64)
-    iterations = integer(iterations, "iterations", low=0)
-    size = 1 << num_qubits
-    per_state = {
-        "qulacs": qulacs_sim.qulacs_bytes(num_qubits) / size + 8,
-        "lightning": 16 + 40 + 8 + 8 + 8,
-        "aer": 40 * (iterations + 3) + 16 + 8,
-        "statevector": 8 + 8 + 1,
-        "exact": 8 + 8 + 1,
-    }[name]
-    return int((per_state + 8 + 1) * size)  # + the reference distribution and the mask
+    return outcome_probabilities(mask, k)
 
 
 _RUNNERS: dict[str, Callable] = {
     "qulacs": _qulacs,
     "lightning": _lightning,
     "aer": _aer,
-    "statevector": _statevector,
+    "statevector": _sv,
     "exact": _exact,
 }
 
 
 def _floor_per_iteration(size: int, repeat: int) -> float:
-    """One in-place pass over a float64 state: read and write every entry once.
-
-    (A copy into a second array moves half as much again: the destination is read
-    before it is written, and two arrays fall out of the cache sooner than one.)
-    """
+    """One in-place pass over a float64 state: read and write every entry once."""
     state = np.full(size, size**-0.5)
     return best_of(lambda: np.negative(state, out=state), repeat=max(5, repeat))
 
 
 def time_simulators(
-    num_qubits: int,
-    *,
-    simulators=SIMULATORS,
-    iterations: int | None = None,
-    peer_iterations: int | None = None,
-    repeat: int = 1,
-    threads: int = 1,
-    seed: int = 0,
-) -> list[SimulatorTiming]:
+    num_qubits, *, simulators=SIMULATORS, iterations=None, peer_iterations=None, repeat=1,
+    threads=1, seed=0,
+) -> list[SimulatorTiming]:  # fmt: skip
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
-    Parameters
-    ----------
-    num_qubits : int
-        ``N`` (2 to 26); ``2**N / 4096`` states are marked.
-    simulators : sequence of str
-        Names from ``SIMULATORS``.
-    iterations : int, optional
-        The search's ``K``; default ``floor(pi/4 sqrt(M/m))`` (50 from 12 qubits).
-    peer_iterations : int, optional
-        Iterations the gate-level peers (Qulacs, Lightning, Aer) actually run, when
-        fewer than ``K`` keep the run short; their time per iteration is measured on
-        these and :attr:`SimulatorTiming.search_seconds` extrapolates. Default ``K``.
-    repeat : int
-        Best of ``repeat`` runs for each time.
-    threads : int
-        Aer's ``max_parallel_threads`` (Qulacs and Lightning read ``OMP_NUM_THREADS``).
-    seed : int
-        Seed of the marked set.
-
-    Returns
-    -------
-    list of SimulatorTiming
-        One per simulator, in the order given.
+    ``num_qubits``: 2 to 26 (``2**N / 4096`` marked); ``simulators``: names from
+    ``SIMULATORS``; ``iterations``: ``K`` (default the paper's, 50 from 12 qubits);
+    ``peer_iterations``: what Qulacs, Lightning and Aer run (their ``search_seconds``
+    extrapolate to ``K``); best of ``repeat``; ``threads`` for Aer (Qulacs and
+    Lightning read ``OMP_NUM_THREADS``); ``seed`` of the marked set.
 
     Examples
     --------
@@ -271,48 +184,35 @@ def time_simulators(
     k = integer(k, "iterations", low=1)
     k_peer = k if peer_iterations is None else integer(peer_iterations, "peer_iterations", low=1)
     floor = _floor_per_iteration(mask.size, repeat)
-    references: dict[int, np.ndarray] = {}
     rows = []
     for name in names:
-        k_run = k_peer if name in _PEERS else k
-        if k_run not in references:
-            references[k_run] = exact.outcome_probabilities(mask, k_run)
-        _warm_up(name, threads)
-        rows.append(_time_one(name, mask, k, k_run, threads, repeat, floor, references[k_run]))
+        k_run = k_peer if name in ("qulacs", "lightning", "aer") else k
+        require_memory(peak_bytes(name, n, k_run), f"timing {LABELS[name]} on {n} qubits")
+        seconds, setup, out = _time(_RUNNERS[name], name, mask, k_run, threads, repeat)
+        per = (seconds - setup) / k_run
+        if name == "exact" or per <= 0.0:  # no K dependence, or below the run-to-run noise
+            per = float("nan")
+        deviation = float(np.max(np.abs(out["p"] - outcome_probabilities(mask, k_run))))
+        args = (seconds, setup, per, floor, deviation)
+        rows.append(SimulatorTiming(name, n, int(mask.sum()), k, k_run, *args))
     return rows
 
 
-def _time_one(name, mask, k, k_run, threads, repeat, floor, reference) -> SimulatorTiming:
-    n = mask.size.bit_length() - 1
-    require_memory(peak_bytes(name, n, k_run), f"timing {LABELS[name]} on {n} qubits")
-    run, out = _RUNNERS[name], {}
-    seconds = best_of(lambda: out.update(p=run(mask, k_run, threads)), repeat=repeat)
-    setup = best_of(lambda: run(mask, 0, threads), repeat=repeat)
-    per = (seconds - setup) / k_run
-    if name == "exact" or per <= 0.0:  # no K dependence, or below the run-to-run noise
-        per = float("nan")
-    deviation = float(np.max(np.abs(out["p"] - reference)))
-    return SimulatorTiming(
-        name, n, int(mask.sum()), k, k_run, seconds, setup, per, floor, deviation
-    )
-
-
-_PEERS = ("qulacs", "lightning", "aer")
 _WARM: set[str] = set()
 
 
-def _warm_up(name: str, threads: int) -> None:
-    """Run a simulator once on 4 qubits: imports and first-call costs stay out of the times."""
-    if name not in _WARM:
-        _RUNNERS[name](random_mask(4), 1, threads)
+def _time(run, name, mask, k, threads, repeat):
+    """Best times with ``k`` and with no iterations, and the distribution."""
+    if name not in _WARM:  # imports and first-call costs stay out of the times
+        run(random_mask(4), 1, threads)
         _WARM.add(name)
+    out = {}
+    seconds = best_of(lambda: out.update(p=run(mask, k, threads)), repeat=repeat)
+    return seconds, best_of(lambda: run(mask, 0, threads), repeat=repeat), out
 
 
 def table_rows(timings) -> list[dict]:
-    """One row per timing for ``qkinlib.report.markdown_table`` (times in s and ms).
-
-    ``vs state vector`` divides each search time by qkinlib's state vector on the same
-    size (NaN where it was not timed).
+    """One row per timing for ``qkinlib.report.markdown_table`` (``vs state vector``: ratio).
 
     Examples
     --------

@@ -129,8 +129,8 @@ class SpatialCase(Case):
             position_error=np.sqrt(pos), orientation_error=np.sqrt(rot),
         )  # fmt: skip
 
-    def structured_count(self, space, epsilon: float, *, executor=None, progress=None):
-        """The exact split-chain count of the marked set, or ``None`` (``progress`` ignored)."""
+    def structured_count(self, space, epsilon: float, *, executor=None):
+        """The exact split-chain count of the marked set, or ``None``."""
         return _split_count(space, epsilon, executor=executor)
 
 

@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..cost import OrientationTerm, PositionTerm
 from ..budget import require_memory
-from ..search.marked import _CACHE_ENTRIES, BlockMarkedSet, IndexBlock
+from ..cost import OrientationTerm, PositionTerm
+from ..search.oracle import _CACHE_ENTRIES, BlockMarkedSet, IndexBlock
 from ..sweep import imap_blocks
 from .chain import _geodesic
 

@@ -97,7 +97,6 @@ def _require_sweep(case, model, params) -> None:
     budget.require_time(
         case.grid.size / rate,
         f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points",
-        force=False,
         hint="use fewer qubits per parameter or evaluate held-out points with accuracy()",
     )
 

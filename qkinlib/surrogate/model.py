@@ -707,7 +707,7 @@ def learn_state_preparation(
     seed = integer(seed, "seed", low=0)
     seconds = steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE)
     what = f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states"
-    budget.require_time(seconds, what, force=False)
+    budget.require_time(seconds, what)
     n, clip = grid.num_qubits, 1e-12  # clip keeps log p finite at p -> 0 or 1
     shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
     beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)

@@ -77,7 +77,7 @@ def _require_training(model, points: int, steps: int, batch: int) -> None:
     require_memory(points * (4 * 8 * widest + 16 * 8 + 64), what)
     seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
     what = f"training with steps={steps} on {points} configurations"
-    budget.require_time(seconds, what, force=False)
+    budget.require_time(seconds, what)
 
 
 def train(
