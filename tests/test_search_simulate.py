@@ -10,7 +10,7 @@ from qiskit.circuit.library import grover_operator
 from qiskit.quantum_info import Statevector
 from qulacs import gate
 
-from qkinlib import budget, cases, memory, search
+from qkinlib import budget, cases, search
 from qkinlib.search import StatePreparation, grover_circuit, run_circuit, simulate
 from qkinlib.search.oracle import SHOT_CHUNK, ArrayMarkedSet, _multinomial, resolve
 from qkinlib.search.simulate import _qulacs_run, final_state, statevector_state
@@ -281,7 +281,7 @@ def _never_mark(*args, **kwargs):
 def test_oversized_runs_are_refused_before_marking(monkeypatch, call, match):
     monkeypatch.setattr(simulate, "_mark", _never_mark)
     budget_bytes = 32 << 30 if "30-qubit" in match else 2 << 20  # peak of 30 qubits: 26 GiB
-    monkeypatch.setattr(memory, "available_bytes", lambda *a: budget_bytes)
+    monkeypatch.setattr(budget, "available_bytes", lambda *a: budget_bytes)
     with pytest.raises(ValueError, match=match):
         call()
 
