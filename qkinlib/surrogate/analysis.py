@@ -14,9 +14,9 @@ from itertools import product
 import numpy as np
 
 from .. import budget
+from ..budget import require_memory
 from ..cases import Case
 from ..kinematics import planar_fk
-from ..memory import require_memory
 from ..sweep import check_executor, imap_blocks
 from ..validation import indices as check_indices
 from ..validation import instance, integer, real

@@ -16,9 +16,9 @@ from itertools import combinations
 import numpy as np
 
 from .. import budget
+from ..budget import require_memory
 from ..cases import Case, PlanarArm
 from ..encoding import Grid
-from ..memory import require_memory
 from ..search import StatePreparation
 from ..validation import array, choice, instance, integer, real
 

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import budget
+from ..budget import require_memory
 from ..cases import Case
-from ..memory import require_memory
 from ..validation import indices as check_indices
 from ..validation import instance, integer, real
 from ..validation import path as check_path
