@@ -50,7 +50,6 @@ sphinx:
   local_extensions:
     bibstyle: book/_ext         # author-year labels in the bibliography (Nigatu et al., 2025)
     offline: book/_ext          # no remote address left in any page (sphinx-thebe's CDN link)
-    reexports: book/_ext        # qkinlib.hardware.run.run_circuits -> qkinlib.hardware.run_circuits
   config:
     bibtex_reference_style: author_year
     bibtex_default_style: authoryear   # book/_ext/bibstyle.py: list labels match the citations

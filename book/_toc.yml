@@ -23,25 +23,14 @@ parts:
     chapters:
       - file: book/reproducing
       - file: book/api
-        sections:   # one page per module or subpackage: add book/api/<name>.md and a line here
-          - file: book/api/cases
+        sections:   # one page per subpackage (top-level modules grouped as problem and tools)
           - file: book/api/problem
-          - file: book/api/encoding
-          - file: book/api/kinematics
-          - file: book/api/surrogate
-          - file: book/api/cost
           - file: book/api/search
+          - file: book/api/surrogate
           - file: book/api/coherent
           - file: book/api/classical
           - file: book/api/comparison
-          - file: book/api/verdict
           - file: book/api/hardware
-          - file: book/api/plotting
-          - file: book/api/paper
-          - file: book/api/report
-          - file: book/api/validation
-          - file: book/api/budget
           - file: book/api/spatial
-          - file: book/api/sweep
-          - file: book/api/cache
+          - file: book/api/tools
       - file: book/bibliography
