@@ -125,9 +125,12 @@ class SpatialCase(Case):
         pos, rot = self._position(f), self._orientation(f)
         c = pos + self.alpha_R * rot
         return PoseVerification(
-            c, np.sqrt(c), c <= self.epsilon,
-            position_error=np.sqrt(pos), orientation_error=np.sqrt(rot),
-        )  # fmt: skip
+            c,
+            np.sqrt(c),
+            c <= self.epsilon,
+            position_error=np.sqrt(pos),
+            orientation_error=np.sqrt(rot),
+        )
 
     def structured_count(self, space, epsilon: float, *, executor=None):
         """The exact split-chain count of the marked set, or ``None``."""
@@ -135,10 +138,16 @@ class SpatialCase(Case):
 
 
 def spatial_case(
-    chain, target, qubits=4, *, tolerance: float = 0.005,
-    orientation_tolerance: float = float(np.deg2rad(2.0)), alpha_R: float | None = None,
-    manipulability_weight: float = 0.0, name: str | None = None,
-) -> SpatialCase:  # fmt: skip
+    chain,
+    target,
+    qubits=4,
+    *,
+    tolerance: float = 0.005,
+    orientation_tolerance: float = float(np.deg2rad(2.0)),
+    alpha_R: float | None = None,
+    manipulability_weight: float = 0.0,
+    name: str | None = None,
+) -> SpatialCase:
     """A case: ``chain`` reaching the pose ``target`` on a grid of ``qubits`` per joint.
 
     ``chain``: a :class:`SpatialChain` or a Toolbox model; ``target``: ``(4, 4)`` (m) or a
@@ -177,10 +186,17 @@ def spatial_case(
         Term("manipulability", w_m, lambda v: manipulability_cost(chain.manipulability(v))),
     ]
     case = SpatialCase(
-        name or f"spatial_{chain.name}", grid, (), targets, tol, Cost(grid, tuple(terms)),
-        f"{chain.name} reaching a full SE(3) pose ({chain.n} joints)", chain=chain,
-        target_pose=pose, alpha_R=alpha,
-    )  # fmt: skip
+        name or f"spatial_{chain.name}",
+        grid,
+        (),
+        targets,
+        tol,
+        Cost(grid, tuple(terms)),
+        f"{chain.name} reaching a full SE(3) pose ({chain.n} joints)",
+        chain=chain,
+        target_pose=pose,
+        alpha_R=alpha,
+    )
     return case
 
 

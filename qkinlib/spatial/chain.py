@@ -184,9 +184,17 @@ class SpatialChain:
 
     @classmethod
     def from_dh(
-        cls, dh, *, modified=False, prismatic=None, flip=None, qlim=None, base=None, tool=None,
+        cls,
+        dh,
+        *,
+        modified=False,
+        prismatic=None,
+        flip=None,
+        qlim=None,
+        base=None,
+        tool=None,
         name: str = "dh",
-    ) -> SpatialChain:  # fmt: skip
+    ) -> SpatialChain:
         """A chain from a DH table ``(n, 4)`` of rows ``[theta, d, a, alpha]`` (rad, m, m, rad).
 
         ``theta`` (revolute) or ``d`` (prismatic) is the joint's offset, as in the Toolbox;
@@ -300,13 +308,21 @@ class SpatialChain:
     def _split(self, s: int) -> tuple[SpatialChain, SpatialChain]:
         """Head (joints ``1..s``) and tail (``s+1..n``): ``T(q) = T_head T_tail``."""
         head = SpatialChain(
-            self.constants[: s + 1], self.kinds[:s], self.signs[:s], self.offsets[:s],
-            self.qlim[:, :s], f"{self.name}[:{s}]",
-        )  # fmt: skip
+            self.constants[: s + 1],
+            self.kinds[:s],
+            self.signs[:s],
+            self.offsets[:s],
+            self.qlim[:, :s],
+            f"{self.name}[:{s}]",
+        )
         tail = SpatialChain(
-            np.concatenate([np.eye(4)[None], self.constants[s + 1 :]]), self.kinds[s:],
-            self.signs[s:], self.offsets[s:], self.qlim[:, s:], f"{self.name}[{s}:]",
-        )  # fmt: skip
+            np.concatenate([np.eye(4)[None], self.constants[s + 1 :]]),
+            self.kinds[s:],
+            self.signs[s:],
+            self.offsets[s:],
+            self.qlim[:, s:],
+            f"{self.name}[{s}:]",
+        )
         return head, tail
 
 
@@ -370,7 +386,12 @@ def from_toolbox(robot, *, qlim=None) -> SpatialChain:
         theta, d = (link.theta, link.offset) if slide else (link.offset, link.d)
         rows.append([float(theta), float(d), float(link.a), float(link.alpha)])
     return SpatialChain.from_dh(
-        rows, modified=bool(robot.mdh), prismatic=slides,
-        flip=np.array([bool(k.isflip) for k in robot.links]), qlim=qlim, base=robot.base.A,
-        tool=robot.tool.A, name=name,
-    )  # fmt: skip
+        rows,
+        modified=bool(robot.mdh),
+        prismatic=slides,
+        flip=np.array([bool(k.isflip) for k in robot.links]),
+        qlim=qlim,
+        base=robot.base.A,
+        tool=robot.tool.A,
+        name=name,
+    )

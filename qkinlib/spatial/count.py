@@ -86,12 +86,16 @@ class _SplitTables:
         oa, ob = np.argsort(ra, kind="stable"), np.argsort(rb, kind="stable")
         ones_a, ones_b = np.ones_like(ca), np.ones_like(rb)
         self.arrays = {
-            "ka": ka[oa], "kb": kb[ob], "ra": ra[oa], "rb": rb[ob],
+            "ka": ka[oa],
+            "kb": kb[ob],
+            "ra": ra[oa],
+            "rb": rb[ob],
             "X": np.column_stack([ua.T, ca, ones_a])[oa],
             "Y": np.ascontiguousarray(np.column_stack([pb.T, ones_b, rb**2])[ob].T),
-            "A": np.ascontiguousarray(A.T[oa]), "B": np.ascontiguousarray(B[:, ob]),
+            "A": np.ascontiguousarray(A.T[oa]),
+            "B": np.ascontiguousarray(B[:, ob]),
             "scale": float(ra.max() + rb.max()) ** 2 + 1.0,
-        }  # fmt: skip
+        }
         return self.arrays
 
 

@@ -128,9 +128,17 @@ def _refine_scipy(chain: SpatialChain, Tt, q0, tol, max_evaluations: int = 100) 
         return chain.jacob0(q)
 
     fit = least_squares(
-        residual, np.clip(q0, lo + _INSIDE, hi - _INSIDE), jac=jacobian, bounds=(lo, hi),
-        method="trf", x_scale="jac", ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=max_evaluations,
-    )  # fmt: skip
+        residual,
+        np.clip(q0, lo + _INSIDE, hi - _INSIDE),
+        jac=jacobian,
+        bounds=(lo, hi),
+        method="trf",
+        x_scale="jac",
+        ftol=1e-12,
+        xtol=1e-12,
+        gtol=1e-12,
+        max_nfev=max_evaluations,
+    )
     return _refinement(chain, Tt, fit.x, tol, count["f"], count["j"])
 
 
@@ -180,11 +188,20 @@ class _Bill:
     def record(self, method: str, **extra) -> SolveRecord:
         b = self.best
         return SolveRecord(
-            method, bool(b is not None and b.solved), np.full(self.n, np.nan) if b is None else b.q,
-            float(self.violations), self.evaluations, self.jacobians, self.queries, self.starts,
+            method,
+            bool(b is not None and b.solved),
+            np.full(self.n, np.nan) if b is None else b.q,
+            float(self.violations),
+            self.evaluations,
+            self.jacobians,
+            self.queries,
+            self.starts,
             math.inf if b is None else b.position_error,
-            math.inf if b is None else b.orientation_error, self.wall, checks=self.checks, **extra,
-        )  # fmt: skip
+            math.inf if b is None else b.orientation_error,
+            self.wall,
+            checks=self.checks,
+            **extra,
+        )
 
 
 def _random_seeded(chain, Tt, refine, refiner: str, max_starts: int, rng) -> SolveRecord:
@@ -205,9 +222,18 @@ def _toolbox_restarts(robot, chain, Tt, max_starts: int, tol, rng) -> SolveRecor
     r = _refinement(chain, Tt, np.asarray(sol.q, dtype=float), tol, 0, 0)
     searches, iterations = int(sol.searches), int(sol.iterations)
     return SolveRecord(
-        "toolbox ikine_LM restarts", r.solved, r.q, math.nan, searches + 2 * iterations,
-        iterations, 0, searches, r.position_error, r.orientation_error, wall,
-    )  # fmt: skip
+        "toolbox ikine_LM restarts",
+        r.solved,
+        r.q,
+        math.nan,
+        searches + 2 * iterations,
+        iterations,
+        0,
+        searches,
+        r.position_error,
+        r.orientation_error,
+        wall,
+    )
 
 
 class _CoarseLevels:
@@ -226,9 +252,12 @@ class _CoarseLevels:
             t0 = time.perf_counter()
             factor, s = self.seeding.escalation[level], self.seeding
             case = spatial_case(
-                self.chain, self.target, s.qubits, tolerance=s.tolerance * factor,
+                self.chain,
+                self.target,
+                s.qubits,
+                tolerance=s.tolerance * factor,
                 orientation_tolerance=s.orientation_tolerance * factor,
-            )  # fmt: skip
+            )
             marked = marked_set(case, case.epsilon, executor=self.executor)
             self._made[level] = (case, marked, time.perf_counter() - t0)
         return self._made[level]
@@ -256,16 +285,27 @@ def _grover_seeded(chain, Tt, refine, refiner: str, levels, max_starts: int, rng
         if bill.starts >= max_starts or (bill.best is not None and bill.best.solved):
             break
     return bill.record(
-        f"grover + {refiner}", simulation_time=simulation, marked=marked.count,
-        coarse_tolerance=case.tolerance, escalations=level,
-    )  # fmt: skip
+        f"grover + {refiner}",
+        simulation_time=simulation,
+        marked=marked.count,
+        coarse_tolerance=case.tolerance,
+        escalations=level,
+    )
 
 
 def grover_seeded(
-    chain: SpatialChain, target, *, robot=None, refiner: str = "toolbox",
-    seeding: Seeding | None = None, max_starts: int = 10, tolerance: float = 1e-4,
-    orientation_tolerance: float = 1e-3, seed=None, executor=None,
-) -> SolveRecord:  # fmt: skip
+    chain: SpatialChain,
+    target,
+    *,
+    robot=None,
+    refiner: str = "toolbox",
+    seeding: Seeding | None = None,
+    max_starts: int = 10,
+    tolerance: float = 1e-4,
+    orientation_tolerance: float = 1e-3,
+    seed=None,
+    executor=None,
+) -> SolveRecord:
     """Solve the pose ``target`` (4x4, m): Grover (BBHT) seeds on the coarse grid, refined.
 
     ``robot`` is the Toolbox model (needed by ``refiner="toolbox"``; ``"scipy"`` is the
@@ -317,13 +357,19 @@ class MethodSummary:
     def row(self) -> dict:
         """The summary as one row of a results table (times in ms and s)."""
         return {
-            "arm": self.arm, "method": self.method, "targets": self.targets,
-            "success": self.success_rate, "limit violations / solve": self.violations,
-            "FK evaluations / solve": self.evaluations, "Jacobians / solve": self.jacobians,
-            "candidate checks / solve": self.checks, "oracle queries / solve": self.oracle_queries,
-            "starts / solve": self.starts, "wall time / solve (ms)": 1e3 * self.wall_time,
+            "arm": self.arm,
+            "method": self.method,
+            "targets": self.targets,
+            "success": self.success_rate,
+            "limit violations / solve": self.violations,
+            "FK evaluations / solve": self.evaluations,
+            "Jacobians / solve": self.jacobians,
+            "candidate checks / solve": self.checks,
+            "oracle queries / solve": self.oracle_queries,
+            "starts / solve": self.starts,
+            "wall time / solve (ms)": 1e3 * self.wall_time,
             "simulation / solve (s)": self.simulation_time,
-        }  # fmt: skip
+        }
 
 
 @dataclass(frozen=True)
@@ -351,10 +397,18 @@ def _summarize(arm: str, method: str, recs: list[SolveRecord]) -> MethodSummary:
 
 
 def compare_ik(
-    robot, chain: SpatialChain, targets, *, methods=_METHODS, seeding: Seeding | None = None,
-    max_starts: int = 10, tolerance: float = 1e-4, orientation_tolerance: float = 1e-3,
-    seed=None, executor=None,
-) -> Comparison:  # fmt: skip
+    robot,
+    chain: SpatialChain,
+    targets,
+    *,
+    methods=_METHODS,
+    seeding: Seeding | None = None,
+    max_starts: int = 10,
+    tolerance: float = 1e-4,
+    orientation_tolerance: float = 1e-3,
+    seed=None,
+    executor=None,
+) -> Comparison:
     """Run ``methods`` on every target pose (``(k, 4, 4)``, m) and summarize them.
 
     ``robot`` is the Toolbox model, ``chain`` the same robot (``from_toolbox(robot)``);
