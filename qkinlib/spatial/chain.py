@@ -1,11 +1,9 @@
 """Spatial serial chains: SE(3) forward kinematics, Jacobian, manipulability, Toolbox models.
 
-A chain is ``T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 ... E_n(s_n q_n + o_n) C_n``: constants ``C_j``
-(m) and one elementary joint transform ``E_j`` per joint (``"Rx"``, ``"Ry"``, ``"Rz"``, rad;
-``"tx"``, ``"ty"``, ``"tz"``, m) with sign ``s_j = +-1`` and offset ``o_j``; DH tables,
-elementary-transform sequences and Toolbox models map onto it. Frames are batched
-component-major, ``(3, 4, m)``, and every operation is element-wise in a fixed order: a
-pose does not depend on its batch, to the last bit (the exact counters rely on this).
+``T(q) = C_0 E_1(s_1 q_1 + o_1) C_1 ... E_n(s_n q_n + o_n) C_n``: constants ``C_j`` (m), one
+elementary joint transform ``E_j`` (``"Rx"``, ``"Ry"``, ``"Rz"``, rad; ``"tx"``, ``"ty"``,
+``"tz"``, m) with sign ``s_j = +-1`` and offset ``o_j``. Frames are batched ``(3, 4, m)``, every
+operation element-wise in a fixed order: a pose does not depend on its batch, to the last bit.
 """
 
 from __future__ import annotations
@@ -47,9 +45,8 @@ def _check_pose(value, name: str) -> np.ndarray:
     err, det = float(np.max(np.abs(R.T @ R - np.eye(3)))), float(np.linalg.det(R))
     if not np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0]) or max(err, abs(det - 1)) > _ORTHO_TOL:
         raise ValueError(
-            f"{name} must be in SE(3): last row [0, 0, 0, 1] (got {T[3].tolist()}), and the "
-            f"rotation of {name} with R^T R = I to {_ORTHO_TOL:g} and det R = +1 (got "
-            f"max |R^T R - I| = {err:.3g}, det {det:.6g})"
+            f"{name} must be in SE(3): last row [0, 0, 0, 1] (got {T[3].tolist()}), R^T R = I to "
+            f"{_ORTHO_TOL:g}, det R = +1 (got max |R^T R - I| = {err:.3g}, det {det:.6g})"
         )
     return T
 
@@ -62,8 +59,7 @@ def _times_constant(F: np.ndarray, C: np.ndarray) -> np.ndarray:
         for k in range(3):
             c = float(C[k, j])
             if c != 0.0:
-                term = F[:, k, :] if c == 1.0 else F[:, k, :] * c
-                acc = term.copy() if acc is None else acc + term
+                acc = F[:, k, :] * c if acc is None else acc + F[:, k, :] * c
         out[:, j, :] = 0.0 if acc is None else acc
     return out
 
@@ -140,10 +136,7 @@ class SpatialChain:
             bad = np.flatnonzero(~(q[0] < q[1]))
             if bad.size:
                 j = int(bad[0])
-                raise ValueError(
-                    f"qlim must have low < high for every joint; joint {j + 1} has "
-                    f"low={q[0, j]}, high={q[1, j]}"
-                )
+                raise ValueError(f"qlim must have low < high; joint {j + 1} has {q[:, j].tolist()}")
         object.__setattr__(self, "qlim", frozen(q))
 
     def __repr__(self) -> str:
@@ -157,7 +150,6 @@ class SpatialChain:
         ``transforms`` holds ``(kind, value)`` (``kind`` in ``"Rx"`` ... ``"tz"``, ``value``
         a constant in rad or m, ``"q"`` a joint, ``"-q"`` a flipped joint),
         ``(kind, "q", offset)`` or 4x4 matrices (constants); ``qlim (2, n)`` as the class.
-
         """
         constants, kinds, signs, offsets = [np.eye(4)], [], [], []
         for i, item in enumerate(transforms):
@@ -307,23 +299,13 @@ class SpatialChain:
 
     def _split(self, s: int) -> tuple[SpatialChain, SpatialChain]:
         """Head (joints ``1..s``) and tail (``s+1..n``): ``T(q) = T_head T_tail``."""
-        head = SpatialChain(
-            self.constants[: s + 1],
-            self.kinds[:s],
-            self.signs[:s],
-            self.offsets[:s],
-            self.qlim[:, :s],
-            f"{self.name}[:{s}]",
-        )
-        tail = SpatialChain(
-            np.concatenate([np.eye(4)[None], self.constants[s + 1 :]]),
-            self.kinds[s:],
-            self.signs[s:],
-            self.offsets[s:],
-            self.qlim[:, s:],
-            f"{self.name}[{s}:]",
-        )
-        return head, tail
+
+        def part(j: slice, constants: np.ndarray, label: str) -> SpatialChain:
+            args = (self.kinds[j], self.signs[j], self.offsets[j], self.qlim[:, j])
+            return SpatialChain(constants, *args, f"{self.name}[{label}]")
+
+        tail = np.concatenate([np.eye(4)[None], self.constants[s + 1 :]])
+        return part(slice(s), self.constants[: s + 1], f":{s}"), part(slice(s, None), tail, f"{s}:")
 
 
 def toolbox_model(name: str):
@@ -385,13 +367,8 @@ def from_toolbox(robot, *, qlim=None) -> SpatialChain:
     for link, slide in zip(robot.links, slides):
         theta, d = (link.theta, link.offset) if slide else (link.offset, link.d)
         rows.append([float(theta), float(d), float(link.a), float(link.alpha)])
+    flip = np.array([bool(k.isflip) for k in robot.links])
+    frames = dict(qlim=qlim, base=robot.base.A, tool=robot.tool.A, name=name)
     return SpatialChain.from_dh(
-        rows,
-        modified=bool(robot.mdh),
-        prismatic=slides,
-        flip=np.array([bool(k.isflip) for k in robot.links]),
-        qlim=qlim,
-        base=robot.base.A,
-        tool=robot.tool.A,
-        name=name,
+        rows, modified=bool(robot.mdh), prismatic=slides, flip=flip, **frames
     )

@@ -1,16 +1,12 @@
 """Grover-seeded hybrid inverse kinematics, its peers, and their comparison.
 
-Every method has at most ``max_starts`` local solves per target pose and one acceptance
-test (position and orientation errors within ``tolerance`` m and ``orientation_tolerance``
-rad, joints within limits). ``"grover + <refiner>"``: starts are marked configurations of
-the coarse grid (:class:`Seeding`) found by BBHT search (:func:`qkinlib.search.bbht`),
-whose tolerances grow by ``Seeding.escalation`` when BBHT exhausts its budget (the spent
-queries stay on the bill); ``"random + <refiner>"``: uniform starts; ``"toolbox"``: the
-Toolbox's ``ikine_LM`` with its own restarts (it hides solutions outside the limits, so
-``violations`` is ``nan``). Refiners: ``"scipy"`` (bounded ``least_squares`` on
-``[p - p_t; log(R R_t^T)]``, analytic Jacobian) and ``"toolbox"`` (one ``ikine_LM``
-search: two poses and one Jacobian per iteration, one pose per search, counted). The
-classical count that simulating Grover needs is ``simulation_time``, apart from ``wall_time``.
+Every method has at most ``max_starts`` local solves per target and one acceptance test
+(position and orientation errors within ``tolerance`` m and ``orientation_tolerance`` rad,
+joints within limits). Starts: marked states of the coarse grid found by BBHT (tolerances
+widened by ``Seeding.escalation`` when BBHT exhausts its budget), uniform random ones, or the
+Toolbox's own ``ikine_LM`` restarts (``violations`` ``nan``: it hides out-of-limit solutions).
+Refiners: bounded scipy ``least_squares`` on ``[p - p_t; log(R R_t^T)]`` or one ``ikine_LM``
+search. ``simulation_time`` is the classical count that simulating Grover needs.
 """
 
 from __future__ import annotations
@@ -113,6 +109,9 @@ def _refinement(chain, Tt, q, tol, evaluations: int, jacobians: int) -> _Refinem
     return _Refinement(q, e_p, e_r, reached and ok, reached and not ok, evaluations, jacobians)
 
 
+_LSQ = dict(method="trf", x_scale="jac", ftol=1e-12, xtol=1e-12, gtol=1e-12)
+
+
 def _refine_scipy(chain: SpatialChain, Tt, q0, tol, max_evaluations: int = 100) -> _Refinement:
     lo, hi = chain.qlim
     count = {"f": 0, "j": 0}
@@ -127,23 +126,15 @@ def _refine_scipy(chain: SpatialChain, Tt, q0, tol, max_evaluations: int = 100) 
         count["j"] += 1
         return chain.jacob0(q)
 
+    q0 = np.clip(q0, lo + _INSIDE, hi - _INSIDE)
     fit = least_squares(
-        residual,
-        np.clip(q0, lo + _INSIDE, hi - _INSIDE),
-        jac=jacobian,
-        bounds=(lo, hi),
-        method="trf",
-        x_scale="jac",
-        ftol=1e-12,
-        xtol=1e-12,
-        gtol=1e-12,
-        max_nfev=max_evaluations,
+        residual, q0, jac=jacobian, bounds=(lo, hi), max_nfev=max_evaluations, **_LSQ
     )
     return _refinement(chain, Tt, fit.x, tol, count["f"], count["j"])
 
 
 def _refine_toolbox(robot, chain, Tt, q0, tol, ilimit: int = 30) -> _Refinement:
-    """One ``ikine_LM`` search; residual tolerance tight, limit rejection off (counted)."""
+    """One ``ikine_LM`` search, limits not enforced; two poses and one Jacobian per iteration."""
     sol = robot.ikine_LM(Tt, q0=q0, ilimit=ilimit, slimit=1, tol=1e-10, joint_limits=False)
     q, searches, iterations = np.asarray(sol.q, dtype=float), int(sol.searches), int(sol.iterations)
     return _refinement(chain, Tt, q, tol, searches + 2 * iterations, iterations)
@@ -172,8 +163,8 @@ class _Bill:
 
     def __init__(self, n: int):
         self.evaluations = self.jacobians = self.queries = self.starts = self.checks = 0
-        self.violations, self.wall, self.n = 0, 0.0, n
-        self.best: _Refinement | None = None
+        self.violations, self.wall = 0, 0.0
+        self.best = _Refinement(np.full(n, np.nan), math.inf, math.inf, False, False, 0, 0)
 
     def add(self, r: _Refinement) -> bool:
         self.evaluations += r.evaluations
@@ -181,27 +172,15 @@ class _Bill:
         self.starts += 1
         self.violations += int(r.violation)
         b = self.best
-        if b is None or (r.solved, -r.position_error) > (b.solved, -b.position_error):
+        if self.starts == 1 or (r.solved, -r.position_error) > (b.solved, -b.position_error):
             self.best = r
         return r.solved
 
     def record(self, method: str, **extra) -> SolveRecord:
         b = self.best
-        return SolveRecord(
-            method,
-            bool(b is not None and b.solved),
-            np.full(self.n, np.nan) if b is None else b.q,
-            float(self.violations),
-            self.evaluations,
-            self.jacobians,
-            self.queries,
-            self.starts,
-            math.inf if b is None else b.position_error,
-            math.inf if b is None else b.orientation_error,
-            self.wall,
-            checks=self.checks,
-            **extra,
-        )
+        fields = (bool(b.solved), b.q, float(self.violations), self.evaluations, self.jacobians)
+        fields += (self.queries, self.starts, b.position_error, b.orientation_error, self.wall)
+        return SolveRecord(method, *fields, checks=self.checks, **extra)
 
 
 def _random_seeded(chain, Tt, refine, refiner: str, max_starts: int, rng) -> SolveRecord:
@@ -218,22 +197,12 @@ def _toolbox_restarts(robot, chain, Tt, max_starts: int, tol, rng) -> SolveRecor
     t0 = time.perf_counter()
     seed = int(rng.integers(0, 2**31 - 1))
     sol = robot.ikine_LM(Tt, ilimit=30, slimit=max_starts, tol=1e-10, seed=seed)
-    wall = time.perf_counter() - t0
-    r = _refinement(chain, Tt, np.asarray(sol.q, dtype=float), tol, 0, 0)
-    searches, iterations = int(sol.searches), int(sol.iterations)
-    return SolveRecord(
-        "toolbox ikine_LM restarts",
-        r.solved,
-        r.q,
-        math.nan,
-        searches + 2 * iterations,
-        iterations,
-        0,
-        searches,
-        r.position_error,
-        r.orientation_error,
-        wall,
-    )
+    bill, searches, iterations = _Bill(chain.n), int(sol.searches), int(sol.iterations)
+    bill.wall = time.perf_counter() - t0
+    q = np.asarray(sol.q, dtype=float)
+    bill.add(_refinement(chain, Tt, q, tol, searches + 2 * iterations, iterations))
+    bill.starts, bill.violations = searches, math.nan
+    return bill.record("toolbox ikine_LM restarts")
 
 
 class _CoarseLevels:
@@ -251,13 +220,9 @@ class _CoarseLevels:
         if level not in self._made:
             t0 = time.perf_counter()
             factor, s = self.seeding.escalation[level], self.seeding
-            case = spatial_case(
-                self.chain,
-                self.target,
-                s.qubits,
-                tolerance=s.tolerance * factor,
-                orientation_tolerance=s.orientation_tolerance * factor,
-            )
+            tols = dict(tolerance=s.tolerance * factor)
+            tols["orientation_tolerance"] = s.orientation_tolerance * factor
+            case = spatial_case(self.chain, self.target, s.qubits, **tols)
             marked = marked_set(case, case.epsilon, executor=self.executor)
             self._made[level] = (case, marked, time.perf_counter() - t0)
         return self._made[level]
@@ -282,15 +247,10 @@ def _grover_seeded(chain, Tt, refine, refiner: str, levels, max_starts: int, rng
             bill.wall += time.perf_counter() - t0
             if solved:
                 break
-        if bill.starts >= max_starts or (bill.best is not None and bill.best.solved):
+        if bill.starts >= max_starts or bill.best.solved:
             break
-    return bill.record(
-        f"grover + {refiner}",
-        simulation_time=simulation,
-        marked=marked.count,
-        coarse_tolerance=case.tolerance,
-        escalations=level,
-    )
+    grover = dict(marked=marked.count, coarse_tolerance=case.tolerance, escalations=level)
+    return bill.record(f"grover + {refiner}", simulation_time=simulation, **grover)
 
 
 def grover_seeded(
@@ -308,10 +268,9 @@ def grover_seeded(
 ) -> SolveRecord:
     """Solve the pose ``target`` (4x4, m): Grover (BBHT) seeds on the coarse grid, refined.
 
-    ``robot`` is the Toolbox model (needed by ``refiner="toolbox"``; ``"scipy"`` is the
-    other); ``seeding`` the coarse grid (default :class:`Seeding`); ``tolerance`` (m) and
-    ``orientation_tolerance`` (rad) the acceptance test; ``executor`` counts the marked
-    sets. The record's ``q`` is the solution.
+    ``robot``: the Toolbox model (needed by ``refiner="toolbox"``, not ``"scipy"``);
+    ``seeding``: the coarse grid (default :class:`Seeding`); ``tolerance`` (m),
+    ``orientation_tolerance`` (rad): the acceptance test; ``executor`` counts the marked sets.
 
     Examples
     --------
@@ -331,6 +290,17 @@ def grover_seeded(
     levels = _CoarseLevels(chain, Tt, seeding, executor)
     refine = _refiner(refiner, robot, chain, tol)
     return _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, generator(seed))
+
+
+_COLUMNS = (
+    "arm|method|targets|success|limit violations / solve|FK evaluations / solve|Jacobians / solve"
+    "|candidate checks / solve|oracle queries / solve|starts / solve|wall time / solve (ms)"
+    "|simulation / solve (s)"
+).split("|")
+
+
+_MEANS = ("solved", "violations", "evaluations", "jacobians", "oracle_queries", "starts")
+_MEANS += ("wall_time", "simulation_time", "checks")
 
 
 @dataclass(frozen=True)
@@ -356,20 +326,9 @@ class MethodSummary:
 
     def row(self) -> dict:
         """The summary as one row of a results table (times in ms and s)."""
-        return {
-            "arm": self.arm,
-            "method": self.method,
-            "targets": self.targets,
-            "success": self.success_rate,
-            "limit violations / solve": self.violations,
-            "FK evaluations / solve": self.evaluations,
-            "Jacobians / solve": self.jacobians,
-            "candidate checks / solve": self.checks,
-            "oracle queries / solve": self.oracle_queries,
-            "starts / solve": self.starts,
-            "wall time / solve (ms)": 1e3 * self.wall_time,
-            "simulation / solve (s)": self.simulation_time,
-        }
+        values = (self.arm, self.method, self.targets, self.success_rate, self.violations)
+        values += (self.evaluations, self.jacobians, self.checks, self.oracle_queries, self.starts)
+        return dict(zip(_COLUMNS, values + (1e3 * self.wall_time, self.simulation_time)))
 
 
 @dataclass(frozen=True)
@@ -384,16 +343,6 @@ class Comparison:
     def rows(self) -> list[dict]:
         """Summary rows for ``qkinlib.report.markdown_table``."""
         return [s.row() for s in self.summaries]
-
-
-def _summarize(arm: str, method: str, recs: list[SolveRecord]) -> MethodSummary:
-    def mean(field: str) -> float:
-        return float(np.mean([getattr(r, field) for r in recs]))
-
-    fields = ("solved", "violations", "evaluations", "jacobians", "oracle_queries", "starts")
-    fields += ("wall_time", "simulation_time", "checks")
-    escalated = float(np.mean([r.escalations > 0 for r in recs]))
-    return MethodSummary(arm, method, len(recs), *(mean(f) for f in fields), escalated)
 
 
 def compare_ik(
@@ -414,8 +363,8 @@ def compare_ik(
     ``robot`` is the Toolbox model, ``chain`` the same robot (``from_toolbox(robot)``);
     ``methods`` any of ``"grover + toolbox"``, ``"random + toolbox"``, ``"toolbox"``,
     ``"grover + scipy"``, ``"random + scipy"`` (default all, in this order); ``seeding``,
-    ``max_starts``, the tolerances and ``executor`` as in :func:`grover_seeded`, the same
-    for every method; ``seed`` spawns one stream per (target, method).
+    ``max_starts``, the tolerances and ``executor`` as in :func:`grover_seeded`, the same for
+    every method; ``seed`` spawns one stream per (target, method).
 
     Examples
     --------
@@ -448,5 +397,11 @@ def compare_ik(
             else:
                 rec = _grover_seeded(chain, Tt, refine, refiner, levels, max_starts, rng)
             records[method].append(rec)
-    summaries = tuple(_summarize(chain.name, m, records[m]) for m in methods)
-    return Comparison(chain.name, poses, {m: tuple(r) for m, r in records.items()}, summaries)
+    summaries = []
+    for m in methods:
+        recs = records[m]
+        means = [float(np.mean([getattr(r, f) for r in recs])) for f in _MEANS]
+        escalated = float(np.mean([r.escalations > 0 for r in recs]))
+        summaries.append(MethodSummary(chain.name, m, len(recs), *means, escalated))
+    frozen_records = {m: tuple(r) for m, r in records.items()}
+    return Comparison(chain.name, poses, frozen_records, tuple(summaries))
