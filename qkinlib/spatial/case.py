@@ -1,12 +1,9 @@
 """A spatial arm reaching a full SE(3) pose, as a :class:`~qkinlib.cases.Case`.
 
-The cost of ``q`` is Eq. (1) with the Table I observables (m^2),
-``||p(q) - p_t||^2 + alpha_R d_R(R(q), R_t)^2 [+ w_m (-manipulability)]``, ``d_R`` the SO(3)
-geodesic (rad), on a grid of the joint limits; the oracle marks ``c <= tolerance**2``. The
-default ``alpha_R = (tolerance / orientation_tolerance)**2`` makes the pose part
-``(e_p / tolerance)^2 + (e_R / orientation_tolerance)^2 <= 1``. The observable
-(``end_effectors``) is ``(n, 1, 12)``: position (m), then the rotation row by row; the
-marked set is counted exactly by splitting the chain (``qkinlib.spatial.count``).
+Cost (m^2): ``||p(q) - p_t||^2 + alpha_R d_R(R(q), R_t)^2 [+ w_m (-manipulability)]``, ``d_R``
+the SO(3) geodesic (rad); the oracle marks ``c <= tolerance**2``. The observable is
+``(n, 1, 12)``: position (m), then the rotation row by row. Counted exactly by
+:mod:`qkinlib.spatial.count`.
 """
 
 from __future__ import annotations
@@ -65,18 +62,10 @@ class PoseVerification(Verification):
 
 @dataclass(frozen=True, kw_only=True)
 class SpatialCase(Case):
-    """A spatial chain reaching ``target_pose`` (4x4, m) on a joint grid; see the module.
+    """A chain reaching ``target_pose`` (4x4, m) on a joint grid, made by :func:`spatial_case`.
 
-    Made by :func:`spatial_case`. Besides the :class:`~qkinlib.cases.Case` fields:
-    ``chain``, ``target_pose`` (4, 4) and ``alpha_R`` (m^2/rad^2).
-
-    Examples
-    --------
-    >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 0.5), ("Ry", "q"), ("tx", 0.5)])
-    >>> case = spatial_case(arm, arm.fkine([0.3, 0.2]), 5)
-    >>> check = case.verify([[0.3, 0.2], [0.3, 0.3]])
-    >>> check.within_tolerance.tolist(), check.orientation_error.round(3).tolist()
-    ([True, False], [0.0, 0.1])
+    Besides the :class:`~qkinlib.cases.Case` fields: ``chain``, ``target_pose`` and
+    ``alpha_R`` (m^2/rad^2).
     """
 
     chain: SpatialChain
@@ -124,13 +113,8 @@ class SpatialCase(Case):
         f = self._pose_features(z)
         pos, rot = self._position(f), self._orientation(f)
         c = pos + self.alpha_R * rot
-        return PoseVerification(
-            c,
-            np.sqrt(c),
-            c <= self.epsilon,
-            position_error=np.sqrt(pos),
-            orientation_error=np.sqrt(rot),
-        )
+        parts = dict(position_error=np.sqrt(pos), orientation_error=np.sqrt(rot))
+        return PoseVerification(c, np.sqrt(c), c <= self.epsilon, **parts)
 
     def structured_count(self, space, epsilon: float, *, executor=None):
         """The exact split-chain count of the marked set, or ``None``."""
@@ -160,42 +144,32 @@ def spatial_case(
     --------
     >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 0.5), ("Ry", "q"), ("tx", 0.5)])
     >>> case = spatial_case(arm, arm.fkine([0.3, 0.2]), 6)
-    >>> case.num_qubits, case.grid.names
-    (12, ('q1', 'q2'))
+    >>> check = case.verify([[0.3, 0.2], [0.3, 0.3]])
+    >>> case.num_qubits, check.within_tolerance.tolist(), check.orientation_error.round(3).tolist()
+    (12, [True, False], [0.0, 0.1])
     """
     chain = _as_chain(chain)
     pose = _check_pose(target, "target")
     tol = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
     tol_r = real(orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True, unit="rad")
-    alpha = (
-        (tol / tol_r) ** 2
-        if alpha_R is None
-        else real(alpha_R, "alpha_R", low=0.0, unit="m^2/rad^2")
-    )
+    alpha = (tol / tol_r) ** 2
+    if alpha_R is not None:
+        alpha = real(alpha_R, "alpha_R", low=0.0, unit="m^2/rad^2")
     w_m = real(manipulability_weight, "manipulability_weight", unit="m^2")
     grid = chain.grid(qubits)
     case: SpatialCase | None = None  # the terms read the case, built below
     targets = pose[None, :3, 3].copy()
-
-    def features(values):
-        return case._pose_features(values)
-
-    terms = [
-        PositionTerm("position", 1.0, lambda v: case._position(features(v)), targets=targets),
-        OrientationTerm("orientation", alpha, lambda v: case._orientation(features(v))),
+    terms = (
+        PositionTerm(
+            "position", 1.0, lambda v: case._position(case._pose_features(v)), targets=targets
+        ),
+        OrientationTerm("orientation", alpha, lambda v: case._orientation(case._pose_features(v))),
         Term("manipulability", w_m, lambda v: manipulability_cost(chain.manipulability(v))),
-    ]
+    )
+    about = f"{chain.name} reaching a full SE(3) pose ({chain.n} joints)"
+    fields = dict(chain=chain, target_pose=pose, alpha_R=alpha)
     case = SpatialCase(
-        name or f"spatial_{chain.name}",
-        grid,
-        (),
-        targets,
-        tol,
-        Cost(grid, tuple(terms)),
-        f"{chain.name} reaching a full SE(3) pose ({chain.n} joints)",
-        chain=chain,
-        target_pose=pose,
-        alpha_R=alpha,
+        name or f"spatial_{chain.name}", grid, (), targets, tol, Cost(grid, terms), about, **fields
     )
     return case
 

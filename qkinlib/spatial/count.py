@@ -1,16 +1,12 @@
 """Exact marked-set count of a spatial pose case by splitting the chain in two tables.
 
-Split after joint ``s``: ``T(q) = T_a T_b``. With ``u_a = 2 R_a^T (p_a - p_t)`` and
-``A_a = R_t^T R_a``, ``||R_a p_b + p_a - p_t||^2 = ||p_a - p_t||^2 + ||p_b||^2 + u_a . p_b``
-and ``tr(R_t^T R_a R_b) = sum_ij (A_a)_ij (R_b)_ji`` are bilinear in head and tail
-features: the position error of every (head, tail) pair is one matrix product of two
-tables (``2**q_a`` and ``2**q_b`` rows), the trace of the survivors a row-wise dot
-product; both tables sorted by radius restrict each block of head rows to the tail rows
-within reach. Exactness: the bilinear values differ from the plain cost by rounding
-(about 1e-15 of the arm's squared reach); a pair is counted when below ``epsilon - delta``
-(``delta = 1e-9`` of it, rotation error below 3 rad), dropped above ``epsilon + delta``,
-and decided by ``case.cost.at(k) <= epsilon`` -- bit for bit what a sweep evaluates --
-in between. The count equals a brute-force sweep to the last state, ties included.
+Split after joint ``s``: ``T(q) = T_a T_b``; with ``u_a = 2 R_a^T (p_a - p_t)``,
+``A_a = R_t^T R_a``: ``||R_a p_b + p_a - p_t||^2 = ||p_a - p_t||^2 + ||p_b||^2 + u_a . p_b`` and
+``tr(R_t^T R_a R_b) = sum_ij (A_a)_ij (R_b)_ji``, so the position errors of a block of (head,
+tail) pairs are one matrix product, the survivors' traces row-wise dot products; tables sorted
+by radius keep each block to the tail rows within reach. Pairs within ``delta`` (``1e-9`` of the
+squared reach) of ``epsilon`` are decided by ``case.cost.at(k) <= epsilon``, bit for bit what a
+sweep evaluates: the count equals a brute-force sweep to the last state, ties included.
 """
 
 from __future__ import annotations
@@ -84,18 +80,13 @@ class _SplitTables:
         B = np.transpose(Rb, (1, 0, 2)).reshape(9, -1)  # (R_b)_ji at position (i, j)
         ra, rb = np.sqrt(ca), np.sqrt(np.sum(pb**2, axis=0))
         oa, ob = np.argsort(ra, kind="stable"), np.argsort(rb, kind="stable")
-        ones_a, ones_b = np.ones_like(ca), np.ones_like(rb)
-        self.arrays = {
-            "ka": ka[oa],
-            "kb": kb[ob],
-            "ra": ra[oa],
-            "rb": rb[ob],
-            "X": np.column_stack([ua.T, ca, ones_a])[oa],
-            "Y": np.ascontiguousarray(np.column_stack([pb.T, ones_b, rb**2])[ob].T),
-            "A": np.ascontiguousarray(A.T[oa]),
-            "B": np.ascontiguousarray(B[:, ob]),
-            "scale": float(ra.max() + rb.max()) ** 2 + 1.0,
-        }
+        X = np.column_stack([ua.T, ca, np.ones_like(ca)])[oa]
+        Y = np.ascontiguousarray(np.column_stack([pb.T, np.ones_like(rb), rb**2])[ob].T)
+        A, B = np.ascontiguousarray(A.T[oa]), np.ascontiguousarray(B[:, ob])
+        scale = float(ra.max() + rb.max()) ** 2 + 1.0
+        self.arrays = dict(
+            ka=ka[oa], kb=kb[ob], ra=ra[oa], rb=rb[ob], X=X, Y=Y, A=A, B=B, scale=scale
+        )
         return self.arrays
 
 
@@ -158,16 +149,6 @@ def _split_count(space, epsilon: float, *, executor=None):
     ``None`` when the active terms are not one ``PositionTerm`` and at most one
     ``OrientationTerm``, or the chain has one joint; ``executor`` as in
     :func:`qkinlib.sweep.map_blocks`; ``ValueError`` when the tables exceed the memory.
-
-    Examples
-    --------
-    >>> from qkinlib.search import marked_set
-    >>> from qkinlib.spatial import SpatialChain, spatial_case
-    >>> arm = SpatialChain.from_ets([("Rz", "q"), ("tx", 0.5), ("Ry", "q"), ("tx", 0.5)])
-    >>> case = spatial_case(arm, arm.fkine([0.3, 0.2]), 6, tolerance=0.05)
-    >>> ms = marked_set(case, case.epsilon)
-    >>> ms.method, ms.count == marked_set(case, case.epsilon, structured=False).count
-    ('split', True)
     """
     case = space.case
     found = _pose_weights(case)
