@@ -30,31 +30,18 @@ def _as_chain(chain) -> SpatialChain:
         raise TypeError(f"chain must be a SpatialChain or a Toolbox model, got {what}") from None
 
 
-class _LastFeatures:
+class _LastFeatures(threading.local):
     """Per-thread cache of the last batch's pose features, keyed by a copy of the values."""
 
-    def __init__(self):
-        self._local = threading.local()
+    key = features = None
 
-    def __getstate__(self):
-        return {}
-
-    def __setstate__(self, state):
-        self._local = threading.local()
-
-    def get(self, values: np.ndarray, compute):
-        key = getattr(self._local, "key", None)
-        if key is None or key.shape != values.shape or not np.array_equal(key, values):
-            self._local.key, self._local.features = values.copy(), compute(values)
-        return self._local.features
+    def __reduce__(self):
+        return _LastFeatures, ()
 
 
 @dataclass(frozen=True)
 class PoseVerification(Verification):
-    """:class:`~qkinlib.cases.Verification` of a pose, plus its parts (arrays ``(n,)``).
-
-    ``position_error`` (m) and ``orientation_error`` (rad, SO(3) geodesic).
-    """
+    """A :class:`~qkinlib.cases.Verification` plus the pose errors ``(n,)`` (m, rad)."""
 
     position_error: np.ndarray | None = None
     orientation_error: np.ndarray | None = None
@@ -77,17 +64,17 @@ class SpatialCase(Case):
         return (1, 3)
 
     def _pose_features(self, values) -> np.ndarray:
-        """Position (m) and row-major rotation of each configuration, ``(n, 12)``."""
-        return self._features.get(np.asarray(values, dtype=float), self._compute_features)
-
-    def _compute_features(self, z: np.ndarray) -> np.ndarray:
-        q = z.reshape(-1, self.chain.n)
-        out = np.empty((q.shape[0], 12))
-        for start in range(0, q.shape[0], _BATCH):
-            F, _ = self.chain._frames(q[start : start + _BATCH])
-            out[start : start + _BATCH, :3] = F[:, 3, :].T
-            out[start : start + _BATCH, 3:] = F[:, :3, :].reshape(9, -1).T
-        return out
+        """Position (m) and row-major rotation of each configuration, ``(n, 12)``; cached."""
+        z, cache = np.asarray(values, dtype=float), self._features
+        if cache.key is None or cache.key.shape != z.shape or not np.array_equal(cache.key, z):
+            q = z.reshape(-1, self.chain.n)
+            out = np.empty((q.shape[0], 12))
+            for start in range(0, q.shape[0], _BATCH):
+                F, _ = self.chain._frames(q[start : start + _BATCH])
+                out[start : start + _BATCH, :3] = F[:, 3, :].T
+                out[start : start + _BATCH, 3:] = F[:, :3, :].reshape(9, -1).T
+            cache.key, cache.features = z.copy(), out
+        return cache.features
 
     def _position(self, f: np.ndarray) -> np.ndarray:
         t = self.target_pose[:3, 3]

@@ -45,8 +45,9 @@ def _check_pose(value, name: str) -> np.ndarray:
     err, det = float(np.max(np.abs(R.T @ R - np.eye(3)))), float(np.linalg.det(R))
     if not np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0]) or max(err, abs(det - 1)) > _ORTHO_TOL:
         raise ValueError(
-            f"{name} must be in SE(3): last row [0, 0, 0, 1] (got {T[3].tolist()}), R^T R = I to "
-            f"{_ORTHO_TOL:g}, det R = +1 (got max |R^T R - I| = {err:.3g}, det {det:.6g})"
+            f"{name} must be in SE(3): last row [0, 0, 0, 1] (got {T[3].tolist()}), and the "
+            f"rotation of {name} with R^T R = I to {_ORTHO_TOL:g} and det R = +1 (got "
+            f"max |R^T R - I| = {err:.3g}, det {det:.6g})"
         )
     return T
 
@@ -237,11 +238,9 @@ class SpatialChain:
         axes = []
         for j, (kind, b) in enumerate(zip(self.kinds, per)):
             b, (lo, hi) = integer(b, "qubits", low=1, high=30), map(float, self.qlim[:, j])
-            if kind in _ROTATIONS and hi - lo >= 2 * np.pi - 1e-12:
-                axes.append(Axis(f"q{j + 1}", lo, lo + 2 * np.pi, b, periodic=True, unit="rad"))
-            else:
-                unit = "rad" if kind in _ROTATIONS else "m"
-                axes.append(Axis(f"q{j + 1}", lo, hi, b, unit=unit))
+            turn = kind in _ROTATIONS and hi - lo >= 2 * np.pi - 1e-12
+            high, unit = (lo + 2 * np.pi if turn else hi), ("rad" if kind in _ROTATIONS else "m")
+            axes.append(Axis(f"q{j + 1}", lo, high, b, periodic=turn, unit=unit))
         return Grid(axes)
 
     def within_limits(self, q) -> np.ndarray:

@@ -35,11 +35,6 @@ class Seeding:
 
     ``qubits`` per joint; ``escalation`` scales both tolerances level by level; BBHT
     gets ``budget_factor * sqrt(M)`` iterations per start.
-
-    Examples
-    --------
-    >>> Seeding(qubits=5).escalation
-    (1.0, 1.5, 2.25)
     """
 
     qubits: int = 4
@@ -59,13 +54,11 @@ class Seeding:
 
 @dataclass(frozen=True)
 class SolveRecord:
-    """One method on one target; ``q`` ``(n,)`` (rad or m): the best local solve's joints.
+    """One method on one target: ``q (n,)`` (rad or m), the best local solve, and its bill.
 
-    ``solved``: ``q`` reaches the pose within tolerance and the joint limits.
-    ``violations``: starts that reached the pose outside the limits (``nan`` for the
-    Toolbox's restarts); ``evaluations`` / ``jacobians``: forward kinematics and Jacobians
-    of the local solves; ``oracle_queries``: Grover iterations; ``starts``: local solves;
-    ``checks``: measured candidates checked classically; errors in m and rad, times in s;
+    ``solved`` within tolerance and limits; ``violations``: starts that reached the pose outside
+    the limits; ``evaluations``, ``jacobians``: of the local solves; ``oracle_queries``: Grover
+    iterations; ``checks``: measured candidates checked; errors in m and rad, times in s;
     ``marked``, ``coarse_tolerance`` (m), ``escalations``: Grover's last coarse level.
     """
 
@@ -206,11 +199,7 @@ def _toolbox_restarts(robot, chain, Tt, max_starts: int, tol, rng) -> SolveRecor
 
 
 class _CoarseLevels:
-    """The coarse cases and marked sets of one target, one per escalation step, made once.
-
-    ``get(level)`` is ``(case, marked_set, seconds)``; ``seconds``, the classical count
-    that simulating Grover needs, is reported to every method sharing the levels.
-    """
+    """One target's coarse ``(case, marked_set, seconds)`` per escalation level, made once."""
 
     def __init__(self, chain: SpatialChain, Tt, seeding: Seeding, executor=None):
         self.chain, self.target, self.seeding, self.executor = chain, Tt, seeding, executor
@@ -305,10 +294,7 @@ _MEANS += ("wall_time", "simulation_time", "checks")
 
 @dataclass(frozen=True)
 class MethodSummary:
-    """One method over ``targets`` targets: success rate and means of :class:`SolveRecord`.
-
-    ``escalated``: the fraction of targets whose Grover seeds needed wider tolerances.
-    """
+    """Success rate and mean :class:`SolveRecord`; ``escalated``: share of widened seeds."""
 
     arm: str
     method: str
