@@ -41,9 +41,8 @@ def _pose_weights(case):
     active = [t for t in case.cost.terms if t.weight != 0.0]
     pos = [t for t in active if isinstance(t, PositionTerm)]
     rot = [t for t in active if isinstance(t, OrientationTerm)]
-    if len(pos) != 1 or len(rot) > 1 or len(pos) + len(rot) != len(active):
-        return None
-    if pos[0].weight <= 0.0 or pos[0].targets.shape != (1, 3):
+    only = len(pos) == 1 and len(rot) <= 1 and len(pos) + len(rot) == len(active)
+    if not only or pos[0].weight <= 0.0 or pos[0].targets.shape != (1, 3):
         return None
     return pos[0], rot[0].weight if rot else 0.0
 
@@ -83,10 +82,8 @@ class _SplitTables:
         X = np.column_stack([ua.T, ca, np.ones_like(ca)])[oa]
         Y = np.ascontiguousarray(np.column_stack([pb.T, np.ones_like(rb), rb**2])[ob].T)
         A, B = np.ascontiguousarray(A.T[oa]), np.ascontiguousarray(B[:, ob])
-        scale = float(ra.max() + rb.max()) ** 2 + 1.0
-        self.arrays = dict(
-            ka=ka[oa], kb=kb[ob], ra=ra[oa], rb=rb[ob], X=X, Y=Y, A=A, B=B, scale=scale
-        )
+        arrays = dict(ka=ka[oa], kb=kb[ob], ra=ra[oa], rb=rb[ob], X=X, Y=Y, A=A, B=B)
+        self.arrays = {**arrays, "scale": float(ra.max() + rb.max()) ** 2 + 1.0}
         return self.arrays
 
 
@@ -120,7 +117,7 @@ class _SplitBlocks:
         approx = w_p * pos[li, lj]
         ii, jj = li + lo, lj + j0
         safe = np.ones(ii.size, dtype=bool)
-        if w_o > 0.0 and ii.size:
+        if w_o > 0.0:
             if 9 * ii.size > pos.size:  # dense survivors: one more product beats gathering
                 trace = (T["A"][lo:hi] @ T["B"][:, j0:j1])[li, lj]
             else:

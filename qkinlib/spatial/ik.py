@@ -1,12 +1,11 @@
 """Grover-seeded hybrid inverse kinematics, its peers, and their comparison.
 
-Every method has at most ``max_starts`` local solves per target and one acceptance test
-(position and orientation errors within ``tolerance`` m and ``orientation_tolerance`` rad,
-joints within limits). Starts: marked states of the coarse grid found by BBHT (tolerances
-widened by ``Seeding.escalation`` when BBHT exhausts its budget), uniform random ones, or the
-Toolbox's own ``ikine_LM`` restarts (``violations`` ``nan``: it hides out-of-limit solutions).
+Every method has at most ``max_starts`` local solves per target and one acceptance test (pose
+errors within ``tolerance`` m and ``orientation_tolerance`` rad, joints within limits). Starts:
+coarse-grid marked states found by BBHT (tolerances widened by ``Seeding.escalation`` when its
+budget runs out), uniform random ones, or ``ikine_LM``'s own restarts (``violations`` ``nan``).
 Refiners: bounded scipy ``least_squares`` on ``[p - p_t; log(R R_t^T)]`` or one ``ikine_LM``
-search. ``simulation_time`` is the classical count that simulating Grover needs.
+search. ``simulation_time``: the classical count that simulating Grover needs.
 """
 
 from __future__ import annotations
