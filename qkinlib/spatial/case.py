@@ -91,8 +91,10 @@ class SpatialCase(Case):
 
     def cost_from_positions(self, positions) -> np.ndarray:
         """Pose cost ``||p - p_t||^2 + alpha_R d_R^2`` (m^2) from features ``(n, 1, 12)``."""
-        f = np.asarray(positions, dtype=float)[..., 0, :]
-        return self._position(f) + self.alpha_R * self._orientation(f)
+        return self._position_cost(np.asarray(positions, dtype=float))
+
+    def _position_cost(self, p: np.ndarray) -> np.ndarray:
+        return self._position(p[..., 0, :]) + self.alpha_R * self._orientation(p[..., 0, :])
 
     def verify(self, values) -> PoseVerification:
         """Check configurations ``(n, joints)`` with analytic forward kinematics."""
