@@ -53,7 +53,7 @@ def _check_pose(value, name: str) -> np.ndarray:
 
 
 def _times_constant(F: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """``F @ C`` for frames ``(3, 4, m)``; zero entries skipped, unit entries not multiplied."""
+    """``F @ C`` for frames ``(3, 4, m)``, zero entries of ``C`` skipped."""
     out = np.empty_like(F)
     for j in range(4):
         acc = F[:, 3, :].copy() if j == 3 else None
