@@ -30,9 +30,16 @@ SEARCHES = {
 def tips(case, values):
     """End effectors ``(arms, 2)`` of one configuration, straight from planar_fk."""
     v = lambda x: values[case.grid.column(x)] if isinstance(x, str) else x  # noqa: E731
-    return np.array([planar_fk(np.array([v(a) for a in arm.angles]),
-                               np.array([v(x) for x in arm.lengths]), base=arm.base)
-                     for arm in case.arms])  # fmt: skip
+    return np.array(
+        [
+            planar_fk(
+                np.array([v(a) for a in arm.angles]),
+                np.array([v(x) for x in arm.lengths]),
+                base=arm.base,
+            )
+            for arm in case.arms
+        ]
+    )
 
 
 def independent_error(case, values):
@@ -177,8 +184,10 @@ def test_bounds_are_respected():
     case = cases.two_dof()
     narrow = {"l1": (0.5, 0.6), "l2": (1.0, 1.2)}
     methods = (C.bfgs, C.nelder_mead, C.pso, C.closed_form, C.convex_relaxation)
-    for r in (m(case, bounds=narrow, **({"refine": 20} if m is C.convex_relaxation else {}))
-              for m in methods):  # fmt: skip
+    for r in (
+        m(case, bounds=narrow, **({"refine": 20} if m is C.convex_relaxation else {}))
+        for m in methods
+    ):
         for name, (lo, hi) in narrow.items():
             assert lo <= r.value(name) <= hi, r.method
         assert r.success, r.method
@@ -239,8 +248,14 @@ def test_convex_relaxation_error_is_bounded_by_the_gap_inside_the_workspace():
 
 def test_unreachable_targets_give_the_closest_point_not_a_crash():
     case = cases.one_dof(4, target=(3.0, 0.0))  # reach is l1 <= 2 m
-    results = [C.bfgs(case), C.nelder_mead(case, n_starts=3), C.pso(case, max_iterations=50),
-               C.closed_form(case), C.convex_relaxation(case), C.exhaustive(case)]  # fmt: skip
+    results = [
+        C.bfgs(case),
+        C.nelder_mead(case, n_starts=3),
+        C.pso(case, max_iterations=50),
+        C.closed_form(case),
+        C.convex_relaxation(case),
+        C.exhaustive(case),
+    ]
     for r in results:
         assert not r.success, r.method
         assert r.workspace_distance == pytest.approx(1.0)

@@ -56,9 +56,15 @@ def test_table_rows_judge_link_and_tally():
     table.add("bins", 512, chapter="03_framework", how="levels")
     table.add("depth", 65_282, chapter="08_hardware", how="transpiled")
     table.add("nelder_mead_s", 0.004, chapter="07_comparative_performance", how="median")
-    table.add(None, "P_K >= 1 - m/M", rule="formula", claim="iteration count",
-              paper_text="K = floor(pi/4 sqrt(M/m))", chapter="02_quantum_essentials",
-              how="formula")  # fmt: skip
+    table.add(
+        None,
+        "P_K >= 1 - m/M",
+        rule="formula",
+        claim="iteration count",
+        paper_text="K = floor(pi/4 sqrt(M/m))",
+        chapter="02_quantum_essentials",
+        how="formula",
+    )
     tally = table.tally()
     assert [tally[o] for o in ReproductionTable.OUTCOMES] == [1, 1, 1, 1]
     text = table.markdown().data

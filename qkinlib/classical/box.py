@@ -246,14 +246,35 @@ class _Tracker:
         return History(cost, values, evals, start)
 
 
-def _finish(method: str, case: Case, space: Box, values, tol: float, evaluations: int, wall: float,
-            gradient_evaluations: int | None = None, **extra) -> ClassicalResult:  # fmt: skip
+def _finish(
+    method: str,
+    case: Case,
+    space: Box,
+    values,
+    tol: float,
+    evaluations: int,
+    wall: float,
+    gradient_evaluations: int | None = None,
+    **extra,
+) -> ClassicalResult:
     """Verify ``values`` analytically and assemble the result."""
     z = space.wrap(np.asarray(values, dtype=float).reshape(space.dim))
     check = case.verify(z[None, :])
     error = float(check.error[0])
     ok, cost = error <= tol, float(check.cost[0])
-    return ClassicalResult(method, case.name, case.grid.names, frozen(z), cost, error, ok,
-                           bool(ok and check.constraints_hold[0]), tol, int(evaluations),
-                           gradient_evaluations, float(wall), _reach_gap(case, space),
-                           **extra)  # fmt: skip
+    return ClassicalResult(
+        method,
+        case.name,
+        case.grid.names,
+        frozen(z),
+        cost,
+        error,
+        ok,
+        bool(ok and check.constraints_hold[0]),
+        tol,
+        int(evaluations),
+        gradient_evaluations,
+        float(wall),
+        _reach_gap(case, space),
+        **extra,
+    )

@@ -46,8 +46,9 @@ class ExhaustiveEstimate:
     seconds: float
 
 
-def exhaustive_estimate(case: Case, *, sample: int = 1 << 18,
-                        objective: Callable | None = None) -> ExhaustiveEstimate:  # fmt: skip
+def exhaustive_estimate(
+    case: Case, *, sample: int = 1 << 18, objective: Callable | None = None
+) -> ExhaustiveEstimate:
     """Time the cost on ``sample`` grid points spread over the grid, extrapolate to all M.
 
     Examples
@@ -85,9 +86,14 @@ class _Block:
         return float(c[i]), start + i, int(np.count_nonzero(c <= self.threshold))
 
 
-def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None = None,
-               objective: Callable | None = None,
-               executor: Executor | None = None) -> ClassicalResult:  # fmt: skip
+def exhaustive(
+    case: Case,
+    *,
+    chunk_size: int = 1 << 20,
+    tolerance: float | None = None,
+    objective: Callable | None = None,
+    executor: Executor | None = None,
+) -> ClassicalResult:
     """Evaluate the case's cost at every grid point; ``values`` is the grid minimum.
 
     ``grid_index`` is its flat index (first on ties, like ``np.argmin``), ``marked`` the
@@ -106,8 +112,9 @@ def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None
     chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 26)
     pool = check_executor(executor)
     grid = case.grid
-    budget.require_time(grid.size * _SECONDS_PER_POINT,
-                        f"exhaustive search over M = 2**{grid.num_qubits} points")  # fmt: skip
+    budget.require_time(
+        grid.size * _SECONDS_PER_POINT, f"exhaustive search over M = 2**{grid.num_qubits} points"
+    )
     best_cost, best_index, marked = math.inf, 0, 0
     t0 = time.perf_counter()
     for cost, index, count in imap_blocks(
@@ -120,13 +127,27 @@ def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None
         if cost < best_cost:  # strict: the first minimum over the grid
             best_cost, best_index = cost, index
         marked += count
-    return _finish("exhaustive", case, box(case), grid.decode(best_index), tol, grid.size,
-                   time.perf_counter() - t0, grid_index=int(best_index), marked=marked)  # fmt: skip
+    return _finish(
+        "exhaustive",
+        case,
+        box(case),
+        grid.decode(best_index),
+        tol,
+        grid.size,
+        time.perf_counter() - t0,
+        grid_index=int(best_index),
+        marked=marked,
+    )
 
 
-def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow: str = "down",
-                tolerance: float | None = None,
-                bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
+def closed_form(
+    case: Case,
+    *,
+    lengths: Mapping[str, float] | None = None,
+    elbow: str = "down",
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+) -> ClassicalResult:
     """Analytic IK of every arm of ``case`` (1R directly, 2R by the law of cosines).
 
     ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link
@@ -176,8 +197,7 @@ def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow
         for x, length in zip(arm.lengths, l):
             if isinstance(x, str):
                 values[case.grid.column(x)] = length
-    return _finish("closed-form", case, space, values, tol, 0,
-                   time.perf_counter() - t0)  # fmt: skip
+    return _finish("closed-form", case, space, values, tol, 0, time.perf_counter() - t0)
 
 
 def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.ndarray:
@@ -207,8 +227,9 @@ def _solve(problem: cp.Problem, case: Case) -> None:
         )
 
 
-def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = None,
-                      bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
+def convex_relaxation(
+    case: Case, *, refine: int = 0, tolerance: float | None = None, bounds: Mapping | None = None
+) -> ClassicalResult:
     """Solve the SOCP relaxation, refine it ``refine`` rounds, project to joints, verify.
 
     Each link keeps the direction of ``v_kj`` and gets an admissible length;
@@ -269,5 +290,13 @@ def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = 
         for x, n, a, b in zip(arm.lengths, norms, lo, hi):
             if isinstance(x, str):
                 values[case.grid.column(x)] = np.clip(n, a, b)
-    return _finish("convex-relaxation", case, space, values, tol, 0, time.perf_counter() - t0,
-                   relaxation_gap=gap)  # fmt: skip
+    return _finish(
+        "convex-relaxation",
+        case,
+        space,
+        values,
+        tol,
+        0,
+        time.perf_counter() - t0,
+        relaxation_gap=gap,
+    )

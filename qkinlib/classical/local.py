@@ -69,15 +69,29 @@ def _central_gradient(tracker: _Tracker, space, x: np.ndarray) -> np.ndarray:
     return (f[: space.dim] - f[space.dim :]) / (np.diag(plus) - np.diag(minus))
 
 
-def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bounds, objective,
-                calls_per_start, gradient):  # fmt: skip
+def _multistart(
+    name,
+    case,
+    run_one,
+    *,
+    n_starts,
+    seed,
+    x0,
+    stop,
+    tolerance,
+    bounds,
+    objective,
+    calls_per_start,
+    gradient,
+):
     case, tol, objective = _check_common(case, tolerance, objective)
     n_starts = integer(n_starts, "n_starts", low=1, high=100_000)
     stop = choice(stop, "stop", STOP_RULES)
     space = box(case, bounds)
     rng = generator(seed)
-    budget.require_time(n_starts * calls_per_start * _SECONDS_PER_CALL,
-                        f"{name} with n_starts={n_starts} (at most)")  # fmt: skip
+    budget.require_time(
+        n_starts * calls_per_start * _SECONDS_PER_CALL, f"{name} with n_starts={n_starts} (at most)"
+    )
     starts = space.sample(rng, n_starts)
     if x0 is not None:
         starts[0] = space.check_point(x0)
@@ -92,15 +106,33 @@ def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bou
             break
         if stop == "start" and tracker.best_cost <= tol**2:
             break
-    return _finish(name, case, space, tracker.best_values, tol, tracker.evaluations,
-                   time.perf_counter() - t0, tracker.gradient_evaluations if gradient else None,
-                   history=tracker.history(), starts=ran)  # fmt: skip
+    return _finish(
+        name,
+        case,
+        space,
+        tracker.best_values,
+        tol,
+        tracker.evaluations,
+        time.perf_counter() - t0,
+        tracker.gradient_evaluations if gradient else None,
+        history=tracker.history(),
+        starts=ran,
+    )
 
 
-def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop: str = "evaluation",
-         gradient: str | None = None, max_iterations: int = 1000, tolerance: float | None = None,
-         bounds: Mapping | None = None,
-         objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def bfgs(
+    case: Case,
+    *,
+    n_starts: int = 10,
+    seed: int | None = 0,
+    x0=None,
+    stop: str = "evaluation",
+    gradient: str | None = None,
+    max_iterations: int = 1000,
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Multi-start BFGS (L-BFGS-B when the box has bounded axes) on the case's cost.
 
     Parameters
@@ -164,20 +196,46 @@ def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop:
         options = {"maxiter": max_iterations, "gtol": 1e-10}
         if not periodic:
             options["ftol"] = 1e-15  # the default relative ftol stops long before 5 mm on m^2
-        minimize(fun, start, jac=True, method="BFGS" if periodic else "L-BFGS-B",
-                 callback=lambda xk: tracker.snapshot(),
-                 bounds=None if periodic else space.scipy_bounds(), options=options)  # fmt: skip
+        minimize(
+            fun,
+            start,
+            jac=True,
+            method="BFGS" if periodic else "L-BFGS-B",
+            callback=lambda xk: tracker.snapshot(),
+            bounds=None if periodic else space.scipy_bounds(),
+            options=options,
+        )
         tracker.snapshot()
 
-    return _multistart("bfgs", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
-                       tolerance=tolerance, bounds=bounds, objective=objective,
-                       calls_per_start=2 * max_iterations, gradient=True)  # fmt: skip
+    return _multistart(
+        "bfgs",
+        case,
+        run_one,
+        n_starts=n_starts,
+        seed=seed,
+        x0=x0,
+        stop=stop,
+        tolerance=tolerance,
+        bounds=bounds,
+        objective=objective,
+        calls_per_start=2 * max_iterations,
+        gradient=True,
+    )
 
 
-def nelder_mead(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None,
-                stop: str = "evaluation", simplex_scale: float = 0.05, max_iterations: int = 2000,
-                tolerance: float | None = None, bounds: Mapping | None = None,
-                objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def nelder_mead(
+    case: Case,
+    *,
+    n_starts: int = 10,
+    seed: int | None = 0,
+    x0=None,
+    stop: str = "evaluation",
+    simplex_scale: float = 0.05,
+    max_iterations: int = 2000,
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Multi-start Nelder-Mead on the case's cost (bounded variant on length axes).
 
     Parameters as :func:`bfgs` (the same ``stop`` rule: by default the first point
@@ -219,16 +277,37 @@ def nelder_mead(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None
         )
         tracker.snapshot()
 
-    return _multistart("nelder-mead", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
-                       tolerance=tolerance, bounds=bounds, objective=objective,
-                       calls_per_start=2 * max_iterations, gradient=False)  # fmt: skip
+    return _multistart(
+        "nelder-mead",
+        case,
+        run_one,
+        n_starts=n_starts,
+        seed=seed,
+        x0=x0,
+        stop=stop,
+        tolerance=tolerance,
+        bounds=bounds,
+        objective=objective,
+        calls_per_start=2 * max_iterations,
+        gradient=False,
+    )
 
 
-def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia: float = INERTIA,
-        cognitive: float = ACCELERATION, social: float = ACCELERATION, velocity_clamp: float = 0.2,
-        seed: int | None = 0, stop: str = "evaluation", tolerance: float | None = None,
-        bounds: Mapping | None = None,
-        objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def pso(
+    case: Case,
+    *,
+    swarm_size: int = 30,
+    max_iterations: int = 300,
+    inertia: float = INERTIA,
+    cognitive: float = ACCELERATION,
+    social: float = ACCELERATION,
+    velocity_clamp: float = 0.2,
+    seed: int | None = 0,
+    stop: str = "evaluation",
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Global-best particle swarm (Kennedy and Eberhart 1995) on the case's cost.
 
     Constriction defaults (Clerc and Kennedy 2002); velocities clamped to
@@ -285,5 +364,13 @@ def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia:
             tracker.snapshot()
     except _Reached:
         tracker.snapshot()
-    return _finish("pso", case, space, tracker.best_values, tol, tracker.evaluations,
-                   time.perf_counter() - t0, history=tracker.history())  # fmt: skip
+    return _finish(
+        "pso",
+        case,
+        space,
+        tracker.best_values,
+        tol,
+        tracker.evaluations,
+        time.perf_counter() - t0,
+        history=tracker.history(),
+    )

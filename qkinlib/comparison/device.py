@@ -102,15 +102,25 @@ def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
     raw = float(mitigated.probability(marked, mitigated=False))
     good = int(round(raw * shots))
     ideal = float(search.success_probability(marked.size / mask.size, K))
-    return EmulatedInstance(device.name, int(seed), shots, int(np.log2(mask.size)), K,
-                            int(report.two_qubit_gates), int(report.depth),
-                            float(report.estimated_success), ideal, raw,
-                            float(mitigated.probability(marked)),
-                            _wilson_interval(good, shots))  # fmt: skip
+    return EmulatedInstance(
+        device.name,
+        int(seed),
+        shots,
+        int(np.log2(mask.size)),
+        K,
+        int(report.two_qubit_gates),
+        int(report.depth),
+        float(report.estimated_success),
+        ideal,
+        raw,
+        float(mitigated.probability(marked)),
+        _wilson_interval(good, shots),
+    )
 
 
-def emulated_spread(devices, seeds=(HARDWARE_SEED,), *, shots: int = HARDWARE_SHOTS,
-                    known=()) -> list[EmulatedInstance]:  # fmt: skip
+def emulated_spread(
+    devices, seeds=(HARDWARE_SEED,), *, shots: int = HARDWARE_SHOTS, known=()
+) -> list[EmulatedInstance]:
     """The 4-qubit 1-DoF Grover instance on every device for every transpiler seed.
 
     ``known`` holds runs already made; a (device, seed, shots) found there is reused.

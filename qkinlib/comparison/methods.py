@@ -28,11 +28,14 @@ from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the chapters' shared target set
 SWEEP_MAX_STATES = 1 << 16  # larger grids: the oracle's count and a measured sweep rate
 #: Each classical method: its function and options (``seed`` for the seeded ones).
-_CLASSICAL = {"closed form": (classical.closed_form, False, {}),
-              "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
-              "BFGS": (classical.bfgs, True, {}), "Nelder-Mead": (classical.nelder_mead, True, {}),
-              "PSO": (classical.pso, True, {}),
-              "exhaustive grid search": (classical.exhaustive, False, {})}  # fmt: skip
+_CLASSICAL = {
+    "closed form": (classical.closed_form, False, {}),
+    "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
+    "BFGS": (classical.bfgs, True, {}),
+    "Nelder-Mead": (classical.nelder_mead, True, {}),
+    "PSO": (classical.pso, True, {}),
+    "exhaustive grid search": (classical.exhaustive, False, {}),
+}
 QUANTUM = ("Grover (m known)", "Grover, BBHT (m unknown)", "Grover per arm (m known)")
 METHODS = tuple(_CLASSICAL) + QUANTUM
 #: A short identifier per method (glue keys, file names).
@@ -126,10 +129,14 @@ class MethodSummary:
     p90_work = property(lambda self: self.work_quantile(0.9), doc="90th percentile of the work.")
     median_time = property(lambda self: self.time_quantile(0.5), doc="Median wall time (s).")
     p90_time = property(lambda self: self.time_quantile(0.9), doc="90th pct. wall time (s).")
-    failure_work = property(lambda self: _quantile(self.work[~self.success], 0.5),
-                            doc="Median work on the targets not solved (NaN if none).")  # fmt: skip
-    median_error = property(lambda self: _quantile(self.errors[self.success], 0.5),
-                            doc="Median verified error (m) of the solved targets.")  # fmt: skip
+    failure_work = property(
+        lambda self: _quantile(self.work[~self.success], 0.5),
+        doc="Median work on the targets not solved (NaN if none).",
+    )
+    median_error = property(
+        lambda self: _quantile(self.errors[self.success], 0.5),
+        doc="Median verified error (m) of the solved targets.",
+    )
 
 
 @dataclass(frozen=True)
@@ -164,15 +171,29 @@ class Comparison:
 
     def rows(self) -> list[dict]:
         """One table row per method (times in ms)."""
-        return [{"method": s.method, "counts": s.unit, "success": s.success_rate,
-                 "median work": s.median_work, "90th pct. work": s.p90_work,
-                 "median time [ms]": 1e3 * s.median_time, "90th pct. time [ms]": 1e3 * s.p90_time,
-                 "work on a failure": s.failure_work} for s in self.methods]  # fmt: skip
+        return [
+            {
+                "method": s.method,
+                "counts": s.unit,
+                "success": s.success_rate,
+                "median work": s.median_work,
+                "90th pct. work": s.p90_work,
+                "median time [ms]": 1e3 * s.median_time,
+                "90th pct. time [ms]": 1e3 * s.p90_time,
+                "work on a failure": s.failure_work,
+            }
+            for s in self.methods
+        ]
 
 
-def compare(case: Case, *, n_targets: int = DEFAULT_TARGETS, seed: int = DEFAULT_SEED,
-            probability: float = DEFAULT_PROBABILITY,
-            methods: tuple[str, ...] | None = None) -> Comparison:  # fmt: skip
+def compare(
+    case: Case,
+    *,
+    n_targets: int = DEFAULT_TARGETS,
+    seed: int = DEFAULT_SEED,
+    probability: float = DEFAULT_PROBABILITY,
+    methods: tuple[str, ...] | None = None,
+) -> Comparison:
     """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
     The case's grid sets ``M`` and its tolerance is every method's; ``seed`` seeds the
@@ -223,5 +244,14 @@ def compare(case: Case, *, n_targets: int = DEFAULT_TARGETS, seed: int = DEFAULT
             MethodSummary(m, unit, frozen(ok, bool), *map(frozen, (work, wall, error)))
         )
     marked, times = frozen(marked, np.int64), frozen(count_times)
-    return Comparison(case.name, case.num_qubits, case.tolerance, probability, targets, marked,
-                      times, float(rate), tuple(summaries))  # fmt: skip
+    return Comparison(
+        case.name,
+        case.num_qubits,
+        case.tolerance,
+        probability,
+        targets,
+        marked,
+        times,
+        float(rate),
+        tuple(summaries),
+    )

@@ -89,11 +89,14 @@ class SeparableSearch:
             {"search": search, "m": m, "queries per solve": q}
             for search, m, q in (
                 (f"joint, {n} qubits, cost oracle", self.joint_marked, self.joint_queries),
-                (f"joint, {n} qubits, feasible grasps only", self.feasible_marked,
-                 self.feasible_queries),
+                (
+                    f"joint, {n} qubits, feasible grasps only",
+                    self.feasible_marked,
+                    self.feasible_queries,
+                ),
                 (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
             )
-        ]  # fmt: skip
+        ]
 
 
 def _arm_grid(case: Case, i: int) -> Grid:
@@ -145,8 +148,10 @@ def _best_split(grids, errors, epsilon: float, probability: float):
     if best is None:
         return tuple(ArmSearch(i, grids[i].num_qubits, math.nan, 0, 0, 0, 0) for i in (0, 1))
     t = float(candidates[best])
-    return (_arm_search(0, grids[0], errors[0], t, per_arm),
-            _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm))  # fmt: skip
+    return (
+        _arm_search(0, grids[0], errors[0], t, per_arm),
+        _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm),
+    )
 
 
 def _simulate(case, grids, errors, split, rng):
@@ -179,8 +184,14 @@ def _split_solve(case: Case, probability: float, rng) -> _Solve:
     return _Solve("Grover per arm (m known)", ok, queries, time.perf_counter() - t0, error)
 
 
-def separable_search(case: Case, *, probability: float = DEFAULT_PROBABILITY, contact: bool = False,
-                     descents: bool = False, seed=None) -> SeparableSearch:  # fmt: skip
+def separable_search(
+    case: Case,
+    *,
+    probability: float = DEFAULT_PROBABILITY,
+    contact: bool = False,
+    descents: bool = False,
+    seed=None,
+) -> SeparableSearch:
     """Joint search beside two per-arm searches of a two-arm ``case``.
 
     ``case`` has two arms on disjoint axes (the dual arm); ``probability`` is the stated
@@ -212,9 +223,24 @@ def separable_search(case: Case, *, probability: float = DEFAULT_PROBABILITY, co
     values, error, ok = _simulate(case, grids, errors, split, rng)
     found = []
     for i in (0, 1) if descents else ():
-        found.append(ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i],
-                                                                      seed=rng)))  # fmt: skip
+        found.append(
+            ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i], seed=rng))
+        )
     pairs = split[0].marked * split[1].marked
-    return SeparableSearch(case.name, contact, probability, case.num_qubits, joint.count,
-                           joint_k, joint_q, feasible, feasible_q, split, pairs, values, error,
-                           ok, found)  # fmt: skip
+    return SeparableSearch(
+        case.name,
+        contact,
+        probability,
+        case.num_qubits,
+        joint.count,
+        joint_k,
+        joint_q,
+        feasible,
+        feasible_q,
+        split,
+        pairs,
+        values,
+        error,
+        ok,
+        found,
+    )

@@ -69,16 +69,32 @@ class Scaling:
 
     def rows(self) -> list[dict]:
         """One table row per point."""
-        return [{"N": p.links, "reach fraction": p.fraction, "qubits": p.num_qubits,
-                 "m": p.marked, "m/M": p.marked_fraction, "K": p.iterations,
-                 "queries / solve": p.queries,
-                 **{f"{k} evals": v for k, v in p.evaluations.items()}}
-                for p in self.points]  # fmt: skip
+        return [
+            {
+                "N": p.links,
+                "reach fraction": p.fraction,
+                "qubits": p.num_qubits,
+                "m": p.marked,
+                "m/M": p.marked_fraction,
+                "K": p.iterations,
+                "queries / solve": p.queries,
+                **{f"{k} evals": v for k, v in p.evaluations.items()},
+            }
+            for p in self.points
+        ]
 
 
-def chain_scaling(links=(2, 3, 4, 5, 6), fractions=(0.3, 0.6, 0.9), *, qubits_per_joint: int = 4,
-                  direction: float = 0.5, tolerance: float | None = None, classical_runs: int = 5,
-                  probability: float = DEFAULT_PROBABILITY, seed: int = 0) -> Scaling:  # fmt: skip
+def chain_scaling(
+    links=(2, 3, 4, 5, 6),
+    fractions=(0.3, 0.6, 0.9),
+    *,
+    qubits_per_joint: int = 4,
+    direction: float = 0.5,
+    tolerance: float | None = None,
+    classical_runs: int = 5,
+    probability: float = DEFAULT_PROBABILITY,
+    seed: int = 0,
+) -> Scaling:
     """Count, query and evaluation scaling of planar chains (see the module docstring).
 
     ``links`` are chain lengths N (each >= 2), ``fractions`` target distances as
@@ -172,10 +188,19 @@ class Spread:
 
     def rows(self) -> list[dict]:
         """One table row per instance (errors in mm)."""
-        return [{"instance": s.label, "tolerance [mm]": 1e3 * s.tolerance, "m": s.marked,
-                 "feasible": s.feasible, "K": s.iterations, "P_K": s.shot_success,
-                 "best error [mm]": 1e3 * s.best_error,
-                 "median error [mm]": 1e3 * s.median_error} for s in self.stats]  # fmt: skip
+        return [
+            {
+                "instance": s.label,
+                "tolerance [mm]": 1e3 * s.tolerance,
+                "m": s.marked,
+                "feasible": s.feasible,
+                "K": s.iterations,
+                "P_K": s.shot_success,
+                "best error [mm]": 1e3 * s.best_error,
+                "median error [mm]": 1e3 * s.median_error,
+            }
+            for s in self.stats
+        ]
 
 
 def _instances(case: Case, n: int, seed: int) -> list[Case]:
@@ -187,9 +212,13 @@ def _instances(case: Case, n: int, seed: int) -> list[Case]:
     (x0, x1), (y0, y1) = _OBJECT_BOX
     centres = np.column_stack([rng.uniform(x0, x1, n), rng.uniform(y0, y1, n)])
     a, b = case.arms
-    keep = {"lengths": a.lengths, "base_separation": b.base[0] - a.base[0],
-            "object_radius": case.grasp_object[1], "tolerance": case.tolerance,
-            "friction": case.friction}  # fmt: skip
+    keep = {
+        "lengths": a.lengths,
+        "base_separation": b.base[0] - a.base[0],
+        "object_radius": case.grasp_object[1],
+        "tolerance": case.tolerance,
+        "friction": case.friction,
+    }
     q = case.grid.axes[0].qubits
     return [cases.dual_arm(q, object_centre=tuple(c), **keep) for c in centres]
 
@@ -215,12 +244,28 @@ def _stats(case: Case, shots: int, rng) -> SearchStats:
     errors = np.repeat(check.error[check.feasible], hits[check.feasible])
     best = float(errors.min()) if errors.size else math.nan
     median = float(np.median(errors)) if errors.size else math.nan
-    return SearchStats(_label(case), case.tolerance, marked.count, feasible, r.iterations,
-                       r.success_probability, best, median, int(errors.size))  # fmt: skip
+    return SearchStats(
+        _label(case),
+        case.tolerance,
+        marked.count,
+        feasible,
+        r.iterations,
+        r.success_probability,
+        best,
+        median,
+        int(errors.size),
+    )
 
 
-def search_spread(case: Case, *, instances: int | None = None, tolerances=None,
-                  instance_seed: int = 0, shots: int = 256, seed=None) -> Spread:  # fmt: skip
+def search_spread(
+    case: Case,
+    *,
+    instances: int | None = None,
+    tolerances=None,
+    instance_seed: int = 0,
+    shots: int = 256,
+    seed=None,
+) -> Spread:
     """Grover search (exact simulator, ``shots`` each) on variants of ``case``.
 
     ``instances=n``: ``n`` random instances drawn from ``instance_seed``, reachable

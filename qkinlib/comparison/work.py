@@ -21,9 +21,9 @@ def _shots_for(p: float, probability: float) -> int:
     return 1 if p >= probability else int(math.ceil(math.log1p(-probability) / math.log1p(-p)))
 
 
-def queries_per_solve(num_states: int, num_marked: int,
-                      probability: float = DEFAULT_PROBABILITY) -> tuple[int, int,
-                      int]:  # fmt: skip
+def queries_per_solve(
+    num_states: int, num_marked: int, probability: float = DEFAULT_PROBABILITY
+) -> tuple[int, int, int]:
     """``(K, shots, K * shots)`` for ``m`` marked of ``M`` at success probability ``p*``.
 
     ``m = 0`` gives ``(0, 0, 0)``: a search that knows ``m`` has nothing to run.
