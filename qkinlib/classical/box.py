@@ -10,6 +10,7 @@ the final ``case.verify`` of the answer is not counted.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -185,19 +186,13 @@ class ClassicalResult:
         return float(self.values[self.axes.index(choice(name, "name", self.axes))])
 
 
-def _check_common(case, tolerance, objective=False):
-    """Entry checks shared by the methods: ``(case, tolerance in m[, objective])``.
-
-    The objective defaults to the case's own weighted cost ``case.cost``.
-    """
+def _check_common(case, tolerance, objective=None):
+    """Entry checks: ``(case, tolerance in m, objective)`` (default ``case.cost``)."""
     instance(case, "case", Case, "qkinlib.cases.Case")
-    tol = (
-        float(case.tolerance)
-        if tolerance is None
-        else real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
-    )
-    if objective is False:
-        return case, tol
+    if tolerance is None:
+        tol = float(case.tolerance)
+    else:
+        tol = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
     if objective is None:
         return case, tol, case.cost
     return case, tol, function(objective, "objective", "a callable values (n, d) -> costs (n,)")
@@ -240,24 +235,20 @@ class _Tracker:
         if self.best_values is not None and self.evaluations > done:
             self._history.append((self.best_cost, self.best_values, self.evaluations, self.start))
 
+    def finish(self, method: str, case: Case, tol: float, t0: float, **extra) -> ClassicalResult:
+        """The result at the best values, with the history."""
+        values, n, history = self.best_values, self.evaluations, self.history()
+        return _finish(method, case, self.space, values, tol, n, t0, history=history, **extra)
+
     def history(self) -> History:
         rows = self._history or [(0.0, np.zeros(self.space.dim), 0, 0)]
         cost, values, evals, start = (frozen(c, None)[: len(self._history)] for c in zip(*rows))
         return History(cost, values, evals, start)
 
 
-def _finish(
-    method: str,
-    case: Case,
-    space: Box,
-    values,
-    tol: float,
-    evaluations: int,
-    wall: float,
-    gradient_evaluations: int | None = None,
-    **extra,
-) -> ClassicalResult:
-    """Verify ``values`` analytically and assemble the result."""
+def _finish(method, case, space, values, tol, evaluations, t0, **extra) -> ClassicalResult:
+    """Verify ``values`` analytically and assemble the result (``t0``: the start time)."""
+    wall = time.perf_counter() - t0
     z = space.wrap(np.asarray(values, dtype=float).reshape(space.dim))
     check = case.verify(z[None, :])
     error = float(check.error[0])
@@ -273,7 +264,7 @@ def _finish(
         bool(ok and check.constraints_hold[0]),
         tol,
         int(evaluations),
-        gradient_evaluations,
+        extra.pop("gradient_evaluations", None),
         float(wall),
         _reach_gap(case, space),
         **extra,

@@ -1,13 +1,8 @@
 """Global answers: the exhaustive grid sweep, closed-form IK and a convex (SOCP) relaxation.
 
-* :func:`exhaustive` evaluates all ``M = 2**N`` grid points, block by block through
-  :mod:`qkinlib.sweep` (any executor, the same result): the classical peer of Grover.
-* :func:`closed_form` solves arms of one or two joints analytically; unreachable
-  targets get the closest reachable point.
-* :func:`convex_relaxation` relaxes ``||v_kj|| = l_kj`` to ``||v_kj|| <= hi_kj`` for
-  free link vectors ``v_kj``, minimizes ``sum_k ||sum_j v_kj - (t_k - base_k)||`` with
-  Clarabel, then optionally runs ``refine`` rounds of the penalty convex-concave
-  procedure (Lipp and Boyd 2016) on the linearized ``||v_kj|| >= lo_kj``.
+The relaxation replaces ``||v_kj|| = l_kj`` by ``||v_kj|| <= hi_kj`` for free link
+vectors ``v_kj`` and can be refined by the penalty convex-concave procedure (Lipp and
+Boyd 2016) on the linearized ``||v_kj|| >= lo_kj``.
 """
 
 from __future__ import annotations
@@ -127,16 +122,9 @@ def exhaustive(
         if cost < best_cost:  # strict: the first minimum over the grid
             best_cost, best_index = cost, index
         marked += count
+    extra = {"grid_index": int(best_index), "marked": marked}
     return _finish(
-        "exhaustive",
-        case,
-        box(case),
-        grid.decode(best_index),
-        tol,
-        grid.size,
-        time.perf_counter() - t0,
-        grid_index=int(best_index),
-        marked=marked,
+        "exhaustive", case, box(case), grid.decode(best_index), tol, grid.size, t0, **extra
     )
 
 
@@ -163,7 +151,7 @@ def closed_form(
     >>> r.values.round(4), r.success, r.evaluations
     (array([1.    , 1.0472]), True, 0)
     """
-    case, tol = _check_common(case, tolerance)
+    case, tol, _ = _check_common(case, tolerance)
     elbow = choice(elbow, "elbow", ELBOWS)
     lengths = dict(instance({} if lengths is None else lengths, "lengths", Mapping, "mapping"))
     variable = sorted({x for arm in case.arms for x in arm.lengths if isinstance(x, str)})
@@ -197,7 +185,7 @@ def closed_form(
         for x, length in zip(arm.lengths, l):
             if isinstance(x, str):
                 values[case.grid.column(x)] = length
-    return _finish("closed-form", case, space, values, tol, 0, time.perf_counter() - t0)
+    return _finish("closed-form", case, space, values, tol, 0, t0)
 
 
 def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.ndarray:
@@ -246,7 +234,7 @@ def convex_relaxation(
     >>> r.success, r.relaxation_gap, r.evaluations
     (True, 0.0, 0)
     """
-    case, tol = _check_common(case, tolerance)
+    case, tol, _ = _check_common(case, tolerance)
     refine = integer(refine, "refine", low=0, high=1000)
     space = box(case, bounds)
     t0 = time.perf_counter()
@@ -290,13 +278,4 @@ def convex_relaxation(
         for x, n, a, b in zip(arm.lengths, norms, lo, hi):
             if isinstance(x, str):
                 values[case.grid.column(x)] = np.clip(n, a, b)
-    return _finish(
-        "convex-relaxation",
-        case,
-        space,
-        values,
-        tol,
-        0,
-        time.perf_counter() - t0,
-        relaxation_gap=gap,
-    )
+    return _finish("convex-relaxation", case, space, values, tol, 0, t0, relaxation_gap=gap)

@@ -1,12 +1,8 @@
 """Local and swarm optimizers on the box: multi-start BFGS and Nelder-Mead, and PSO.
 
-All minimize the case's own cost ``case.cost`` (or ``objective``) over the continuous
-box of its grid, seeded by ``numpy.random.default_rng(seed)``. ``stop`` decides when a
-run ends: ``"evaluation"`` (default) at the first evaluated configuration within
-tolerance, the analogue of a Grover shot measuring a marked state, so the answer's
-error is just below the tolerance, not the optimizer's converged accuracy;
-``"start"`` after the first start that *converges* within tolerance; ``"never"``
-after every start (or iteration), returning the best.
+``stop``: ``"evaluation"`` (default) ends at the first evaluated configuration within
+tolerance (like a Grover shot measuring a marked state, so the error is just below the
+tolerance); ``"start"`` after the first start converging within it; ``"never"`` runs all.
 """
 
 from __future__ import annotations
@@ -22,7 +18,7 @@ from ..cases import Case
 from ..cost import PositionTerm
 from ..kinematics import planar_fk, planar_jacobian
 from ..validation import choice, generator, integer, real
-from .box import ClassicalResult, _check_common, _finish, _Reached, _Tracker, box
+from .box import ClassicalResult, _check_common, _Reached, _Tracker, box
 
 STOP_RULES = ("evaluation", "start", "never")
 _FD_STEP = 1e-6  # rad or m: central-difference step
@@ -69,28 +65,14 @@ def _central_gradient(tracker: _Tracker, space, x: np.ndarray) -> np.ndarray:
     return (f[: space.dim] - f[space.dim :]) / (np.diag(plus) - np.diag(minus))
 
 
-def _multistart(
-    name,
-    case,
-    run_one,
-    *,
-    n_starts,
-    seed,
-    x0,
-    stop,
-    tolerance,
-    bounds,
-    objective,
-    calls_per_start,
-    gradient,
-):
-    case, tol, objective = _check_common(case, tolerance, objective)
+def _multistart(name, run_one, calls, grad, case, n_starts, seed, x0, stop, tol, bounds, objective):
+    case, tol, objective = _check_common(case, tol, objective)
     n_starts = integer(n_starts, "n_starts", low=1, high=100_000)
     stop = choice(stop, "stop", STOP_RULES)
     space = box(case, bounds)
     rng = generator(seed)
     budget.require_time(
-        n_starts * calls_per_start * _SECONDS_PER_CALL, f"{name} with n_starts={n_starts} (at most)"
+        n_starts * calls * _SECONDS_PER_CALL, f"{name} with n_starts={n_starts} (at most)"
     )
     starts = space.sample(rng, n_starts)
     if x0 is not None:
@@ -106,18 +88,8 @@ def _multistart(
             break
         if stop == "start" and tracker.best_cost <= tol**2:
             break
-    return _finish(
-        name,
-        case,
-        space,
-        tracker.best_values,
-        tol,
-        tracker.evaluations,
-        time.perf_counter() - t0,
-        tracker.gradient_evaluations if gradient else None,
-        history=tracker.history(),
-        starts=ran,
-    )
+    grads = tracker.gradient_evaluations if grad else None
+    return tracker.finish(name, case, tol, t0, gradient_evaluations=grads, starts=ran)
 
 
 def bfgs(
@@ -138,21 +110,18 @@ def bfgs(
     Parameters
     ----------
     case : Case
-        The problem; its cost ``case.cost`` (every weighted term) is minimized.
+        The problem; its weighted cost ``case.cost`` is minimized.
     n_starts, seed, x0
-        Starts drawn uniformly from the box with ``seed``; ``x0`` (``(d,)``) is the first.
+        Starts uniform in the box from ``seed``; ``x0`` (``(d,)``) is the first.
     stop : {"evaluation", "start", "never"}
-        ``"evaluation"`` (default) stops at the first point within tolerance, so the
-        error is just below it; use ``"never"`` for the converged accuracy.
+        See the module docstring; ``"never"`` gives the converged accuracy.
     gradient : {"analytic", "central"}, optional
-        ``"analytic"`` (default when the cost is position terms only, one gradient
-        evaluation per call) or central differences (``2 d`` cost evaluations each).
+        Default ``"analytic"`` when the cost is position terms only, else central
+        differences (``2 d`` cost evaluations per gradient).
     max_iterations : int
         Iterations per start.
-    tolerance : float, optional
-        Success tolerance (m); default the case's.
-    bounds : mapping, optional
-        Narrowed axes ``{name: (low, high)}``.
+    tolerance, bounds
+        Success tolerance (m, default the case's); narrowed axes ``{name: (low, high)}``.
     objective : callable, optional
         ``values (n, d) -> costs (n,)`` instead of ``case.cost``; NaN is a ``ValueError``.
 
@@ -170,9 +139,7 @@ def bfgs(
     """
     terms = _position_terms(case) if objective is None and isinstance(case, Case) else None
     default = "analytic" if terms is not None else "central"
-    gradient = choice(
-        default if gradient is None else gradient, "gradient", ("analytic", "central")
-    )
+    gradient = choice(gradient or default, "gradient", ("analytic", "central"))
     if gradient == "analytic" and terms is None:
         raise ValueError(
             "gradient='analytic' needs the case's own cost made of position terms; "
@@ -184,13 +151,10 @@ def bfgs(
         def fun(x):
             f = float(tracker(x)[0])
             z = space.wrap(x)
-            g = (
-                _analytic_gradient(case, terms, z[None])[0]
-                if gradient == "analytic"
-                else _central_gradient(tracker, space, z)
-            )
             tracker.gradient_evaluations += 1
-            return f, g
+            if gradient == "analytic":
+                return f, _analytic_gradient(case, terms, z[None])[0]
+            return f, _central_gradient(tracker, space, z)
 
         periodic = bool(np.all(space.periodic))
         options = {"maxiter": max_iterations, "gtol": 1e-10}
@@ -207,20 +171,8 @@ def bfgs(
         )
         tracker.snapshot()
 
-    return _multistart(
-        "bfgs",
-        case,
-        run_one,
-        n_starts=n_starts,
-        seed=seed,
-        x0=x0,
-        stop=stop,
-        tolerance=tolerance,
-        bounds=bounds,
-        objective=objective,
-        calls_per_start=2 * max_iterations,
-        gradient=True,
-    )
+    common = (case, n_starts, seed, x0, stop, tolerance, bounds, objective)
+    return _multistart("bfgs", run_one, 2 * max_iterations, True, *common)
 
 
 def nelder_mead(
@@ -255,42 +207,23 @@ def nelder_mead(
 
     def run_one(tracker: _Tracker, space, start: np.ndarray) -> None:
         step = simplex_scale * space.span
-        simplex = [start]
-        for i in range(space.dim):  # one vertex per axis, inwards at an upper bound
-            v = start.copy()
-            inside = space.periodic[i] or start[i] + step[i] <= space.high[i]
-            v[i] += step[i] if inside else -step[i]
-            simplex.append(v)
+        simplex = np.tile(start, (space.dim + 1, 1))  # one vertex per axis, inwards at a bound
+        inward = ~space.periodic & (start + step > space.high)
+        simplex[1:] += np.diag(np.where(inward, -step, step))
         bounded = not np.all(space.periodic)
+        options = {"maxiter": max_iterations, "xatol": 1e-9, "fatol": 1e-15}
         minimize(
             lambda x: float(tracker(x)[0]),
             start,
             method="Nelder-Mead",
             callback=lambda xk: tracker.snapshot(),
             bounds=space.scipy_bounds() if bounded else None,
-            options={
-                "maxiter": max_iterations,
-                "xatol": 1e-9,
-                "fatol": 1e-15,
-                "initial_simplex": np.array(simplex),
-            },
+            options={**options, "initial_simplex": simplex},
         )
         tracker.snapshot()
 
-    return _multistart(
-        "nelder-mead",
-        case,
-        run_one,
-        n_starts=n_starts,
-        seed=seed,
-        x0=x0,
-        stop=stop,
-        tolerance=tolerance,
-        bounds=bounds,
-        objective=objective,
-        calls_per_start=2 * max_iterations,
-        gradient=False,
-    )
+    common = (case, n_starts, seed, x0, stop, tolerance, bounds, objective)
+    return _multistart("nelder-mead", run_one, 2 * max_iterations, False, *common)
 
 
 def pso(
@@ -310,12 +243,10 @@ def pso(
 ) -> ClassicalResult:
     """Global-best particle swarm (Kennedy and Eberhart 1995) on the case's cost.
 
-    Constriction defaults (Clerc and Kennedy 2002); velocities clamped to
-    ``velocity_clamp`` of each axis span; angles wrap (attraction the short way round),
-    a particle leaving a length bound is put back on it with that velocity zeroed.
-    ``swarm_size`` evaluations per iteration (the initial swarm is iteration 0);
-    ``stop`` is ``"evaluation"`` (default, first particle within tolerance) or
-    ``"never"`` (all ``max_iterations``). Other parameters as :func:`bfgs`.
+    Constriction defaults (Clerc and Kennedy 2002); velocities clamped to ``velocity_clamp``
+    of each axis span; angles wrap, a particle leaving a length bound stops on it.
+    ``swarm_size`` evaluations per iteration (the initial swarm is iteration 0); ``stop``
+    is ``"evaluation"`` or ``"never"``. Other parameters as :func:`bfgs`.
 
     Examples
     --------
@@ -364,13 +295,4 @@ def pso(
             tracker.snapshot()
     except _Reached:
         tracker.snapshot()
-    return _finish(
-        "pso",
-        case,
-        space,
-        tracker.best_values,
-        tol,
-        tracker.evaluations,
-        time.perf_counter() - t0,
-        history=tracker.history(),
-    )
+    return tracker.finish("pso", case, tol, t0)
