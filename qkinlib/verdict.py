@@ -1,13 +1,8 @@
 """Verdicts as code: how a number we measure is judged against the paper's.
 
-A rule follows from the claim's ``kind`` (:mod:`qkinlib.paper`) unless a row names one:
-
-* ``"match"`` (values) -- reproduced when ``|ours / paper - 1| <= rel`` (5 %: the paper
-  rounds, e.g. "approximately 0.7 deg");
-* ``"exact"`` (counts) -- reproduced only when equal;
-* ``"upper bound"`` -- reproduced when ``ours <= bound`` (a printed range: its high end);
-* ``"wall time"`` -- "not comparable": seconds here against the paper's hardware;
-* ``"formula"`` -- "property of the formula": true by construction, not counted.
+Rules (default from the claim's ``kind`` in :mod:`qkinlib.paper`): ``"match"`` within a
+relative 5 % (the paper rounds), ``"exact"`` (counts), ``"upper bound"`` (a range: its
+high end), ``"wall time"`` (not comparable) and ``"formula"`` (true by construction).
 """
 
 from __future__ import annotations

@@ -1,10 +1,8 @@
 """The continuous box behind a case's grid, and the result every method returns on it.
 
-Every grid axis becomes an interval ``[low, high]`` in its unit: periodic axes (angles)
-wrap, bounded axes (lengths) are clipped; ``bounds`` may narrow an axis (a narrowed
-angle no longer wraps). One evaluation is the cost of one configuration (a vectorized
-call on ``n`` rows counts ``n``), comparable with Grover oracle queries and with M;
-the final ``case.verify`` of the answer is not counted.
+Angles wrap, lengths are clipped; ``bounds`` may narrow an axis (a narrowed angle no
+longer wraps). One evaluation is the cost of one configuration (a call on ``n`` rows
+counts ``n``), comparable with Grover oracle queries; the final ``case.verify`` is free.
 """
 
 from __future__ import annotations
@@ -151,15 +149,11 @@ class History:
 class ClassicalResult:
     """One run of a classical method on a case.
 
-    ``values`` (``(d,)``, grid axis order, angles wrapped) is the answer; ``cost`` and
-    ``error`` (m) its verified cost and position error (``case.verify``); ``success`` is
-    ``error <= tolerance`` (m), ``feasible`` also the case's hard constraints.
-    ``evaluations`` counts cost evaluations (configurations), ``gradient_evaluations``
-    gradients (``None`` without), ``wall_time`` in s; ``workspace_distance`` (m) is the
-    least error any configuration can reach, so an unreachable target reads as such.
-    ``starts`` (multi-start), ``grid_index`` and ``marked`` (exhaustive: the minimum's
-    flat index, the points with cost ``<= tolerance**2``) and ``relaxation_gap``
-    (convex, m) are ``None`` elsewhere.
+    ``values`` (``(d,)``, grid axis order) is the answer, ``cost`` and ``error`` (m) its
+    ``case.verify``; ``success`` is ``error <= tolerance``, ``feasible`` also the hard
+    constraints; ``wall_time`` in s; ``workspace_distance`` (m) the least error reachable.
+    ``gradient_evaluations``, ``starts``, ``grid_index``, ``marked`` (exhaustive) and
+    ``relaxation_gap`` (convex, m) are ``None`` where they do not apply.
     """
 
     method: str
@@ -203,9 +197,9 @@ class _Reached(Exception):
 
 
 class _Tracker:
-    """Wraps the objective: wraps values into the box, counts, keeps the best, records history.
+    """The objective wrapped into the box: counts, keeps the best, records history.
 
-    With ``threshold`` (m^2) set, :class:`_Reached` is raised once a cost is ``<= threshold``.
+    Raises :class:`_Reached` once a cost is ``<= threshold`` (m^2, if not ``None``).
     """
 
     def __init__(self, objective: Callable, space: Box, threshold: float | None):

@@ -1,12 +1,4 @@
-"""The device numbers the book quotes, each computed by one function with one seed.
-
-* :func:`minimal_iteration` -- one Grover iteration with the cheapest oracle (a
-  multi-controlled Z), transpiled at level 3: a lower bound on any iteration's depth.
-* :func:`emulated_spread` -- the smallest instance the book runs on an emulated device
-  (the 1-DoF arm at 2 qubits per parameter, oracle marking its lowest-cost point),
-  transpiled, sampled with the device's noise, readout-mitigated, per device and
-  transpiler seed, with a Wilson 95 % interval over the shots.
-"""
+"""The device numbers the book quotes, each computed by one function with one seed."""
 
 from __future__ import annotations
 
@@ -37,11 +29,10 @@ def _wilson_interval(k: int, n: int, z: float = _Z95) -> tuple[float, float]:
 def minimal_iteration(num_qubits: int, device, *, seed: int = HARDWARE_SEED, cache: bool = True):
     """Resources of one minimal Grover iteration on ``device`` (level-3 transpile).
 
-    The 36-qubit transpilation takes seconds: on an emulated device the report is kept
-    in :mod:`qkinlib.cache` (keyed by device, seed and library versions) unless
-    ``cache=False``; a real backend's reports are never cached. ``device`` is a
-    :class:`qkinlib.hardware.Device`. Returns a :class:`qkinlib.hardware.ResourceReport`
-    (``depth``, ``two_qubit_gates``, ``log10_success``; ``repeated(K)`` for K of them).
+    The oracle is a multi-controlled Z, the cheapest: a lower bound on any iteration's
+    depth. On an emulated device the report is kept in :mod:`qkinlib.cache` (keyed by
+    device, seed and library versions) unless ``cache=False``. ``device`` is a
+    :class:`qkinlib.hardware.Device`; returns a :class:`qkinlib.hardware.ResourceReport`.
 
     Examples
     --------
@@ -123,7 +114,9 @@ def emulated_spread(
 ) -> list[EmulatedInstance]:
     """The 4-qubit 1-DoF Grover instance on every device for every transpiler seed.
 
-    ``known`` holds runs already made; a (device, seed, shots) found there is reused.
+    The oracle marks the lowest-cost point; the circuit is transpiled, sampled with the
+    device's noise and readout-mitigated. ``known`` holds runs already made; a
+    (device, seed, shots) found there is reused.
 
     Examples
     --------

@@ -1,10 +1,7 @@
-"""Every method on one shared target set, its work per solve counted one way.
+"""Every method on one shared set of reachable targets, work per solve counted one way.
 
-A solve ends with one verified configuration within tolerance: Grover counts oracle
-queries (:func:`~qkinlib.comparison.queries_per_solve`; with ``m`` unknown BBHT's
-expected total, its whole budget when ``m = 0``), classical methods cost evaluations.
-Counting ``m`` is timed apart. Targets are the tips of configurations drawn from the
-case's box (so reachable), each solved with its position cost alone.
+Grover counts oracle queries (BBHT with ``m`` unknown: its expected total, its whole
+budget when ``m = 0``), classical methods cost evaluations; counting ``m`` is timed apart.
 """
 
 from __future__ import annotations

@@ -1,11 +1,8 @@
-"""The dual arm searched one arm at a time: two 18-qubit searches joined by a pair condition.
+"""The dual arm searched one arm at a time: two searches joined by a pair condition.
 
-The grasp cost is ``e_A(q_A) + e_B(q_B)``. Arm A is searched for ``e_A <= t`` and arm
-B for ``e_B <= epsilon - t``: any two answers meet ``e_A + e_B <= epsilon``, and every
-joint solution ``(a, b)`` is reachable (``t = e_A(a)``), so the split succeeds exactly
-when the joint search does. ``t`` minimizes ``K_A s_A + K_B s_B`` over arm A's own
-errors, each search getting ``sqrt(p*)`` so the pair succeeds with ``p*``. With
-``contact=True`` each arm's oracle also keeps its links outside the grasped object.
+Arm A is searched for ``e_A <= t`` and arm B for ``e_B <= epsilon - t``, so any two
+answers meet ``e_A + e_B <= epsilon`` and the split succeeds exactly when the joint
+search does; ``t`` minimizes ``K_A s_A + K_B s_B``, each search at ``sqrt(p*)``.
 """
 
 from __future__ import annotations

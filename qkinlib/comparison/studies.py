@@ -1,11 +1,7 @@
 """Studies of the search's numbers: N-link scaling, and sensitivity to target and tolerance.
 
-:func:`chain_scaling`: chains of ``N`` links of ``1/N`` m (reach 1 m), a fixed angular
-step and tolerance; for each reach fraction ``f < 1`` the target is the point ``f`` m
-from the base in direction ``direction`` rad, the same for every ``N`` (``f = 1`` is
-the singular stretched chain). :func:`search_spread`: the same quantities over random
-targets (or grasped objects) or tolerances. Per point the oracle's ``m``, Grover's
-``K``, ``P_K`` and queries; the classical methods' median cost evaluations.
+Per point the oracle's ``m``, Grover's ``K``, ``P_K`` and queries, and the classical
+methods' median cost evaluations.
 """
 
 from __future__ import annotations
@@ -95,13 +91,12 @@ def chain_scaling(
     probability: float = DEFAULT_PROBABILITY,
     seed: int = 0,
 ) -> Scaling:
-    """Count, query and evaluation scaling of planar chains (see the module docstring).
+    """Count, query and evaluation scaling of chains of N links of ``1/N`` m (reach 1 m).
 
-    ``links`` are chain lengths N (each >= 2), ``fractions`` target distances as
-    fractions of the reach (each in (0, 1)); ``tolerance`` (m) defaults to the chain's
-    (a quarter angular step at 1 m); ``classical_runs`` seeds (from ``seed``) per
-    classical method; ``probability`` the stated success probability of a Grover solve.
-
+    ``links`` are the N (each >= 2); each of ``fractions`` (in (0, 1)) puts the target
+    that many m from the base in direction ``direction`` (rad), the same for every N;
+    ``tolerance`` (m) defaults to the chain's; ``classical_runs`` seeds (from ``seed``)
+    per classical method; ``probability`` the stated success probability of a solve.
     Returns a :class:`Scaling`.
 
     Examples
