@@ -23,7 +23,7 @@ _RELATIVE_TOLERANCE = 0.05
 
 @dataclass(frozen=True)
 class Verdict:
-    """Outcome of one rule: ``outcome`` (one of the table's ``OUTCOMES``), ``rule``, ``detail``."""
+    """Outcome of one rule: ``outcome`` (one of ``OUTCOMES``), ``rule`` and ``detail``."""
 
     outcome: str
     rule: str
@@ -40,13 +40,11 @@ def _judged(ok: bool, rule: str, detail: str) -> Verdict:
 
 
 def _match(ours, paper_value, *, rel: float = _RELATIVE_TOLERANCE) -> Verdict:
-    o, p = real(ours, "ours"), real(paper_value, "paper_value")
-    rel = real(rel, "rel", low=0.0)
+    o, p, rel = real(ours, "ours"), real(paper_value, "paper_value"), real(rel, "rel", low=0.0)
     if p == 0.0:
         raise ValueError("paper_value must be non-zero for a relative match")
-    ratio = o / p
-    detail = f"ours / paper = {format_value(ratio, 4)} (tolerance {100 * rel:g} %)"
-    return _judged(abs(ratio - 1.0) <= rel, "match", detail)
+    detail = f"ours / paper = {format_value(o / p, 4)} (tolerance {100 * rel:g} %)"
+    return _judged(abs(o / p - 1.0) <= rel, "match", detail)
 
 
 def _exact(ours, paper_value) -> Verdict:
@@ -96,7 +94,7 @@ def _rule_for(key: str) -> str:
 
 @dataclass(frozen=True)
 class Row:
-    """One claim beside our value: texts for the table and the :class:`Verdict`."""
+    """One claim beside our value: the table's texts and the :class:`Verdict`."""
 
     claim: str
     paper: str
@@ -121,8 +119,8 @@ class Row:
 class ReproductionTable:
     """The rows of the reproduction report, in the order added.
 
-    ``OUTCOMES`` are the possible outcomes (the first two count as measurements),
-    ``RELATIVE_TOLERANCE`` the default ``rel`` of the ``"match"`` rule.
+    ``OUTCOMES`` (the first two count as measurements); ``RELATIVE_TOLERANCE`` is the
+    default ``rel`` of the ``"match"`` rule.
 
     Examples
     --------
@@ -156,11 +154,10 @@ class ReproductionTable:
     ) -> Row:
         """Judge ``ours`` against claim ``key`` and append the row.
 
-        ``rule`` (one of ``RULES``) defaults to the claim kind's; ``shown`` is the text of
-        our value (default ``ours`` formatted; it may hold a ``{glue:text}`` paste);
-        ``claim`` and ``paper_text`` default to the claim's text and printed value.
-        ``key=None`` with ``rule="formula"`` is a formula row: ``ours`` is the statement
-        that holds (``claim`` and ``paper_text`` then required). ``rule_options``
+        ``rule`` (one of ``RULES``) defaults to the claim kind's; ``shown`` is our value's
+        text (default ``ours`` formatted; may be a ``{glue:text}`` paste); ``claim`` and
+        ``paper_text`` default to the claim's. ``key=None`` with ``rule="formula"``: ``ours``
+        is the statement that holds (``claim``, ``paper_text`` required). ``rule_options``
         (e.g. ``rel``) go to the rule.
         """
         text(chapter, "chapter", what="a document name")

@@ -223,8 +223,8 @@ class _Tracker:
             raise _Reached
         return c
 
-    def snapshot(self) -> None:
-        """Record the best so far as the end of one iteration."""
+    def snapshot(self, *_) -> None:
+        """Record the best so far as the end of one iteration (an optimizer's callback)."""
         done = self._history[-1][2] if self._history else 0
         if self.best_values is not None and self.evaluations > done:
             self._history.append((self.best_cost, self.best_values, self.evaluations, self.start))
@@ -246,20 +246,7 @@ def _finish(method, case, space, values, tol, evaluations, t0, **extra) -> Class
     z = space.wrap(np.asarray(values, dtype=float).reshape(space.dim))
     check = case.verify(z[None, :])
     error = float(check.error[0])
-    ok, cost = error <= tol, float(check.cost[0])
-    return ClassicalResult(
-        method,
-        case.name,
-        case.grid.names,
-        frozen(z),
-        cost,
-        error,
-        ok,
-        bool(ok and check.constraints_hold[0]),
-        tol,
-        int(evaluations),
-        extra.pop("gradient_evaluations", None),
-        float(wall),
-        _reach_gap(case, space),
-        **extra,
-    )
+    ok, grads = error <= tol, extra.pop("gradient_evaluations", None)
+    answer = (method, case.name, case.grid.names, frozen(z), float(check.cost[0]), error, ok)
+    work = (tol, int(evaluations), grads, float(wall), _reach_gap(case, space))
+    return ClassicalResult(*answer, bool(ok and check.constraints_hold[0]), *work, **extra)

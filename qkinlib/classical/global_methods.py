@@ -112,12 +112,9 @@ def exhaustive(
     )
     best_cost, best_index, marked = math.inf, 0, 0
     t0 = time.perf_counter()
+    block, desc = _Block(grid, objective, tol**2), f"exhaustive {case.name}"
     for cost, index, count in imap_blocks(
-        _Block(grid, objective, tol**2),
-        grid.size,
-        block_size=chunk_size,
-        executor=pool,
-        desc=f"exhaustive {case.name}",
+        block, grid.size, block_size=chunk_size, executor=pool, desc=desc
     ):
         if cost < best_cost:  # strict: the first minimum over the grid
             best_cost, best_index = cost, index

@@ -160,15 +160,9 @@ def bfgs(
         options = {"maxiter": max_iterations, "gtol": 1e-10}
         if not periodic:
             options["ftol"] = 1e-15  # the default relative ftol stops long before 5 mm on m^2
-        minimize(
-            fun,
-            start,
-            jac=True,
-            method="BFGS" if periodic else "L-BFGS-B",
-            callback=lambda xk: tracker.snapshot(),
-            bounds=None if periodic else space.scipy_bounds(),
-            options=options,
-        )
+        method, limits = ("BFGS", None) if periodic else ("L-BFGS-B", space.scipy_bounds())
+        snap = tracker.snapshot
+        minimize(fun, start, jac=True, method=method, callback=snap, bounds=limits, options=options)
         tracker.snapshot()
 
     common = (case, n_starts, seed, x0, stop, tolerance, bounds, objective)
@@ -216,7 +210,7 @@ def nelder_mead(
             lambda x: float(tracker(x)[0]),
             start,
             method="Nelder-Mead",
-            callback=lambda xk: tracker.snapshot(),
+            callback=tracker.snapshot,
             bounds=space.scipy_bounds() if bounded else None,
             options={**options, "initial_simplex": simplex},
         )

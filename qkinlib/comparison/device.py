@@ -93,20 +93,9 @@ def _emulated_instance(device, seed: int, shots: int) -> EmulatedInstance:
     raw = float(mitigated.probability(marked, mitigated=False))
     good = int(round(raw * shots))
     ideal = float(search.success_probability(marked.size / mask.size, K))
-    return EmulatedInstance(
-        device.name,
-        int(seed),
-        shots,
-        int(np.log2(mask.size)),
-        K,
-        int(report.two_qubit_gates),
-        int(report.depth),
-        float(report.estimated_success),
-        ideal,
-        raw,
-        float(mitigated.probability(marked)),
-        _wilson_interval(good, shots),
-    )
+    gates = (int(report.two_qubit_gates), int(report.depth), float(report.estimated_success))
+    p = (ideal, raw, float(mitigated.probability(marked)), _wilson_interval(good, shots))
+    return EmulatedInstance(device.name, int(seed), shots, int(np.log2(mask.size)), K, *gates, *p)
 
 
 def emulated_spread(

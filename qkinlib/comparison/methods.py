@@ -240,15 +240,6 @@ def compare(
         summaries.append(
             MethodSummary(m, unit, frozen(ok, bool), *map(frozen, (work, wall, error)))
         )
+    setting = (case.name, case.num_qubits, case.tolerance, probability, targets)
     marked, times = frozen(marked, np.int64), frozen(count_times)
-    return Comparison(
-        case.name,
-        case.num_qubits,
-        case.tolerance,
-        probability,
-        targets,
-        marked,
-        times,
-        float(rate),
-        tuple(summaries),
-    )
+    return Comparison(*setting, marked, times, float(rate), tuple(summaries))

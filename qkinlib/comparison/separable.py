@@ -80,20 +80,14 @@ class SeparableSearch:
 
     def rows(self) -> list[dict]:
         """Table rows: joint (cost oracle), joint (feasible grasps only), per arm."""
-        n, arm = self.joint_qubits, self.split[0].num_qubits
+        joint, arm = f"joint, {self.joint_qubits} qubits", self.split[0].num_qubits
         oracle = "contact-aware" if self.contact else "cost oracle"
-        return [
-            {"search": search, "m": m, "queries per solve": q}
-            for search, m, q in (
-                (f"joint, {n} qubits, cost oracle", self.joint_marked, self.joint_queries),
-                (
-                    f"joint, {n} qubits, feasible grasps only",
-                    self.feasible_marked,
-                    self.feasible_queries,
-                ),
-                (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
-            )
-        ]
+        rows = (
+            (f"{joint}, cost oracle", self.joint_marked, self.joint_queries),
+            (f"{joint}, feasible grasps only", self.feasible_marked, self.feasible_queries),
+            (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
+        )
+        return [{"search": search, "m": m, "queries per solve": q} for search, m, q in rows]
 
 
 def _arm_grid(case: Case, i: int) -> Grid:
@@ -212,32 +206,19 @@ def separable_search(
     rng = generator(seed)
     joint = search.marked_set(case, case.epsilon)
     feasible = int(case.verify(case.grid.decode(joint.indices())).feasible.sum())
-    joint_k, _, joint_q = queries_per_solve(joint.num_states, joint.count, probability)
+    joint_kq = queries_per_solve(joint.num_states, joint.count, probability)[::2]  # K, queries
     feasible_q = queries_per_solve(joint.num_states, feasible, probability)[2]
     grids = [_arm_grid(case, i) for i in (0, 1)]
     errors = [_arm_errors(case, i, contact) for i in (0, 1)]
     split = _best_split(grids, errors, case.epsilon, probability)
-    values, error, ok = _simulate(case, grids, errors, split, rng)
+    simulated = _simulate(case, grids, errors, split, rng)  # values, error, feasible
     found = []
     for i in (0, 1) if descents else ():
         found.append(
             ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i], seed=rng))
         )
+    joint_numbers = (case.num_qubits, joint.count, *joint_kq, feasible, feasible_q)
     pairs = split[0].marked * split[1].marked
     return SeparableSearch(
-        case.name,
-        contact,
-        probability,
-        case.num_qubits,
-        joint.count,
-        joint_k,
-        joint_q,
-        feasible,
-        feasible_q,
-        split,
-        pairs,
-        values,
-        error,
-        ok,
-        found,
+        case.name, contact, probability, *joint_numbers, split, pairs, *simulated, found
     )

@@ -239,17 +239,8 @@ def _stats(case: Case, shots: int, rng) -> SearchStats:
     errors = np.repeat(check.error[check.feasible], hits[check.feasible])
     best = float(errors.min()) if errors.size else math.nan
     median = float(np.median(errors)) if errors.size else math.nan
-    return SearchStats(
-        _label(case),
-        case.tolerance,
-        marked.count,
-        feasible,
-        r.iterations,
-        r.success_probability,
-        best,
-        median,
-        int(errors.size),
-    )
+    counts = (marked.count, feasible, r.iterations, r.success_probability)
+    return SearchStats(_label(case), case.tolerance, *counts, best, median, int(errors.size))
 
 
 def search_spread(
