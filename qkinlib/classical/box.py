@@ -126,10 +126,10 @@ def _reach_gap(case: Case, space: Box) -> float:
 
 @dataclass(frozen=True)
 class History:
-    """Per iteration of an iterative method (``k`` iterations over all starts).
+    """Per iteration (``k`` over all starts) of an iterative method.
 
     Best ``cost`` so far (m^2, ``(k,)``), its ``values`` (``(k, d)``), the cumulative
-    ``evaluations`` and the ``start`` of a multi-start run each belongs to.
+    ``evaluations`` and the ``start`` each belongs to.
     """
 
     cost: np.ndarray

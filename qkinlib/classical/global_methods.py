@@ -91,10 +91,9 @@ def exhaustive(
 ) -> ClassicalResult:
     """Evaluate the case's cost at every grid point; ``values`` is the grid minimum.
 
-    ``grid_index`` is its flat index (first on ties, like ``np.argmin``), ``marked`` the
-    points with cost ``<= tolerance**2`` (m^2), ``evaluations`` is M. Blocks of
-    ``chunk_size`` points run on ``executor`` (``None``: this process). A grid whose
-    sweep could exceed the time budget of :mod:`qkinlib.budget` is refused.
+    ``grid_index`` is its flat index (first on ties), ``marked`` the points with cost
+    ``<= tolerance**2`` (m^2), ``evaluations`` is M. Blocks of ``chunk_size`` points run
+    on ``executor`` (``None``: here); a sweep over the time budget is refused.
 
     Examples
     --------
@@ -135,11 +134,9 @@ def closed_form(
 ) -> ClassicalResult:
     """Analytic IK of every arm of ``case`` (1R directly, 2R by the law of cosines).
 
-    ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link
-    gets ``|t - base|`` and both 2R links ``r / sqrt(2)`` (a right-angle elbow, the 2R
-    arm's best manipulability), clipped to their bounds. ``elbow`` picks the 2R branch.
-    Narrowed angle ``bounds`` are not applied. No cost is evaluated. ``ValueError`` for
-    arms of more than two joints.
+    ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link gets
+    ``|t - base|`` and 2R links ``r / sqrt(2)`` (a right-angle elbow), within their bounds.
+    ``elbow`` picks the 2R branch; angle ``bounds`` are not applied; no cost is evaluated.
 
     Examples
     --------
@@ -196,11 +193,8 @@ def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.n
     for j, vec in enumerate(vectors):
         n = np.linalg.norm(vec)
         previous = vec / n if n > _TINY else previous
-        a = zigzag * (-1) ** j
-        out[j] = [
-            np.cos(a) * previous[0] - np.sin(a) * previous[1],
-            np.sin(a) * previous[0] + np.cos(a) * previous[1],
-        ]
+        c, s = np.cos(zigzag * (-1) ** j), np.sin(zigzag * (-1) ** j)
+        out[j] = [c * previous[0] - s * previous[1], s * previous[0] + c * previous[1]]
     return out
 
 
@@ -217,12 +211,10 @@ def convex_relaxation(
 ) -> ClassicalResult:
     """Solve the SOCP relaxation, refine it ``refine`` rounds, project to joints, verify.
 
-    Each link keeps the direction of ``v_kj`` and gets an admissible length;
-    ``relaxation_gap`` (m) is the largest shortfall ``lo_kj - ||v_kj||`` (0: the
-    projection is exact; the error is at most residual plus the summed shortfalls). The
-    relaxation is tight at full reach; inside the workspace about 20 refinement rounds
-    make it a solver (a zero-slack round is an exact IK solution). Length ``bounds``
-    narrow the norm constraints. No cost is evaluated.
+    Each link keeps the direction of ``v_kj`` with an admissible length; ``relaxation_gap``
+    (m) is the largest shortfall ``lo_kj - ||v_kj||`` (0: the projection is exact). Tight
+    at full reach; inside the workspace about 20 rounds make it a solver. Length
+    ``bounds`` narrow the norm constraints; no cost is evaluated.
 
     Examples
     --------
@@ -255,10 +247,9 @@ def convex_relaxation(
         )
         bound = np.inf
         for rounds in range(1, refine + 1):
+            zigzag = ZIGZAG if rounds == 1 else 0.0
             for v, d, *_, u, _s in arms:
-                u.value = _directions(
-                    np.asarray(v.value, dtype=float), d, zigzag=ZIGZAG if rounds == 1 else 0.0
-                )
+                u.value = _directions(np.asarray(v.value, dtype=float), d, zigzag=zigzag)
             _solve(penalty, case)
             if penalty.value > bound - 1e-12 or penalty.value < 1e-12:  # stationary, or exact
                 break

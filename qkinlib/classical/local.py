@@ -35,8 +35,7 @@ def _position_terms(case: Case):
 def _analytic_gradient(case: Case, terms, z: np.ndarray) -> np.ndarray:
     """Gradient (``(n, d)``, m^2 per axis unit) of weighted ``sum_k ||p_k - t_k||^2``.
 
-    ``d/dq_i = 2 (p - t) . J[:, i]``; ``d/dl_j = 2 (p - t) . (cos phi_j, sin phi_j)``
-    with ``phi_j = q_1 + ... + q_j``.
+    ``d/dq_i = 2 (p - t) . J[:, i]``, ``d/dl_j = 2 (p - t) . (cos, sin)(q_1 + ... + q_j)``.
     """
     grad = np.zeros_like(z)
     for term in terms:

@@ -43,8 +43,7 @@ KEYS = dict(
 
 def random_reachable_targets(case: Case, n: int, seed: int | None = 0) -> np.ndarray:
     """``n`` target sets ``(n, arms, 2)`` (m), each the tips of a random configuration."""
-    rng = np.random.default_rng(seed)
-    return case.end_effectors(box(case).sample(rng, n))
+    return case.end_effectors(box(case).sample(np.random.default_rng(seed), n))
 
 
 def with_targets(case: Case, targets) -> Case:
@@ -90,12 +89,7 @@ def _quantile(values: np.ndarray, q: float) -> float:
 
 @dataclass(frozen=True)
 class MethodSummary:
-    """One method over the shared targets: per-target arrays ``(n,)``.
-
-    ``work`` (cost evaluations, or oracle queries), ``wall_times`` (s, NaN where not
-    measured), ``errors`` (m); quantiles are over the solved targets, ``failure_work``
-    the median over the others.
-    """
+    """One method over the targets: ``work``, ``wall_times`` (s), ``errors`` (m), each ``(n,)``."""
 
     method: str
     unit: str
@@ -193,10 +187,9 @@ def compare(
 ) -> Comparison:
     """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
-    The case's grid sets ``M`` and its tolerance is every method's; ``seed`` seeds the
-    targets and every method's random choices; ``probability`` is the stated success
-    probability of one Grover solve. ``methods`` are names from ``METHODS`` (default:
-    all that apply; the per-arm search needs two arms). Returns a :class:`Comparison`.
+    The case's grid sets ``M``, its tolerance is every method's; ``seed`` seeds targets
+    and methods; ``probability`` is the stated success probability of a Grover solve;
+    ``methods`` are names from ``METHODS`` (default: all that apply).
 
     Examples
     --------

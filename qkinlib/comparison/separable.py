@@ -50,11 +50,9 @@ class ArmDescent:
 class SeparableSearch:
     """Joint and separable searches of one grasp (queries per solve at ``probability``).
 
-    ``joint_*``: the joint search with the cost oracle; ``feasible_marked`` of its
-    grasps pass the full check (``feasible_queries`` for an oracle marking only those).
-    ``split``: the two arm searches at ``t`` and ``epsilon - t``, ``split_pairs = m_A m_B``;
-    ``values`` (rad, ``(4,)``) the pair the simulated split search returned, ``error`` (m)
-    and ``feasible`` its check; ``descents`` the per-arm minimum findings, if asked.
+    ``joint_*``: the joint cost-oracle search, ``feasible_*`` one marking only the grasps
+    passing the full check; ``split``: the arm searches at ``t`` and ``epsilon - t``;
+    ``values`` (rad, ``(4,)``), ``error`` (m) and ``feasible``: the simulated split answer.
     """
 
     case: str
@@ -121,11 +119,7 @@ def _arm_search(i, grid, errors, threshold, probability) -> ArmSearch:
 
 
 def _best_split(grids, errors, epsilon: float, probability: float):
-    """The two :class:`ArmSearch` at the threshold ``t`` with the fewest total queries.
-
-    Candidates for ``t`` are arm A's own errors up to ``epsilon`` (m^2); empty searches
-    (0 marked) if no pair meets the pair condition.
-    """
+    """The two :class:`ArmSearch` at the ``t`` (one of arm A's errors) with fewest queries."""
     e_a, e_b = (np.sort(e) for e in errors)
     per_arm = math.sqrt(probability)
     best, best_q = None, math.inf
@@ -185,11 +179,10 @@ def separable_search(
 ) -> SeparableSearch:
     """Joint search beside two per-arm searches of a two-arm ``case``.
 
-    ``case`` has two arms on disjoint axes (the dual arm); ``probability`` is the stated
-    success probability of a solve; ``contact`` makes each arm's oracle also exclude
-    links entering the grasped object; ``descents`` also runs threshold descent
-    (Durr-Hoyer) on each arm's register, whose two minima are the joint grid minimum;
-    ``seed`` seeds the simulated searches. Returns a :class:`SeparableSearch`.
+    ``case`` has two arms on disjoint axes; ``probability`` is the stated success
+    probability; ``contact`` makes each arm's oracle exclude links entering the object;
+    ``descents`` also runs threshold descent on each arm's register (the two minima are
+    the joint grid minimum); ``seed`` seeds the simulated searches.
 
     Examples
     --------

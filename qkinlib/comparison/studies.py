@@ -23,11 +23,7 @@ _METHODS = {"BFGS": classical.bfgs, "Nelder-Mead": classical.nelder_mead, "PSO":
 
 @dataclass(frozen=True)
 class ChainPoint:
-    """One chain and reach fraction: grid, oracle and classical work.
-
-    ``evaluations`` and ``success`` map a classical method to its median cost
-    evaluations and its success fraction over the seeds.
-    """
+    """One chain and fraction; per classical method median ``evaluations`` and ``success``."""
 
     links: int
     fraction: float
@@ -142,11 +138,7 @@ _OBJECT_BOX = ((-0.15, 0.15), (0.35, 0.65))  # m: where random grasped objects a
 
 @dataclass(frozen=True)
 class SearchStats:
-    """One instance: ``m``, ``K``, ``P_K`` and the errors (m) of its verified shots.
-
-    ``feasible`` counts the marked configurations passing the full check (a grasp's
-    contact rule included); errors are NaN when no shot passed.
-    """
+    """One instance: ``m``, ``feasible``, ``K``, ``P_K`` and verified shots' errors (m or NaN)."""
 
     label: str
     tolerance: float
@@ -201,8 +193,7 @@ class Spread:
 def _instances(case: Case, n: int, seed: int) -> list[Case]:
     """Random targets, or for a grasp random object positions (both arms still reach)."""
     if case.grasp_object is None:
-        targets = random_reachable_targets(case, n, seed)
-        return [with_targets(case, t) for t in targets]
+        return [with_targets(case, t) for t in random_reachable_targets(case, n, seed)]
     rng = np.random.default_rng(seed)
     (x0, x1), (y0, y1) = _OBJECT_BOX
     centres = np.column_stack([rng.uniform(x0, x1, n), rng.uniform(y0, y1, n)])
@@ -254,11 +245,9 @@ def search_spread(
 ) -> Spread:
     """Grover search (exact simulator, ``shots`` each) on variants of ``case``.
 
-    ``instances=n``: ``n`` random instances drawn from ``instance_seed``, reachable
-    targets or, for a grasp, random positions of the object (each a grasp with its
-    contact rule); ``tolerances``: instead the case at each tolerance (m; the paper's
-    1-5 mm); neither: the case itself. ``seed`` seeds the simulated measurements.
-    Returns a :class:`Spread`.
+    ``instances=n``: ``n`` random instances from ``instance_seed`` (reachable targets or,
+    for a grasp, object positions); ``tolerances``: the case at each tolerance (m);
+    neither: the case itself. ``seed`` seeds the simulated measurements.
 
     Examples
     --------
