@@ -27,23 +27,14 @@ SEARCHES = {
 }
 
 
-def tips(case, values):
-    """End effectors ``(arms, 2)`` of one configuration, straight from planar_fk."""
-    v = lambda x: values[case.grid.column(x)] if isinstance(x, str) else x  # noqa: E731
-    return np.array(
-        [
-            planar_fk(
-                np.array([v(a) for a in arm.angles]),
-                np.array([v(x) for x in arm.lengths]),
-                base=arm.base,
-            )
-            for arm in case.arms
-        ]
-    )
-
-
 def independent_error(case, values):
-    return float(np.sqrt(np.sum((tips(case, values) - case.targets) ** 2)))
+    """Position error (m) of one configuration, its tips straight from planar_fk."""
+
+    def v(names):
+        return np.array([values[case.grid.column(x)] if isinstance(x, str) else x for x in names])
+
+    tips = [planar_fk(v(arm.angles), v(arm.lengths), base=arm.base) for arm in case.arms]
+    return float(np.sqrt(np.sum((np.array(tips) - case.targets) ** 2)))
 
 
 class Counter:
@@ -109,10 +100,7 @@ def test_exhaustive_minimum_is_argmin_of_the_cost_diagonal():
         assert r.success == (diag.min() <= case.epsilon)
     r = C.exhaustive(case := cases.two_dof(3), tolerance=0.2)  # its own tolerance
     assert r.marked == int(np.count_nonzero(case.cost.diagonal() <= 0.2**2)) > 0 and r.success
-
-
-def test_exhaustive_breaks_ties_like_argmin_and_marks_cost_equal_to_epsilon():
-    case = cases.two_dof(3)
+    # ties broken like argmin, a cost equal to epsilon marked
     diag = case.cost.diagonal()
 
     def plateau(values):  # many exact ties, all exactly at the threshold
@@ -183,17 +171,14 @@ def test_evaluation_counts_match_an_external_counter(monkeypatch):
 def test_bounds_are_respected():
     case = cases.two_dof()
     narrow = {"l1": (0.5, 0.6), "l2": (1.0, 1.2)}
-    methods = (C.bfgs, C.nelder_mead, C.pso, C.closed_form, C.convex_relaxation)
-    for r in (
-        m(case, bounds=narrow, **({"refine": 20} if m is C.convex_relaxation else {}))
-        for m in methods
-    ):
+    for m in (C.bfgs, C.nelder_mead, C.pso, C.closed_form, C.convex_relaxation):
+        r = m(case, bounds=narrow, **({"refine": 20} if m is C.convex_relaxation else {}))
         for name, (lo, hi) in narrow.items():
             assert lo <= r.value(name) <= hi, r.method
         assert r.success, r.method
 
 
-def test_pso_is_reproducible_with_a_seed_and_differs_with_another():
+def test_pso_is_reproducible_wraps_angles_and_clips_lengths():
     case = cases.dual_arm()
     a, b = (C.pso(case, seed=11, max_iterations=20, stop="never") for _ in range(2))
     c = C.pso(case, seed=12, max_iterations=20, stop="never")
@@ -201,10 +186,7 @@ def test_pso_is_reproducible_with_a_seed_and_differs_with_another():
     np.testing.assert_array_equal(a.history.cost, b.history.cost)
     assert not np.allclose(a.values, c.values)
     assert not np.array_equal(a.history.cost, c.history.cost)
-
-
-def test_pso_wraps_angles_and_clips_lengths():
-    case = cases.two_dof()
+    case = cases.two_dof()  # angles wrapped, lengths clipped
     r = C.pso(case, max_iterations=30, stop="never", velocity_clamp=1.0)
     space = box(case)
     assert np.all(r.history.values >= space.low) and np.all(r.history.values <= space.high)
@@ -227,16 +209,14 @@ def test_closed_form_reproduces_the_target_both_elbows():
     assert independent_error(case, r.values) < 1e-12
 
 
-def test_convex_relaxation_is_exact_at_full_reach():
+def test_convex_relaxation_is_exact_at_full_reach_and_bounded_inside():
     for angle in (0.3, 2.0, -2.5):
         direction = np.array([np.cos(angle), np.sin(angle)])
         for case in (cases.planar_chain(3, target=direction), cases.two_dof(target=4 * direction)):
             r = C.convex_relaxation(case)
             assert r.relaxation_gap < 1e-6
             assert independent_error(case, r.values) < 1e-6
-
-
-def test_convex_relaxation_error_is_bounded_by_the_gap_inside_the_workspace():
+    # inside the workspace the error is bounded by the gap, and refinement closes it
     for target in ((0.3, 0.4), (0.05, 0.0), (-0.2, 0.6)):
         case = cases.planar_chain(3, target=target)
         r = C.convex_relaxation(case)
@@ -246,16 +226,10 @@ def test_convex_relaxation_error_is_bounded_by_the_gap_inside_the_workspace():
         assert refined.relaxation_gap < 1e-6 and independent_error(case, refined.values) < 1e-6
 
 
-def test_unreachable_targets_give_the_closest_point_not_a_crash():
+def test_unreachable_targets_give_the_closest_point_in_the_reach_annulus():
     case = cases.one_dof(4, target=(3.0, 0.0))  # reach is l1 <= 2 m
-    results = [
-        C.bfgs(case),
-        C.nelder_mead(case, n_starts=3),
-        C.pso(case, max_iterations=50),
-        C.closed_form(case),
-        C.convex_relaxation(case),
-        C.exhaustive(case),
-    ]
+    results = [C.nelder_mead(case, n_starts=3), C.pso(case, max_iterations=50)]
+    results += [m(case) for m in (C.bfgs, C.closed_form, C.convex_relaxation, C.exhaustive)]
     for r in results:
         assert not r.success, r.method
         assert r.workspace_distance == pytest.approx(1.0)
@@ -270,14 +244,11 @@ def test_unreachable_targets_give_the_closest_point_not_a_crash():
         assert r.error >= 0.08 - 1e-9
         if r.method != "convex-relaxation":  # a relaxed workspace is a disc, without the hole
             assert r.error == pytest.approx(0.08, abs=1e-3), r.method
-
-
-def test_reach_annulus_contains_sampled_tips():
-    case = cases.dual_arm()
+    case = cases.dual_arm()  # the reach annulus contains sampled tips, and is tight
     tips_ = case.end_effectors(box(case).sample(np.random.default_rng(0), 20000))
     r = np.linalg.norm(tips_ - np.array([arm.base for arm in case.arms]), axis=-1)
     assert r.min() >= 0.1 - 1e-12 and r.max() <= 0.9 + 1e-12
-    assert r.min() < 0.11 and r.max() > 0.89  # and the annulus is tight
+    assert r.min() < 0.11 and r.max() > 0.89
 
 
 def test_baselines_minimise_the_case_own_weighted_cost_by_default():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -28,9 +29,7 @@ def test_queries_per_solve_is_k_times_shots_and_zero_without_marks():
     K, s, q = cmp.queries_per_solve(1024, 3, 0.99)
     assert K == search.optimal_iterations(1024, 3) and q == K * s
     assert cmp.queries_per_solve(1024, 0) == (0, 0, 0)
-
-
-def test_grover_solve_counts_like_brute_force_and_fails_when_nothing_is_marked():
+    # the Grover solve counts like brute force and fails when nothing is marked
     for target, expect_marks in (((0.9, 0.4), True), ((3.5, 3.5), False)):
         c = cases.two_dof(3, target=target, tolerance=0.05)
         m, _, known, bbht = methods._grover_solve(c, 0.99, np.random.default_rng(0))
@@ -41,6 +40,9 @@ def test_grover_solve_counts_like_brute_force_and_fails_when_nothing_is_marked()
         else:
             assert known.work == cmp.queries_per_solve(c.grid.size, m)[2] and known.success
             assert known.error <= c.tolerance
+    case = cases.one_dof(4, target=(0.05, 0.0), tolerance=1e-4)  # BBHT counts its budget
+    m, _, _, bbht = methods._grover_solve(case, 0.99, np.random.default_rng(0))
+    assert m == 0 and bbht.work == 64 * math.ceil(math.sqrt(256)) + 64
 
 
 def test_every_method_sees_the_same_targets_and_exhaustive_matches_the_oracle():
@@ -58,10 +60,7 @@ def test_every_method_sees_the_same_targets_and_exhaustive_matches_the_oracle():
     assert np.all(c.summary("closed form").work == 0) and c.summary("closed form").success.all()
     assert [m.method for m in c.methods] == list(methods.METHODS[:-1])  # one arm: no per-arm
     assert [m.key for m in c.methods][:3] == ["closed", "convex", "bfgs"]
-
-
-def test_targets_are_reachable_and_the_copy_costs_position_alone():
-    case = cases.two_dof()
+    case = cases.two_dof()  # targets are reachable, the copy costs position alone
     targets = methods.random_reachable_targets(case, 8, seed=4)
     moved = methods.with_targets(case, targets[0])
     assert isinstance(moved.cost.terms[0], PositionTerm) and len(moved.cost.terms) == 1
@@ -90,19 +89,13 @@ def test_separable_split_pairs_are_joint_solutions_and_counts_match_brute_force(
     e = [separable._arm_errors(case, i) for i in (0, 1)]
     a, b = s.split
     assert a.threshold + b.threshold == pytest.approx(case.epsilon)
-    assert [a.marked, b.marked] == [
-        int(np.sum(e[0] <= a.threshold)),
-        int(np.sum(e[1] <= b.threshold)),
-    ]
+    assert [a.marked, b.marked] == [int(np.sum(x <= t.threshold)) for x, t in zip(e, s.split)]
     # every split pair meets the pair condition, so it is one of the joint solutions
     pairs = (e[0][:, None] + e[1][None, :]) <= case.epsilon * (1 + 1e-12)
     both = np.outer(e[0] <= a.threshold, e[1] <= b.threshold)
     assert np.all(pairs[both]) and 0 < both.sum() == s.split_pairs <= s.joint_marked
     assert s.error <= case.tolerance
-
-
-def test_the_chosen_split_is_the_cheapest_threshold():
-    case = cases.dual_arm(6)
+    case = cases.dual_arm(6)  # the chosen split is the cheapest threshold
     grids = [separable._arm_grid(case, i) for i in (0, 1)]
     e = [separable._arm_errors(case, i) for i in (0, 1)]
     a, b = separable._best_split(grids, e, case.epsilon, 0.99)
@@ -148,9 +141,7 @@ def test_tolerance_sweep_marks_more_as_the_tolerance_grows():
     assert np.all(np.diff(m) >= 0) and all(x.feasible <= x.marked for x in s.stats)
     for st in s.stats:
         assert not st.verified_shots or st.best_error <= st.tolerance
-
-
-def test_random_grasp_instances_move_the_object_and_stay_reachable():
+    # random grasp instances move the object
     spread = cmp.search_spread(cases.dual_arm(4), instances=5, instance_seed=3, shots=8, seed=0)
     centres = np.array([c.grasp_object[0] for c in spread.instances])
     assert len(np.unique(centres[:, 0])) == 5
@@ -163,15 +154,7 @@ def test_wilson_interval_matches_scipy():
         lo, hi = device._wilson_interval(k, n)
         ci = stats.binomtest(k, n).proportion_ci(method="wilson")
         assert (lo, hi) == pytest.approx((ci.low, ci.high), abs=1e-12)
-
-
-def test_bbht_counts_its_budget_when_nothing_is_marked():
-    case = cases.one_dof(4, target=(0.05, 0.0), tolerance=1e-4)
-    m, _, _, bbht = methods._grover_solve(case, 0.99, np.random.default_rng(0))
-    assert m == 0 and bbht.work == 64 * math.ceil(math.sqrt(256)) + 64
-
-
-def test_the_emulated_spread_reuses_a_known_run():
+    # the emulated spread reuses a known run, its interval brackets the raw rate
     manila = hardware.emulated_device("ibm_manila")
     (first,) = cmp.emulated_spread([manila], [3], shots=100)
     runs = cmp.emulated_spread([manila], [3, 4], shots=100, known=[first])
@@ -203,11 +186,7 @@ def test_bad_inputs_are_refused_with_the_parameter_named(call, error, name):
         call()
 
 
-def test_the_minimal_iteration_is_cached_for_an_emulation_and_never_for_hardware(
-    tmp_path, monkeypatch
-):
-    from dataclasses import replace
-
+def test_minimal_iteration_is_cached_for_an_emulation_never_for_hardware(tmp_path, monkeypatch):
     monkeypatch.setenv("QKINLIB_CACHE_DIR", str(tmp_path))
     manila = hardware.emulated_device("fake_manila")
     fresh = device.minimal_iteration(4, manila, seed=3, cache=False)

@@ -8,27 +8,17 @@ from qkinlib import paper, verdict
 from qkinlib.verdict import ReproductionTable
 
 
-def test_match_uses_a_relative_tolerance_on_both_sides():
+def test_rules_match_relatively_bound_one_sided_and_never_count_times_or_formulas():
     assert verdict._match(0.7 * 1.049, 0.7).outcome == "reproduced"
     assert verdict._match(0.7 * 0.951, 0.7).outcome == "reproduced"
     assert verdict._match(0.7 * 1.06, 0.7).outcome == "not reproduced"
     assert verdict._match(0.7 * 1.06, 0.7, rel=0.1).outcome == "reproduced"
-
-
-def test_upper_bound_is_one_sided_and_reads_a_range_by_its_high_end():
     assert verdict._upper_bound(1, 100).outcome == "reproduced"  # far below: never held against
     assert verdict._upper_bound(65_282, 100).outcome == "not reproduced"
-    assert verdict._upper_bound(0.05, (0.1, 0.5)).outcome == "reproduced"
+    assert verdict._upper_bound(0.05, (0.1, 0.5)).outcome == "reproduced"  # a range: high end
     assert verdict._upper_bound(0.51, (0.1, 0.5)).outcome == "not reproduced"
-
-
-def test_wall_times_are_never_matched_even_when_equal():
-    v = verdict._wall_time(2100.0, 2100.0)
-    assert v.outcome == "not comparable" and not v.counted
-    assert "1" in v.detail
-
-
-def test_formula_rows_are_not_counted_as_measurements():
+    v = verdict._wall_time(2100.0, 2100.0)  # never matched, even when equal
+    assert v.outcome == "not comparable" and not v.counted and "1" in v.detail
     v = verdict._formula("K = floor(pi/4 sqrt(M/m)) maximises P_K up to one iteration")
     assert v.outcome == "property of the formula" and not v.counted
 
@@ -41,9 +31,6 @@ def test_the_rule_follows_the_kind_of_the_claim():
         assert verdict._rule_for(key) == "wall time"
     with pytest.raises(ValueError, match="not checked"):
         verdict._rule_for("tolerance_mm")
-
-
-def test_every_claim_has_a_known_kind_and_a_place_in_the_paper():
     for key, c in paper.CLAIMS.items():
         assert c.key == key and c.kind in paper.KINDS
         assert c.where.startswith(("Sec.", "Fig.", "Table", "abstract"))
@@ -56,20 +43,15 @@ def test_table_rows_judge_link_and_tally():
     table.add("bins", 512, chapter="03_framework", how="levels")
     table.add("depth", 65_282, chapter="08_hardware", how="transpiled")
     table.add("nelder_mead_s", 0.004, chapter="07_comparative_performance", how="median")
-    table.add(
-        None,
-        "P_K >= 1 - m/M",
-        rule="formula",
-        claim="iteration count",
-        paper_text="K = floor(pi/4 sqrt(M/m))",
-        chapter="02_quantum_essentials",
-        how="formula",
-    )
+    formula = dict(rule="formula", claim="iteration count", paper_text="K = floor(pi/4 sqrt(M/m))")
+    table.add(None, "P_K >= 1 - m/M", chapter="02_quantum_essentials", how="formula", **formula)
     tally = table.tally()
     assert [tally[o] for o in ReproductionTable.OUTCOMES] == [1, 1, 1, 1]
     text = table.markdown().data
     assert "{doc}`ch. 8 <08_hardware>`" in text and "**not reproduced**" in text
     assert "100 (Sec. V-A)" in text
+    row = table.add("bfgs_s", None, shown="{glue:text}`x.ipynb::k`", chapter="07", how="median")
+    assert row.verdict.outcome == "not comparable" and row.ours.startswith("{glue:text}")
 
 
 def test_bad_inputs_name_the_parameter():
@@ -87,11 +69,5 @@ def test_bad_inputs_name_the_parameter():
         ReproductionTable().add("bins", 512, chapter="x", how="y", rule="close enough")
     row = ReproductionTable().add("bins", 510, chapter="x", how="y", rule="match", rel=0.01)
     assert row.verdict.outcome == "reproduced"
-
-
-def test_a_quoted_wall_time_needs_no_number_of_ours():
-    table = ReproductionTable()
-    row = table.add("bfgs_s", None, shown="{glue:text}`x.ipynb::k`", chapter="07", how="median")
-    assert row.verdict.outcome == "not comparable" and row.ours.startswith("{glue:text}")
     with pytest.raises(TypeError, match="ours"):
         verdict._match(None, 1.0)
