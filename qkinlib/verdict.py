@@ -60,7 +60,7 @@ def _upper_bound(ours, bound) -> Verdict:
 
 
 def _wall_time(ours, paper_value) -> Verdict:
-    """Never matched; the detail states the ratio (``ours=None``: quoted from its chapter)."""
+    """Never matched; the detail states the ratio (``ours=None``: a value quoted elsewhere)."""
     p = real(paper_value, "paper_value")
     detail = "different hardware and software"
     if ours is not None:

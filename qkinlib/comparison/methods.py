@@ -22,7 +22,7 @@ from ..validation import array, frozen, instance, integer, real
 from .separable import _split_solve
 from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 
-DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the chapters' shared target set
+DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the shared target set
 SWEEP_MAX_STATES = 1 << 16  # larger grids: the oracle's count and a measured sweep rate
 #: Each classical method: its function and options (``seed`` for the seeded ones).
 _CLASSICAL = {
