@@ -1,15 +1,14 @@
 """The continuous box behind a case's grid, and the result every method returns on it.
 
-Every grid axis becomes an interval ``[low, high]`` in its unit: periodic axes (angles)
-wrap, bounded axes (lengths) are clipped; ``bounds`` may narrow an axis (a narrowed
-angle no longer wraps). One evaluation is the cost of one configuration (a vectorized
-call on ``n`` rows counts ``n``), comparable with Grover oracle queries and with M;
-the final ``case.verify`` of the answer is not counted.
+Angles wrap, lengths are clipped; ``bounds`` may narrow an axis (a narrowed angle no
+longer wraps). One evaluation is the cost of one configuration (a call on ``n`` rows
+counts ``n``), comparable with Grover oracle queries; the final ``case.verify`` is free.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -127,10 +126,10 @@ def _reach_gap(case: Case, space: Box) -> float:
 
 @dataclass(frozen=True)
 class History:
-    """Per iteration of an iterative method (``k`` iterations over all starts).
+    """Per iteration (``k`` over all starts) of an iterative method.
 
     Best ``cost`` so far (m^2, ``(k,)``), its ``values`` (``(k, d)``), the cumulative
-    ``evaluations`` and the ``start`` of a multi-start run each belongs to.
+    ``evaluations`` and the ``start`` each belongs to.
     """
 
     cost: np.ndarray
@@ -150,15 +149,11 @@ class History:
 class ClassicalResult:
     """One run of a classical method on a case.
 
-    ``values`` (``(d,)``, grid axis order, angles wrapped) is the answer; ``cost`` and
-    ``error`` (m) its verified cost and position error (``case.verify``); ``success`` is
-    ``error <= tolerance`` (m), ``feasible`` also the case's hard constraints.
-    ``evaluations`` counts cost evaluations (configurations), ``gradient_evaluations``
-    gradients (``None`` without), ``wall_time`` in s; ``workspace_distance`` (m) is the
-    least error any configuration can reach, so an unreachable target reads as such.
-    ``starts`` (multi-start), ``grid_index`` and ``marked`` (exhaustive: the minimum's
-    flat index, the points with cost ``<= tolerance**2``) and ``relaxation_gap``
-    (convex, m) are ``None`` elsewhere.
+    ``values`` (``(d,)``, grid axis order) is the answer, ``cost`` and ``error`` (m) its
+    ``case.verify``; ``success`` is ``error <= tolerance``, ``feasible`` also the hard
+    constraints; ``wall_time`` in s; ``workspace_distance`` (m) the least error reachable.
+    ``gradient_evaluations``, ``starts``, ``grid_index``, ``marked`` (exhaustive) and
+    ``relaxation_gap`` (convex, m) are ``None`` where they do not apply.
     """
 
     method: str
@@ -185,19 +180,13 @@ class ClassicalResult:
         return float(self.values[self.axes.index(choice(name, "name", self.axes))])
 
 
-def _check_common(case, tolerance, objective=False):
-    """Entry checks shared by the methods: ``(case, tolerance in m[, objective])``.
-
-    The objective defaults to the case's own weighted cost ``case.cost``.
-    """
+def _check_common(case, tolerance, objective=None):
+    """Entry checks: ``(case, tolerance in m, objective)`` (default ``case.cost``)."""
     instance(case, "case", Case, "qkinlib.cases.Case")
-    tol = (
-        float(case.tolerance)
-        if tolerance is None
-        else real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
-    )
-    if objective is False:
-        return case, tol
+    if tolerance is None:
+        tol = float(case.tolerance)
+    else:
+        tol = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
     if objective is None:
         return case, tol, case.cost
     return case, tol, function(objective, "objective", "a callable values (n, d) -> costs (n,)")
@@ -208,9 +197,9 @@ class _Reached(Exception):
 
 
 class _Tracker:
-    """Wraps the objective: wraps values into the box, counts, keeps the best, records history.
+    """The objective wrapped into the box: counts, keeps the best, records history.
 
-    With ``threshold`` (m^2) set, :class:`_Reached` is raised once a cost is ``<= threshold``.
+    Raises :class:`_Reached` once a cost is ``<= threshold`` (m^2, if not ``None``).
     """
 
     def __init__(self, objective: Callable, space: Box, threshold: float | None):
@@ -234,11 +223,16 @@ class _Tracker:
             raise _Reached
         return c
 
-    def snapshot(self) -> None:
-        """Record the best so far as the end of one iteration."""
+    def snapshot(self, *_) -> None:
+        """Record the best so far as the end of one iteration (an optimizer's callback)."""
         done = self._history[-1][2] if self._history else 0
         if self.best_values is not None and self.evaluations > done:
             self._history.append((self.best_cost, self.best_values, self.evaluations, self.start))
+
+    def finish(self, method: str, case: Case, tol: float, t0: float, **extra) -> ClassicalResult:
+        """The result at the best values, with the history."""
+        values, n, history = self.best_values, self.evaluations, self.history()
+        return _finish(method, case, self.space, values, tol, n, t0, history=history, **extra)
 
     def history(self) -> History:
         rows = self._history or [(0.0, np.zeros(self.space.dim), 0, 0)]
@@ -246,14 +240,13 @@ class _Tracker:
         return History(cost, values, evals, start)
 
 
-def _finish(method: str, case: Case, space: Box, values, tol: float, evaluations: int, wall: float,
-            gradient_evaluations: int | None = None, **extra) -> ClassicalResult:  # fmt: skip
-    """Verify ``values`` analytically and assemble the result."""
+def _finish(method, case, space, values, tol, evaluations, t0, **extra) -> ClassicalResult:
+    """Verify ``values`` analytically and assemble the result (``t0``: the start time)."""
+    wall = time.perf_counter() - t0
     z = space.wrap(np.asarray(values, dtype=float).reshape(space.dim))
     check = case.verify(z[None, :])
     error = float(check.error[0])
-    ok, cost = error <= tol, float(check.cost[0])
-    return ClassicalResult(method, case.name, case.grid.names, frozen(z), cost, error, ok,
-                           bool(ok and check.constraints_hold[0]), tol, int(evaluations),
-                           gradient_evaluations, float(wall), _reach_gap(case, space),
-                           **extra)  # fmt: skip
+    ok, grads = error <= tol, extra.pop("gradient_evaluations", None)
+    answer = (method, case.name, case.grid.names, frozen(z), float(check.cost[0]), error, ok)
+    work = (tol, int(evaluations), grads, float(wall), _reach_gap(case, space))
+    return ClassicalResult(*answer, bool(ok and check.constraints_hold[0]), *work, **extra)

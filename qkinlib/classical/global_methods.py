@@ -1,13 +1,8 @@
 """Global answers: the exhaustive grid sweep, closed-form IK and a convex (SOCP) relaxation.
 
-* :func:`exhaustive` evaluates all ``M = 2**N`` grid points, block by block through
-  :mod:`qkinlib.sweep` (any executor, the same result): the classical peer of Grover.
-* :func:`closed_form` solves arms of one or two joints analytically; unreachable
-  targets get the closest reachable point.
-* :func:`convex_relaxation` relaxes ``||v_kj|| = l_kj`` to ``||v_kj|| <= hi_kj`` for
-  free link vectors ``v_kj``, minimizes ``sum_k ||sum_j v_kj - (t_k - base_k)||`` with
-  Clarabel, then optionally runs ``refine`` rounds of the penalty convex-concave
-  procedure (Lipp and Boyd 2016) on the linearized ``||v_kj|| >= lo_kj``.
+The relaxation replaces ``||v_kj|| = l_kj`` by ``||v_kj|| <= hi_kj`` for free link
+vectors ``v_kj`` and can be refined by the penalty convex-concave procedure (Lipp and
+Boyd 2016) on the linearized ``||v_kj|| >= lo_kj``.
 """
 
 from __future__ import annotations
@@ -46,8 +41,9 @@ class ExhaustiveEstimate:
     seconds: float
 
 
-def exhaustive_estimate(case: Case, *, sample: int = 1 << 18,
-                        objective: Callable | None = None) -> ExhaustiveEstimate:  # fmt: skip
+def exhaustive_estimate(
+    case: Case, *, sample: int = 1 << 18, objective: Callable | None = None
+) -> ExhaustiveEstimate:
     """Time the cost on ``sample`` grid points spread over the grid, extrapolate to all M.
 
     Examples
@@ -85,15 +81,19 @@ class _Block:
         return float(c[i]), start + i, int(np.count_nonzero(c <= self.threshold))
 
 
-def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None = None,
-               objective: Callable | None = None,
-               executor: Executor | None = None) -> ClassicalResult:  # fmt: skip
+def exhaustive(
+    case: Case,
+    *,
+    chunk_size: int = 1 << 20,
+    tolerance: float | None = None,
+    objective: Callable | None = None,
+    executor: Executor | None = None,
+) -> ClassicalResult:
     """Evaluate the case's cost at every grid point; ``values`` is the grid minimum.
 
-    ``grid_index`` is its flat index (first on ties, like ``np.argmin``), ``marked`` the
-    points with cost ``<= tolerance**2`` (m^2), ``evaluations`` is M. Blocks of
-    ``chunk_size`` points run on ``executor`` (``None``: this process). A grid whose
-    sweep could exceed the time budget of :mod:`qkinlib.budget` is refused.
+    ``grid_index`` is its flat index (first on ties), ``marked`` the points with cost
+    ``<= tolerance**2`` (m^2), ``evaluations`` is M. Blocks of ``chunk_size`` points run
+    on ``executor`` (``None``: here); a sweep over the time budget is refused.
 
     Examples
     --------
@@ -106,34 +106,37 @@ def exhaustive(case: Case, *, chunk_size: int = 1 << 20, tolerance: float | None
     chunk_size = integer(chunk_size, "chunk_size", low=1, high=1 << 26)
     pool = check_executor(executor)
     grid = case.grid
-    budget.require_time(grid.size * _SECONDS_PER_POINT,
-                        f"exhaustive search over M = 2**{grid.num_qubits} points")  # fmt: skip
+    budget.require_time(
+        grid.size * _SECONDS_PER_POINT, f"exhaustive search over M = 2**{grid.num_qubits} points"
+    )
     best_cost, best_index, marked = math.inf, 0, 0
     t0 = time.perf_counter()
+    block, desc = _Block(grid, objective, tol**2), f"exhaustive {case.name}"
     for cost, index, count in imap_blocks(
-        _Block(grid, objective, tol**2),
-        grid.size,
-        block_size=chunk_size,
-        executor=pool,
-        desc=f"exhaustive {case.name}",
+        block, grid.size, block_size=chunk_size, executor=pool, desc=desc
     ):
         if cost < best_cost:  # strict: the first minimum over the grid
             best_cost, best_index = cost, index
         marked += count
-    return _finish("exhaustive", case, box(case), grid.decode(best_index), tol, grid.size,
-                   time.perf_counter() - t0, grid_index=int(best_index), marked=marked)  # fmt: skip
+    extra = {"grid_index": int(best_index), "marked": marked}
+    return _finish(
+        "exhaustive", case, box(case), grid.decode(best_index), tol, grid.size, t0, **extra
+    )
 
 
-def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow: str = "down",
-                tolerance: float | None = None,
-                bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
+def closed_form(
+    case: Case,
+    *,
+    lengths: Mapping[str, float] | None = None,
+    elbow: str = "down",
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+) -> ClassicalResult:
     """Analytic IK of every arm of ``case`` (1R directly, 2R by the law of cosines).
 
-    ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link
-    gets ``|t - base|`` and both 2R links ``r / sqrt(2)`` (a right-angle elbow, the 2R
-    arm's best manipulability), clipped to their bounds. ``elbow`` picks the 2R branch.
-    Narrowed angle ``bounds`` are not applied. No cost is evaluated. ``ValueError`` for
-    arms of more than two joints.
+    ``lengths`` fixes variable link lengths (``{axis name: m}``); otherwise a 1R link gets
+    ``|t - base|`` and 2R links ``r / sqrt(2)`` (a right-angle elbow), within their bounds.
+    ``elbow`` picks the 2R branch; angle ``bounds`` are not applied; no cost is evaluated.
 
     Examples
     --------
@@ -142,7 +145,7 @@ def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow
     >>> r.values.round(4), r.success, r.evaluations
     (array([1.    , 1.0472]), True, 0)
     """
-    case, tol = _check_common(case, tolerance)
+    case, tol, _ = _check_common(case, tolerance)
     elbow = choice(elbow, "elbow", ELBOWS)
     lengths = dict(instance({} if lengths is None else lengths, "lengths", Mapping, "mapping"))
     variable = sorted({x for arm in case.arms for x in arm.lengths if isinstance(x, str)})
@@ -176,8 +179,7 @@ def closed_form(case: Case, *, lengths: Mapping[str, float] | None = None, elbow
         for x, length in zip(arm.lengths, l):
             if isinstance(x, str):
                 values[case.grid.column(x)] = length
-    return _finish("closed-form", case, space, values, tol, 0,
-                   time.perf_counter() - t0)  # fmt: skip
+    return _finish("closed-form", case, space, values, tol, 0, t0)
 
 
 def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.ndarray:
@@ -191,11 +193,8 @@ def _directions(vectors: np.ndarray, d: np.ndarray, zigzag: float = 0.0) -> np.n
     for j, vec in enumerate(vectors):
         n = np.linalg.norm(vec)
         previous = vec / n if n > _TINY else previous
-        a = zigzag * (-1) ** j
-        out[j] = [
-            np.cos(a) * previous[0] - np.sin(a) * previous[1],
-            np.sin(a) * previous[0] + np.cos(a) * previous[1],
-        ]
+        c, s = np.cos(zigzag * (-1) ** j), np.sin(zigzag * (-1) ** j)
+        out[j] = [c * previous[0] - s * previous[1], s * previous[0] + c * previous[1]]
     return out
 
 
@@ -207,16 +206,15 @@ def _solve(problem: cp.Problem, case: Case) -> None:
         )
 
 
-def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = None,
-                      bounds: Mapping | None = None) -> ClassicalResult:  # fmt: skip
+def convex_relaxation(
+    case: Case, *, refine: int = 0, tolerance: float | None = None, bounds: Mapping | None = None
+) -> ClassicalResult:
     """Solve the SOCP relaxation, refine it ``refine`` rounds, project to joints, verify.
 
-    Each link keeps the direction of ``v_kj`` and gets an admissible length;
-    ``relaxation_gap`` (m) is the largest shortfall ``lo_kj - ||v_kj||`` (0: the
-    projection is exact; the error is at most residual plus the summed shortfalls). The
-    relaxation is tight at full reach; inside the workspace about 20 refinement rounds
-    make it a solver (a zero-slack round is an exact IK solution). Length ``bounds``
-    narrow the norm constraints. No cost is evaluated.
+    Each link keeps the direction of ``v_kj`` with an admissible length; ``relaxation_gap``
+    (m) is the largest shortfall ``lo_kj - ||v_kj||`` (0: the projection is exact). Tight
+    at full reach; inside the workspace about 20 rounds make it a solver. Length
+    ``bounds`` narrow the norm constraints; no cost is evaluated.
 
     Examples
     --------
@@ -225,7 +223,7 @@ def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = 
     >>> r.success, r.relaxation_gap, r.evaluations
     (True, 0.0, 0)
     """
-    case, tol = _check_common(case, tolerance)
+    case, tol, _ = _check_common(case, tolerance)
     refine = integer(refine, "refine", low=0, high=1000)
     space = box(case, bounds)
     t0 = time.perf_counter()
@@ -249,10 +247,9 @@ def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = 
         )
         bound = np.inf
         for rounds in range(1, refine + 1):
+            zigzag = ZIGZAG if rounds == 1 else 0.0
             for v, d, *_, u, _s in arms:
-                u.value = _directions(
-                    np.asarray(v.value, dtype=float), d, zigzag=ZIGZAG if rounds == 1 else 0.0
-                )
+                u.value = _directions(np.asarray(v.value, dtype=float), d, zigzag=zigzag)
             _solve(penalty, case)
             if penalty.value > bound - 1e-12 or penalty.value < 1e-12:  # stationary, or exact
                 break
@@ -269,5 +266,4 @@ def convex_relaxation(case: Case, *, refine: int = 0, tolerance: float | None = 
         for x, n, a, b in zip(arm.lengths, norms, lo, hi):
             if isinstance(x, str):
                 values[case.grid.column(x)] = np.clip(n, a, b)
-    return _finish("convex-relaxation", case, space, values, tol, 0, time.perf_counter() - t0,
-                   relaxation_gap=gap)  # fmt: skip
+    return _finish("convex-relaxation", case, space, values, tol, 0, t0, relaxation_gap=gap)

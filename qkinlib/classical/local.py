@@ -1,12 +1,8 @@
 """Local and swarm optimizers on the box: multi-start BFGS and Nelder-Mead, and PSO.
 
-All minimize the case's own cost ``case.cost`` (or ``objective``) over the continuous
-box of its grid, seeded by ``numpy.random.default_rng(seed)``. ``stop`` decides when a
-run ends: ``"evaluation"`` (default) at the first evaluated configuration within
-tolerance, the analogue of a Grover shot measuring a marked state, so the answer's
-error is just below the tolerance, not the optimizer's converged accuracy;
-``"start"`` after the first start that *converges* within tolerance; ``"never"``
-after every start (or iteration), returning the best.
+``stop``: ``"evaluation"`` (default) ends at the first evaluated configuration within
+tolerance (like a Grover shot measuring a marked state, so the error is just below the
+tolerance); ``"start"`` after the first start converging within it; ``"never"`` runs all.
 """
 
 from __future__ import annotations
@@ -22,7 +18,7 @@ from ..cases import Case
 from ..cost import PositionTerm
 from ..kinematics import planar_fk, planar_jacobian
 from ..validation import choice, generator, integer, real
-from .box import ClassicalResult, _check_common, _finish, _Reached, _Tracker, box
+from .box import ClassicalResult, _check_common, _Reached, _Tracker, box
 
 STOP_RULES = ("evaluation", "start", "never")
 _FD_STEP = 1e-6  # rad or m: central-difference step
@@ -39,8 +35,7 @@ def _position_terms(case: Case):
 def _analytic_gradient(case: Case, terms, z: np.ndarray) -> np.ndarray:
     """Gradient (``(n, d)``, m^2 per axis unit) of weighted ``sum_k ||p_k - t_k||^2``.
 
-    ``d/dq_i = 2 (p - t) . J[:, i]``; ``d/dl_j = 2 (p - t) . (cos phi_j, sin phi_j)``
-    with ``phi_j = q_1 + ... + q_j``.
+    ``d/dq_i = 2 (p - t) . J[:, i]``, ``d/dl_j = 2 (p - t) . (cos, sin)(q_1 + ... + q_j)``.
     """
     grad = np.zeros_like(z)
     for term in terms:
@@ -69,15 +64,15 @@ def _central_gradient(tracker: _Tracker, space, x: np.ndarray) -> np.ndarray:
     return (f[: space.dim] - f[space.dim :]) / (np.diag(plus) - np.diag(minus))
 
 
-def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bounds, objective,
-                calls_per_start, gradient):  # fmt: skip
-    case, tol, objective = _check_common(case, tolerance, objective)
+def _multistart(name, run_one, calls, grad, case, n_starts, seed, x0, stop, tol, bounds, objective):
+    case, tol, objective = _check_common(case, tol, objective)
     n_starts = integer(n_starts, "n_starts", low=1, high=100_000)
     stop = choice(stop, "stop", STOP_RULES)
     space = box(case, bounds)
     rng = generator(seed)
-    budget.require_time(n_starts * calls_per_start * _SECONDS_PER_CALL,
-                        f"{name} with n_starts={n_starts} (at most)")  # fmt: skip
+    budget.require_time(
+        n_starts * calls * _SECONDS_PER_CALL, f"{name} with n_starts={n_starts} (at most)"
+    )
     starts = space.sample(rng, n_starts)
     if x0 is not None:
         starts[0] = space.check_point(x0)
@@ -92,35 +87,40 @@ def _multistart(name, case, run_one, *, n_starts, seed, x0, stop, tolerance, bou
             break
         if stop == "start" and tracker.best_cost <= tol**2:
             break
-    return _finish(name, case, space, tracker.best_values, tol, tracker.evaluations,
-                   time.perf_counter() - t0, tracker.gradient_evaluations if gradient else None,
-                   history=tracker.history(), starts=ran)  # fmt: skip
+    grads = tracker.gradient_evaluations if grad else None
+    return tracker.finish(name, case, tol, t0, gradient_evaluations=grads, starts=ran)
 
 
-def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop: str = "evaluation",
-         gradient: str | None = None, max_iterations: int = 1000, tolerance: float | None = None,
-         bounds: Mapping | None = None,
-         objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def bfgs(
+    case: Case,
+    *,
+    n_starts: int = 10,
+    seed: int | None = 0,
+    x0=None,
+    stop: str = "evaluation",
+    gradient: str | None = None,
+    max_iterations: int = 1000,
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Multi-start BFGS (L-BFGS-B when the box has bounded axes) on the case's cost.
 
     Parameters
     ----------
     case : Case
-        The problem; its cost ``case.cost`` (every weighted term) is minimized.
+        The problem; its weighted cost ``case.cost`` is minimized.
     n_starts, seed, x0
-        Starts drawn uniformly from the box with ``seed``; ``x0`` (``(d,)``) is the first.
+        Starts uniform in the box from ``seed``; ``x0`` (``(d,)``) is the first.
     stop : {"evaluation", "start", "never"}
-        ``"evaluation"`` (default) stops at the first point within tolerance, so the
-        error is just below it; use ``"never"`` for the converged accuracy.
+        See the module docstring; ``"never"`` gives the converged accuracy.
     gradient : {"analytic", "central"}, optional
-        ``"analytic"`` (default when the cost is position terms only, one gradient
-        evaluation per call) or central differences (``2 d`` cost evaluations each).
+        Default ``"analytic"`` when the cost is position terms only, else central
+        differences (``2 d`` cost evaluations per gradient).
     max_iterations : int
         Iterations per start.
-    tolerance : float, optional
-        Success tolerance (m); default the case's.
-    bounds : mapping, optional
-        Narrowed axes ``{name: (low, high)}``.
+    tolerance, bounds
+        Success tolerance (m, default the case's); narrowed axes ``{name: (low, high)}``.
     objective : callable, optional
         ``values (n, d) -> costs (n,)`` instead of ``case.cost``; NaN is a ``ValueError``.
 
@@ -138,9 +138,7 @@ def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop:
     """
     terms = _position_terms(case) if objective is None and isinstance(case, Case) else None
     default = "analytic" if terms is not None else "central"
-    gradient = choice(
-        default if gradient is None else gradient, "gradient", ("analytic", "central")
-    )
+    gradient = choice(gradient or default, "gradient", ("analytic", "central"))
     if gradient == "analytic" and terms is None:
         raise ValueError(
             "gradient='analytic' needs the case's own cost made of position terms; "
@@ -152,32 +150,37 @@ def bfgs(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None, stop:
         def fun(x):
             f = float(tracker(x)[0])
             z = space.wrap(x)
-            g = (
-                _analytic_gradient(case, terms, z[None])[0]
-                if gradient == "analytic"
-                else _central_gradient(tracker, space, z)
-            )
             tracker.gradient_evaluations += 1
-            return f, g
+            if gradient == "analytic":
+                return f, _analytic_gradient(case, terms, z[None])[0]
+            return f, _central_gradient(tracker, space, z)
 
         periodic = bool(np.all(space.periodic))
         options = {"maxiter": max_iterations, "gtol": 1e-10}
         if not periodic:
             options["ftol"] = 1e-15  # the default relative ftol stops long before 5 mm on m^2
-        minimize(fun, start, jac=True, method="BFGS" if periodic else "L-BFGS-B",
-                 callback=lambda xk: tracker.snapshot(),
-                 bounds=None if periodic else space.scipy_bounds(), options=options)  # fmt: skip
+        method, limits = ("BFGS", None) if periodic else ("L-BFGS-B", space.scipy_bounds())
+        snap = tracker.snapshot
+        minimize(fun, start, jac=True, method=method, callback=snap, bounds=limits, options=options)
         tracker.snapshot()
 
-    return _multistart("bfgs", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
-                       tolerance=tolerance, bounds=bounds, objective=objective,
-                       calls_per_start=2 * max_iterations, gradient=True)  # fmt: skip
+    common = (case, n_starts, seed, x0, stop, tolerance, bounds, objective)
+    return _multistart("bfgs", run_one, 2 * max_iterations, True, *common)
 
 
-def nelder_mead(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None,
-                stop: str = "evaluation", simplex_scale: float = 0.05, max_iterations: int = 2000,
-                tolerance: float | None = None, bounds: Mapping | None = None,
-                objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def nelder_mead(
+    case: Case,
+    *,
+    n_starts: int = 10,
+    seed: int | None = 0,
+    x0=None,
+    stop: str = "evaluation",
+    simplex_scale: float = 0.05,
+    max_iterations: int = 2000,
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Multi-start Nelder-Mead on the case's cost (bounded variant on length axes).
 
     Parameters as :func:`bfgs` (the same ``stop`` rule: by default the first point
@@ -197,46 +200,46 @@ def nelder_mead(case: Case, *, n_starts: int = 10, seed: int | None = 0, x0=None
 
     def run_one(tracker: _Tracker, space, start: np.ndarray) -> None:
         step = simplex_scale * space.span
-        simplex = [start]
-        for i in range(space.dim):  # one vertex per axis, inwards at an upper bound
-            v = start.copy()
-            inside = space.periodic[i] or start[i] + step[i] <= space.high[i]
-            v[i] += step[i] if inside else -step[i]
-            simplex.append(v)
+        simplex = np.tile(start, (space.dim + 1, 1))  # one vertex per axis, inwards at a bound
+        inward = ~space.periodic & (start + step > space.high)
+        simplex[1:] += np.diag(np.where(inward, -step, step))
         bounded = not np.all(space.periodic)
+        options = {"maxiter": max_iterations, "xatol": 1e-9, "fatol": 1e-15}
         minimize(
             lambda x: float(tracker(x)[0]),
             start,
             method="Nelder-Mead",
-            callback=lambda xk: tracker.snapshot(),
+            callback=tracker.snapshot,
             bounds=space.scipy_bounds() if bounded else None,
-            options={
-                "maxiter": max_iterations,
-                "xatol": 1e-9,
-                "fatol": 1e-15,
-                "initial_simplex": np.array(simplex),
-            },
+            options={**options, "initial_simplex": simplex},
         )
         tracker.snapshot()
 
-    return _multistart("nelder-mead", case, run_one, n_starts=n_starts, seed=seed, x0=x0, stop=stop,
-                       tolerance=tolerance, bounds=bounds, objective=objective,
-                       calls_per_start=2 * max_iterations, gradient=False)  # fmt: skip
+    common = (case, n_starts, seed, x0, stop, tolerance, bounds, objective)
+    return _multistart("nelder-mead", run_one, 2 * max_iterations, False, *common)
 
 
-def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia: float = INERTIA,
-        cognitive: float = ACCELERATION, social: float = ACCELERATION, velocity_clamp: float = 0.2,
-        seed: int | None = 0, stop: str = "evaluation", tolerance: float | None = None,
-        bounds: Mapping | None = None,
-        objective: Callable | None = None) -> ClassicalResult:  # fmt: skip
+def pso(
+    case: Case,
+    *,
+    swarm_size: int = 30,
+    max_iterations: int = 300,
+    inertia: float = INERTIA,
+    cognitive: float = ACCELERATION,
+    social: float = ACCELERATION,
+    velocity_clamp: float = 0.2,
+    seed: int | None = 0,
+    stop: str = "evaluation",
+    tolerance: float | None = None,
+    bounds: Mapping | None = None,
+    objective: Callable | None = None,
+) -> ClassicalResult:
     """Global-best particle swarm (Kennedy and Eberhart 1995) on the case's cost.
 
-    Constriction defaults (Clerc and Kennedy 2002); velocities clamped to
-    ``velocity_clamp`` of each axis span; angles wrap (attraction the short way round),
-    a particle leaving a length bound is put back on it with that velocity zeroed.
-    ``swarm_size`` evaluations per iteration (the initial swarm is iteration 0);
-    ``stop`` is ``"evaluation"`` (default, first particle within tolerance) or
-    ``"never"`` (all ``max_iterations``). Other parameters as :func:`bfgs`.
+    Constriction defaults (Clerc and Kennedy 2002); velocities clamped to ``velocity_clamp``
+    of each axis span; angles wrap, a particle leaving a length bound stops on it.
+    ``swarm_size`` evaluations per iteration (the initial swarm is iteration 0); ``stop``
+    is ``"evaluation"`` or ``"never"``. Other parameters as :func:`bfgs`.
 
     Examples
     --------
@@ -285,5 +288,4 @@ def pso(case: Case, *, swarm_size: int = 30, max_iterations: int = 300, inertia:
             tracker.snapshot()
     except _Reached:
         tracker.snapshot()
-    return _finish("pso", case, space, tracker.best_values, tol, tracker.evaluations,
-                   time.perf_counter() - t0, history=tracker.history())  # fmt: skip
+    return tracker.finish("pso", case, tol, t0)

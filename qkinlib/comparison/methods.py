@@ -1,10 +1,7 @@
-"""Every method on one shared target set, its work per solve counted one way.
+"""Every method on one shared set of reachable targets, work per solve counted one way.
 
-A solve ends with one verified configuration within tolerance: Grover counts oracle
-queries (:func:`~qkinlib.comparison.queries_per_solve`; with ``m`` unknown BBHT's
-expected total, its whole budget when ``m = 0``), classical methods cost evaluations.
-Counting ``m`` is timed apart. Targets are the tips of configurations drawn from the
-case's box (so reachable), each solved with its position cost alone.
+Grover counts oracle queries (BBHT with ``m`` unknown: its expected total, its whole
+budget when ``m = 0``), classical methods cost evaluations; counting ``m`` is timed apart.
 """
 
 from __future__ import annotations
@@ -25,14 +22,17 @@ from ..validation import array, frozen, instance, integer, real
 from .separable import _split_solve
 from .work import DEFAULT_PROBABILITY, _Solve, queries_per_solve
 
-DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the chapters' shared target set
+DEFAULT_TARGETS, DEFAULT_SEED = 50, 2026  # the shared target set
 SWEEP_MAX_STATES = 1 << 16  # larger grids: the oracle's count and a measured sweep rate
 #: Each classical method: its function and options (``seed`` for the seeded ones).
-_CLASSICAL = {"closed form": (classical.closed_form, False, {}),
-              "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
-              "BFGS": (classical.bfgs, True, {}), "Nelder-Mead": (classical.nelder_mead, True, {}),
-              "PSO": (classical.pso, True, {}),
-              "exhaustive grid search": (classical.exhaustive, False, {})}  # fmt: skip
+_CLASSICAL = {
+    "closed form": (classical.closed_form, False, {}),
+    "convex relaxation": (classical.convex_relaxation, False, {"refine": 20}),
+    "BFGS": (classical.bfgs, True, {}),
+    "Nelder-Mead": (classical.nelder_mead, True, {}),
+    "PSO": (classical.pso, True, {}),
+    "exhaustive grid search": (classical.exhaustive, False, {}),
+}
 QUANTUM = ("Grover (m known)", "Grover, BBHT (m unknown)", "Grover per arm (m known)")
 METHODS = tuple(_CLASSICAL) + QUANTUM
 #: A short identifier per method (glue keys, file names).
@@ -43,8 +43,7 @@ KEYS = dict(
 
 def random_reachable_targets(case: Case, n: int, seed: int | None = 0) -> np.ndarray:
     """``n`` target sets ``(n, arms, 2)`` (m), each the tips of a random configuration."""
-    rng = np.random.default_rng(seed)
-    return case.end_effectors(box(case).sample(rng, n))
+    return case.end_effectors(box(case).sample(np.random.default_rng(seed), n))
 
 
 def with_targets(case: Case, targets) -> Case:
@@ -90,12 +89,7 @@ def _quantile(values: np.ndarray, q: float) -> float:
 
 @dataclass(frozen=True)
 class MethodSummary:
-    """One method over the shared targets: per-target arrays ``(n,)``.
-
-    ``work`` (cost evaluations, or oracle queries), ``wall_times`` (s, NaN where not
-    measured), ``errors`` (m); quantiles are over the solved targets, ``failure_work``
-    the median over the others.
-    """
+    """One method over the targets: ``work``, ``wall_times`` (s), ``errors`` (m), each ``(n,)``."""
 
     method: str
     unit: str
@@ -126,10 +120,14 @@ class MethodSummary:
     p90_work = property(lambda self: self.work_quantile(0.9), doc="90th percentile of the work.")
     median_time = property(lambda self: self.time_quantile(0.5), doc="Median wall time (s).")
     p90_time = property(lambda self: self.time_quantile(0.9), doc="90th pct. wall time (s).")
-    failure_work = property(lambda self: _quantile(self.work[~self.success], 0.5),
-                            doc="Median work on the targets not solved (NaN if none).")  # fmt: skip
-    median_error = property(lambda self: _quantile(self.errors[self.success], 0.5),
-                            doc="Median verified error (m) of the solved targets.")  # fmt: skip
+    failure_work = property(
+        lambda self: _quantile(self.work[~self.success], 0.5),
+        doc="Median work on the targets not solved (NaN if none).",
+    )
+    median_error = property(
+        lambda self: _quantile(self.errors[self.success], 0.5),
+        doc="Median verified error (m) of the solved targets.",
+    )
 
 
 @dataclass(frozen=True)
@@ -164,21 +162,34 @@ class Comparison:
 
     def rows(self) -> list[dict]:
         """One table row per method (times in ms)."""
-        return [{"method": s.method, "counts": s.unit, "success": s.success_rate,
-                 "median work": s.median_work, "90th pct. work": s.p90_work,
-                 "median time [ms]": 1e3 * s.median_time, "90th pct. time [ms]": 1e3 * s.p90_time,
-                 "work on a failure": s.failure_work} for s in self.methods]  # fmt: skip
+        return [
+            {
+                "method": s.method,
+                "counts": s.unit,
+                "success": s.success_rate,
+                "median work": s.median_work,
+                "90th pct. work": s.p90_work,
+                "median time [ms]": 1e3 * s.median_time,
+                "90th pct. time [ms]": 1e3 * s.p90_time,
+                "work on a failure": s.failure_work,
+            }
+            for s in self.methods
+        ]
 
 
-def compare(case: Case, *, n_targets: int = DEFAULT_TARGETS, seed: int = DEFAULT_SEED,
-            probability: float = DEFAULT_PROBABILITY,
-            methods: tuple[str, ...] | None = None) -> Comparison:  # fmt: skip
+def compare(
+    case: Case,
+    *,
+    n_targets: int = DEFAULT_TARGETS,
+    seed: int = DEFAULT_SEED,
+    probability: float = DEFAULT_PROBABILITY,
+    methods: tuple[str, ...] | None = None,
+) -> Comparison:
     """Run ``methods`` on ``n_targets`` shared random reachable targets of ``case``.
 
-    The case's grid sets ``M`` and its tolerance is every method's; ``seed`` seeds the
-    targets and every method's random choices; ``probability`` is the stated success
-    probability of one Grover solve. ``methods`` are names from ``METHODS`` (default:
-    all that apply; the per-arm search needs two arms). Returns a :class:`Comparison`.
+    The case's grid sets ``M``, its tolerance is every method's; ``seed`` seeds targets
+    and methods; ``probability`` is the stated success probability of a Grover solve;
+    ``methods`` are names from ``METHODS`` (default: all that apply).
 
     Examples
     --------
@@ -222,6 +233,6 @@ def compare(case: Case, *, n_targets: int = DEFAULT_TARGETS, seed: int = DEFAULT
         summaries.append(
             MethodSummary(m, unit, frozen(ok, bool), *map(frozen, (work, wall, error)))
         )
+    setting = (case.name, case.num_qubits, case.tolerance, probability, targets)
     marked, times = frozen(marked, np.int64), frozen(count_times)
-    return Comparison(case.name, case.num_qubits, case.tolerance, probability, targets, marked,
-                      times, float(rate), tuple(summaries))  # fmt: skip
+    return Comparison(*setting, marked, times, float(rate), tuple(summaries))

@@ -1,11 +1,8 @@
-"""The dual arm searched one arm at a time: two 18-qubit searches joined by a pair condition.
+"""The dual arm searched one arm at a time: two searches joined by a pair condition.
 
-The grasp cost is ``e_A(q_A) + e_B(q_B)``. Arm A is searched for ``e_A <= t`` and arm
-B for ``e_B <= epsilon - t``: any two answers meet ``e_A + e_B <= epsilon``, and every
-joint solution ``(a, b)`` is reachable (``t = e_A(a)``), so the split succeeds exactly
-when the joint search does. ``t`` minimizes ``K_A s_A + K_B s_B`` over arm A's own
-errors, each search getting ``sqrt(p*)`` so the pair succeeds with ``p*``. With
-``contact=True`` each arm's oracle also keeps its links outside the grasped object.
+Arm A is searched for ``e_A <= t`` and arm B for ``e_B <= epsilon - t``, so any two
+answers meet ``e_A + e_B <= epsilon`` and the split succeeds exactly when the joint
+search does; ``t`` minimizes ``K_A s_A + K_B s_B``, each search at ``sqrt(p*)``.
 """
 
 from __future__ import annotations
@@ -53,11 +50,9 @@ class ArmDescent:
 class SeparableSearch:
     """Joint and separable searches of one grasp (queries per solve at ``probability``).
 
-    ``joint_*``: the joint search with the cost oracle; ``feasible_marked`` of its
-    grasps pass the full check (``feasible_queries`` for an oracle marking only those).
-    ``split``: the two arm searches at ``t`` and ``epsilon - t``, ``split_pairs = m_A m_B``;
-    ``values`` (rad, ``(4,)``) the pair the simulated split search returned, ``error`` (m)
-    and ``feasible`` its check; ``descents`` the per-arm minimum findings, if asked.
+    ``joint_*``: the joint cost-oracle search, ``feasible_*`` one marking only the grasps
+    passing the full check; ``split``: the arm searches at ``t`` and ``epsilon - t``;
+    ``values`` (rad, ``(4,)``), ``error`` (m) and ``feasible``: the simulated split answer.
     """
 
     case: str
@@ -83,17 +78,14 @@ class SeparableSearch:
 
     def rows(self) -> list[dict]:
         """Table rows: joint (cost oracle), joint (feasible grasps only), per arm."""
-        n, arm = self.joint_qubits, self.split[0].num_qubits
+        joint, arm = f"joint, {self.joint_qubits} qubits", self.split[0].num_qubits
         oracle = "contact-aware" if self.contact else "cost oracle"
-        return [
-            {"search": search, "m": m, "queries per solve": q}
-            for search, m, q in (
-                (f"joint, {n} qubits, cost oracle", self.joint_marked, self.joint_queries),
-                (f"joint, {n} qubits, feasible grasps only", self.feasible_marked,
-                 self.feasible_queries),
-                (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
-            )
-        ]  # fmt: skip
+        rows = (
+            (f"{joint}, cost oracle", self.joint_marked, self.joint_queries),
+            (f"{joint}, feasible grasps only", self.feasible_marked, self.feasible_queries),
+            (f"per arm, 2 x {arm} qubits, {oracle}", self.split_pairs, self.split_queries),
+        )
+        return [{"search": search, "m": m, "queries per solve": q} for search, m, q in rows]
 
 
 def _arm_grid(case: Case, i: int) -> Grid:
@@ -127,11 +119,7 @@ def _arm_search(i, grid, errors, threshold, probability) -> ArmSearch:
 
 
 def _best_split(grids, errors, epsilon: float, probability: float):
-    """The two :class:`ArmSearch` at the threshold ``t`` with the fewest total queries.
-
-    Candidates for ``t`` are arm A's own errors up to ``epsilon`` (m^2); empty searches
-    (0 marked) if no pair meets the pair condition.
-    """
+    """The two :class:`ArmSearch` at the ``t`` (one of arm A's errors) with fewest queries."""
     e_a, e_b = (np.sort(e) for e in errors)
     per_arm = math.sqrt(probability)
     best, best_q = None, math.inf
@@ -145,8 +133,10 @@ def _best_split(grids, errors, epsilon: float, probability: float):
     if best is None:
         return tuple(ArmSearch(i, grids[i].num_qubits, math.nan, 0, 0, 0, 0) for i in (0, 1))
     t = float(candidates[best])
-    return (_arm_search(0, grids[0], errors[0], t, per_arm),
-            _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm))  # fmt: skip
+    return (
+        _arm_search(0, grids[0], errors[0], t, per_arm),
+        _arm_search(1, grids[1], errors[1], float(epsilon - t), per_arm),
+    )
 
 
 def _simulate(case, grids, errors, split, rng):
@@ -179,15 +169,20 @@ def _split_solve(case: Case, probability: float, rng) -> _Solve:
     return _Solve("Grover per arm (m known)", ok, queries, time.perf_counter() - t0, error)
 
 
-def separable_search(case: Case, *, probability: float = DEFAULT_PROBABILITY, contact: bool = False,
-                     descents: bool = False, seed=None) -> SeparableSearch:  # fmt: skip
+def separable_search(
+    case: Case,
+    *,
+    probability: float = DEFAULT_PROBABILITY,
+    contact: bool = False,
+    descents: bool = False,
+    seed=None,
+) -> SeparableSearch:
     """Joint search beside two per-arm searches of a two-arm ``case``.
 
-    ``case`` has two arms on disjoint axes (the dual arm); ``probability`` is the stated
-    success probability of a solve; ``contact`` makes each arm's oracle also exclude
-    links entering the grasped object; ``descents`` also runs threshold descent
-    (Durr-Hoyer) on each arm's register, whose two minima are the joint grid minimum;
-    ``seed`` seeds the simulated searches. Returns a :class:`SeparableSearch`.
+    ``case`` has two arms on disjoint axes; ``probability`` is the stated success
+    probability; ``contact`` makes each arm's oracle exclude links entering the object;
+    ``descents`` also runs threshold descent on each arm's register (the two minima are
+    the joint grid minimum); ``seed`` seeds the simulated searches.
 
     Examples
     --------
@@ -204,17 +199,19 @@ def separable_search(case: Case, *, probability: float = DEFAULT_PROBABILITY, co
     rng = generator(seed)
     joint = search.marked_set(case, case.epsilon)
     feasible = int(case.verify(case.grid.decode(joint.indices())).feasible.sum())
-    joint_k, _, joint_q = queries_per_solve(joint.num_states, joint.count, probability)
+    joint_kq = queries_per_solve(joint.num_states, joint.count, probability)[::2]  # K, queries
     feasible_q = queries_per_solve(joint.num_states, feasible, probability)[2]
     grids = [_arm_grid(case, i) for i in (0, 1)]
     errors = [_arm_errors(case, i, contact) for i in (0, 1)]
     split = _best_split(grids, errors, case.epsilon, probability)
-    values, error, ok = _simulate(case, grids, errors, split, rng)
+    simulated = _simulate(case, grids, errors, split, rng)  # values, error, feasible
     found = []
     for i in (0, 1) if descents else ():
-        found.append(ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i],
-                                                                      seed=rng)))  # fmt: skip
+        found.append(
+            ArmDescent(i, grids[i], search.threshold_descent(errors[i], grid=grids[i], seed=rng))
+        )
+    joint_numbers = (case.num_qubits, joint.count, *joint_kq, feasible, feasible_q)
     pairs = split[0].marked * split[1].marked
-    return SeparableSearch(case.name, contact, probability, case.num_qubits, joint.count,
-                           joint_k, joint_q, feasible, feasible_q, split, pairs, values, error,
-                           ok, found)  # fmt: skip
+    return SeparableSearch(
+        case.name, contact, probability, *joint_numbers, split, pairs, *simulated, found
+    )

@@ -1,11 +1,7 @@
 """Studies of the search's numbers: N-link scaling, and sensitivity to target and tolerance.
 
-:func:`chain_scaling`: chains of ``N`` links of ``1/N`` m (reach 1 m), a fixed angular
-step and tolerance; for each reach fraction ``f < 1`` the target is the point ``f`` m
-from the base in direction ``direction`` rad, the same for every ``N`` (``f = 1`` is
-the singular stretched chain). :func:`search_spread`: the same quantities over random
-targets (or grasped objects) or tolerances. Per point the oracle's ``m``, Grover's
-``K``, ``P_K`` and queries; the classical methods' median cost evaluations.
+Per point the oracle's ``m``, Grover's ``K``, ``P_K`` and queries, and the classical
+methods' median cost evaluations.
 """
 
 from __future__ import annotations
@@ -27,11 +23,7 @@ _METHODS = {"BFGS": classical.bfgs, "Nelder-Mead": classical.nelder_mead, "PSO":
 
 @dataclass(frozen=True)
 class ChainPoint:
-    """One chain and reach fraction: grid, oracle and classical work.
-
-    ``evaluations`` and ``success`` map a classical method to its median cost
-    evaluations and its success fraction over the seeds.
-    """
+    """One chain and fraction; per classical method median ``evaluations`` and ``success``."""
 
     links: int
     fraction: float
@@ -69,23 +61,38 @@ class Scaling:
 
     def rows(self) -> list[dict]:
         """One table row per point."""
-        return [{"N": p.links, "reach fraction": p.fraction, "qubits": p.num_qubits,
-                 "m": p.marked, "m/M": p.marked_fraction, "K": p.iterations,
-                 "queries / solve": p.queries,
-                 **{f"{k} evals": v for k, v in p.evaluations.items()}}
-                for p in self.points]  # fmt: skip
+        return [
+            {
+                "N": p.links,
+                "reach fraction": p.fraction,
+                "qubits": p.num_qubits,
+                "m": p.marked,
+                "m/M": p.marked_fraction,
+                "K": p.iterations,
+                "queries / solve": p.queries,
+                **{f"{k} evals": v for k, v in p.evaluations.items()},
+            }
+            for p in self.points
+        ]
 
 
-def chain_scaling(links=(2, 3, 4, 5, 6), fractions=(0.3, 0.6, 0.9), *, qubits_per_joint: int = 4,
-                  direction: float = 0.5, tolerance: float | None = None, classical_runs: int = 5,
-                  probability: float = DEFAULT_PROBABILITY, seed: int = 0) -> Scaling:  # fmt: skip
-    """Count, query and evaluation scaling of planar chains (see the module docstring).
+def chain_scaling(
+    links=(2, 3, 4, 5, 6),
+    fractions=(0.3, 0.6, 0.9),
+    *,
+    qubits_per_joint: int = 4,
+    direction: float = 0.5,
+    tolerance: float | None = None,
+    classical_runs: int = 5,
+    probability: float = DEFAULT_PROBABILITY,
+    seed: int = 0,
+) -> Scaling:
+    """Count, query and evaluation scaling of chains of N links of ``1/N`` m (reach 1 m).
 
-    ``links`` are chain lengths N (each >= 2), ``fractions`` target distances as
-    fractions of the reach (each in (0, 1)); ``tolerance`` (m) defaults to the chain's
-    (a quarter angular step at 1 m); ``classical_runs`` seeds (from ``seed``) per
-    classical method; ``probability`` the stated success probability of a Grover solve.
-
+    ``links`` are the N (each >= 2); each of ``fractions`` (in (0, 1)) puts the target
+    that many m from the base in direction ``direction`` (rad), the same for every N;
+    ``tolerance`` (m) defaults to the chain's; ``classical_runs`` seeds (from ``seed``)
+    per classical method; ``probability`` the stated success probability of a solve.
     Returns a :class:`Scaling`.
 
     Examples
@@ -131,11 +138,7 @@ _OBJECT_BOX = ((-0.15, 0.15), (0.35, 0.65))  # m: where random grasped objects a
 
 @dataclass(frozen=True)
 class SearchStats:
-    """One instance: ``m``, ``K``, ``P_K`` and the errors (m) of its verified shots.
-
-    ``feasible`` counts the marked configurations passing the full check (a grasp's
-    contact rule included); errors are NaN when no shot passed.
-    """
+    """One instance: ``m``, ``feasible``, ``K``, ``P_K`` and verified shots' errors (m or NaN)."""
 
     label: str
     tolerance: float
@@ -172,24 +175,36 @@ class Spread:
 
     def rows(self) -> list[dict]:
         """One table row per instance (errors in mm)."""
-        return [{"instance": s.label, "tolerance [mm]": 1e3 * s.tolerance, "m": s.marked,
-                 "feasible": s.feasible, "K": s.iterations, "P_K": s.shot_success,
-                 "best error [mm]": 1e3 * s.best_error,
-                 "median error [mm]": 1e3 * s.median_error} for s in self.stats]  # fmt: skip
+        return [
+            {
+                "instance": s.label,
+                "tolerance [mm]": 1e3 * s.tolerance,
+                "m": s.marked,
+                "feasible": s.feasible,
+                "K": s.iterations,
+                "P_K": s.shot_success,
+                "best error [mm]": 1e3 * s.best_error,
+                "median error [mm]": 1e3 * s.median_error,
+            }
+            for s in self.stats
+        ]
 
 
 def _instances(case: Case, n: int, seed: int) -> list[Case]:
     """Random targets, or for a grasp random object positions (both arms still reach)."""
     if case.grasp_object is None:
-        targets = random_reachable_targets(case, n, seed)
-        return [with_targets(case, t) for t in targets]
+        return [with_targets(case, t) for t in random_reachable_targets(case, n, seed)]
     rng = np.random.default_rng(seed)
     (x0, x1), (y0, y1) = _OBJECT_BOX
     centres = np.column_stack([rng.uniform(x0, x1, n), rng.uniform(y0, y1, n)])
     a, b = case.arms
-    keep = {"lengths": a.lengths, "base_separation": b.base[0] - a.base[0],
-            "object_radius": case.grasp_object[1], "tolerance": case.tolerance,
-            "friction": case.friction}  # fmt: skip
+    keep = {
+        "lengths": a.lengths,
+        "base_separation": b.base[0] - a.base[0],
+        "object_radius": case.grasp_object[1],
+        "tolerance": case.tolerance,
+        "friction": case.friction,
+    }
     q = case.grid.axes[0].qubits
     return [cases.dual_arm(q, object_centre=tuple(c), **keep) for c in centres]
 
@@ -215,19 +230,24 @@ def _stats(case: Case, shots: int, rng) -> SearchStats:
     errors = np.repeat(check.error[check.feasible], hits[check.feasible])
     best = float(errors.min()) if errors.size else math.nan
     median = float(np.median(errors)) if errors.size else math.nan
-    return SearchStats(_label(case), case.tolerance, marked.count, feasible, r.iterations,
-                       r.success_probability, best, median, int(errors.size))  # fmt: skip
+    counts = (marked.count, feasible, r.iterations, r.success_probability)
+    return SearchStats(_label(case), case.tolerance, *counts, best, median, int(errors.size))
 
 
-def search_spread(case: Case, *, instances: int | None = None, tolerances=None,
-                  instance_seed: int = 0, shots: int = 256, seed=None) -> Spread:  # fmt: skip
+def search_spread(
+    case: Case,
+    *,
+    instances: int | None = None,
+    tolerances=None,
+    instance_seed: int = 0,
+    shots: int = 256,
+    seed=None,
+) -> Spread:
     """Grover search (exact simulator, ``shots`` each) on variants of ``case``.
 
-    ``instances=n``: ``n`` random instances drawn from ``instance_seed``, reachable
-    targets or, for a grasp, random positions of the object (each a grasp with its
-    contact rule); ``tolerances``: instead the case at each tolerance (m; the paper's
-    1-5 mm); neither: the case itself. ``seed`` seeds the simulated measurements.
-    Returns a :class:`Spread`.
+    ``instances=n``: ``n`` random instances from ``instance_seed`` (reachable targets or,
+    for a grasp, object positions); ``tolerances``: the case at each tolerance (m);
+    neither: the case itself. ``seed`` seeds the simulated measurements.
 
     Examples
     --------
