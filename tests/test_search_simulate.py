@@ -271,13 +271,15 @@ def _never_mark(*args, **kwargs):
         (lambda: search.grover(cases.one_dof(15), 1e-4, method="statevector"), "30-qubit state"),
         (
             lambda: search.grover(
-                np.zeros(1 << 15), 0.5, method="qulacs",
+                np.zeros(1 << 15),
+                0.5,
+                method="qulacs",
                 state_preparation=StatePreparation.from_probabilities(np.full(1 << 15, 2.0**-15)),
             ),
             "cannot build the state preparation",
         ),
     ],
-)  # fmt: skip
+)
 def test_oversized_runs_are_refused_before_marking(monkeypatch, call, match):
     monkeypatch.setattr(simulate, "_mark", _never_mark)
     budget_bytes = 32 << 30 if "30-qubit" in match else 2 << 20  # peak of 30 qubits: 26 GiB

@@ -223,16 +223,24 @@ def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]
     sv = method == "statevector"
     per_round = budget.LOOP_SECONDS + sv * M * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
     budget.require_time(
-        rounds * per_round, f"max_queries={queries} ({rounds:.3g} rounds of measurement and check)",
+        rounds * per_round,
+        f"max_queries={queries} ({rounds:.3g} rounds of measurement and check)",
         hint="lower max_queries (the default is the algorithm's own budget)",
-    )  # fmt: skip
+    )
     return method, lam, queries
 
 
 def bbht(
-    cost, epsilon, *, method="exact", seed=None, max_queries=None, lam=DEFAULT_LAMBDA, case=None,
+    cost,
+    epsilon,
+    *,
+    method="exact",
+    seed=None,
+    max_queries=None,
+    lam=DEFAULT_LAMBDA,
+    case=None,
     grid=None,
-) -> BBHTResult:  # fmt: skip
+) -> BBHTResult:
     """Find one state with ``cost <= epsilon`` without knowing how many there are.
 
     ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`;
@@ -256,11 +264,20 @@ def bbht(
     x, rounds = _run_bbht(marked, _sampler(marked, rng, method), rng, queries, lam)
     M, m = space.num_states, marked.count
     return BBHTResult(
-        x is not None, x, None if x is None else space.grid.bitstring(x),
-        None if x is None else float(space.cost_at(np.array([x]))[0]), m, space.num_qubits,
-        int(sum(rounds)), len(rounds), tuple(rounds), bbht_expected_queries(M, m, lam),
-        bbht_query_bound(M, m, lam), method, time.perf_counter() - start,
-    )  # fmt: skip
+        x is not None,
+        x,
+        None if x is None else space.grid.bitstring(x),
+        None if x is None else float(space.cost_at(np.array([x]))[0]),
+        m,
+        space.num_qubits,
+        int(sum(rounds)),
+        len(rounds),
+        tuple(rounds),
+        bbht_expected_queries(M, m, lam),
+        bbht_query_bound(M, m, lam),
+        method,
+        time.perf_counter() - start,
+    )
 
 
 class _BelowThreshold(MarkedSet):
@@ -337,6 +354,13 @@ def threshold_descent(
             break
     solution = verify_counts(space, math.inf, {space.grid.bitstring(y): 1})[0]
     return DescentResult(
-        solution, tuple(history), int(used), int(checks), queries, space.num_qubits, method,
-        time.perf_counter() - start, None if vector is None else float(vector.min()),
-    )  # fmt: skip
+        solution,
+        tuple(history),
+        int(used),
+        int(checks),
+        queries,
+        space.num_qubits,
+        method,
+        time.perf_counter() - start,
+        None if vector is None else float(vector.min()),
+    )

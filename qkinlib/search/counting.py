@@ -136,9 +136,17 @@ class ArcCounter:
         base = np.asarray(arm.base, dtype=float)
         d = np.asarray(term.targets[0], dtype=float) - base
         return ArcCounter(
-            case, float(epsilon), col, case.grid.offsets[col], axis.qubits, axis.low,
-            axis.resolution, base, float(np.hypot(*d)), float(np.arctan2(d[1], d[0])),
-        )  # fmt: skip
+            case,
+            float(epsilon),
+            col,
+            case.grid.offsets[col],
+            axis.qubits,
+            axis.low,
+            axis.resolution,
+            base,
+            float(np.hypot(*d)),
+            float(np.arctan2(d[1], d[0])),
+        )
 
     @property
     def levels(self) -> int:
@@ -610,8 +618,17 @@ class AmplitudeEstimate:
         return self.error_bound * (1 << self.num_qubits)
 
 
-def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int = 1, seed=None,
-                   state_preparation=None, case=None, grid=None) -> AmplitudeEstimate:  # fmt: skip
+def estimate_count(
+    cost,
+    epsilon=None,
+    *,
+    evaluation_qubits: int = 8,
+    shots: int = 1,
+    seed=None,
+    state_preparation=None,
+    case=None,
+    grid=None,
+) -> AmplitudeEstimate:
     """Estimate ``a`` (and ``m = M a``) by amplitude estimation, from the most frequent outcome.
 
     ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`
@@ -644,6 +661,16 @@ def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int
     y = min(counts, key=lambda k: (-counts[k], k))
     estimate = math.sin(math.pi * y / (1 << t)) ** 2
     return AmplitudeEstimate(
-        float(a), float(estimate), space.num_qubits, marked.count, marked.num_states * estimate,
-        int(y), t, shots, amplitude_error_bound(a, t), shots * ((1 << t) - 1), counts, p,
-    )  # fmt: skip
+        float(a),
+        float(estimate),
+        space.num_qubits,
+        marked.count,
+        marked.num_states * estimate,
+        int(y),
+        t,
+        shots,
+        amplitude_error_bound(a, t),
+        shots * ((1 << t) - 1),
+        counts,
+        p,
+    )

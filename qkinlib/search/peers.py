@@ -158,9 +158,15 @@ def _floor_per_iteration(size: int, repeat: int) -> float:
 
 
 def time_simulators(
-    num_qubits, *, simulators=SIMULATORS, iterations=None, peer_iterations=None, repeat=1,
-    threads=1, seed=0,
-) -> list[SimulatorTiming]:  # fmt: skip
+    num_qubits,
+    *,
+    simulators=SIMULATORS,
+    iterations=None,
+    peer_iterations=None,
+    repeat=1,
+    threads=1,
+    seed=0,
+) -> list[SimulatorTiming]:
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
     ``num_qubits``: 2 to 26 (``2**N / 4096`` marked); ``simulators``: names from

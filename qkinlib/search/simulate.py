@@ -184,11 +184,18 @@ def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solutio
         verified, error, feasible = cost, None, cost <= epsilon
     order = np.lexsort((k, verified, ~np.asarray(feasible, dtype=bool)))
     return [
-        Solution(int(k[i]), grid.bitstring(int(k[i])), dict(zip(grid.names, map(float, values[i]))),
-                 float(cost[i]), float(verified[i]), None if error is None else float(error[i]),
-                 bool(feasible[i]), int(hits[i]))
+        Solution(
+            int(k[i]),
+            grid.bitstring(int(k[i])),
+            dict(zip(grid.names, map(float, values[i]))),
+            float(cost[i]),
+            float(verified[i]),
+            None if error is None else float(error[i]),
+            bool(feasible[i]),
+            int(hits[i]),
+        )
         for i in order
-    ]  # fmt: skip
+    ]
 
 
 def final_state(mask: np.ndarray, iterations: int, prep: StatePreparation | None = None):
@@ -245,9 +252,10 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
         return p, keys, c.astype(np.int64)
     parts = [  # as counts: memory of the listed outcomes or of one batch, whatever the shots
         _counts_of(m <= _LISTABLE, marked.indices, good, n_good, prep, rng),
-        _counts_of(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good,
-                   prep, rng),
-    ]  # fmt: skip
+        _counts_of(
+            M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good, prep, rng
+        ),
+    ]
     keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
     order = np.argsort(keys)
     return p, keys[order], c[order]
@@ -535,9 +543,18 @@ def _require_run(method, n, k, m, prep, oracle, shots) -> None:
 
 
 def grover(
-    cost, epsilon, *, method="exact", iterations=None, shots=1024, seed=None,
-    state_preparation=None, case=None, grid=None, oracle="auto",
-) -> GroverResult:  # fmt: skip
+    cost,
+    epsilon,
+    *,
+    method="exact",
+    iterations=None,
+    shots=1024,
+    seed=None,
+    state_preparation=None,
+    case=None,
+    grid=None,
+    oracle="auto",
+) -> GroverResult:
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
     ``cost``: a vector ``(2**N,)`` (e.g. a surrogate's prediction, with the ``case``
@@ -593,11 +610,28 @@ def grover(
     verified = sum(s.hits for s in solutions if s.feasible)
     status, message = _status(space, marked, solutions, verified, shots)
     return GroverResult(
-        method, n, eps, marked.count, float(a), int(iterations), int(uniform_k), float(p_k),
-        shots, counts, int(good), int(verified), tuple(solutions), int(iterations) * shots,
-        time.perf_counter() - start, marking_time, marked.method, status, message, prep.name,
+        method,
+        n,
+        eps,
+        marked.count,
+        float(a),
+        int(iterations),
+        int(uniform_k),
+        float(p_k),
+        shots,
+        counts,
+        int(good),
+        int(verified),
+        tuple(solutions),
+        int(iterations) * shots,
+        time.perf_counter() - start,
+        marking_time,
+        marked.method,
+        status,
+        message,
+        prep.name,
         probabilities,
-    )  # fmt: skip
+    )
 
 
 def _run_exact(marked, a, k, prep, shots, rng, oracle):
