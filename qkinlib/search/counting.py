@@ -1,12 +1,8 @@
 """Counting marked states: exactly (closed forms and sweeps) and by quantum counting.
 
-:func:`marked_set` counts a case whose cost is one :class:`~qkinlib.cost.PositionTerm`
-in closed form with the term's own targets: one arm by *arcs* in its first joint angle,
-visiting only the slices in the band ``| |w| - |d| | <= sqrt(eps)`` (``w`` the tip at
-angle 0, ``d`` the target, from the base); two arms on disjoint axes by *pairs*. Other
-costs are swept in blocks. Every path counts exactly what the sweep counts (arc ends,
-ill-conditioned slices and pair boundaries are decided by the cost itself), and the work
-is priced before it starts. :func:`estimate_count` is quantum counting (BHMT 2002).
+One :class:`~qkinlib.cost.PositionTerm` is counted in closed form: one arm by *arcs* in its
+first joint angle over the band ``| |w| - |d| | <= sqrt(eps)`` (``w`` the tip at angle 0,
+``d`` the target), two arms by *pairs*; each counts exactly what the sweep counts.
 """
 
 from __future__ import annotations
@@ -26,6 +22,7 @@ from ..validation import boolean, generator, integer, real
 from .oracle import (
     _CACHE_ENTRIES,
     SHOT_CHUNK,
+    ArrayMarkedSet,
     BlockMarkedSet,
     IndexBlock,
     MarkedSet,
@@ -65,9 +62,8 @@ def _position_term(case) -> PositionTerm | None:
 class Band:
     """The slices that can hold marked states, per prefix ``p`` (all axes but angle and length).
 
-    ``[lo[p, i], hi[p, i]]`` are two level ranges of the last length (``axis``, first
-    qubit ``offset``); ``u``, ``e`` the tip without that length and its direction (m);
-    ``edges`` cut the prefixes into blocks.
+    ``[lo[p, i], hi[p, i]]``: two level ranges of the last length ``axis``; ``u``, ``e``: the
+    tip without that length and its direction (m); ``edges`` cut the prefixes into blocks.
     """
 
     k_pre: np.ndarray
@@ -109,7 +105,7 @@ class Band:
 
 @dataclass(frozen=True)
 class ArcCounter:
-    """The arc count of a one-arm case at one threshold (see the module docstring)."""
+    """The arc count of a one-arm case at one threshold."""
 
     case: Case
     epsilon: float
@@ -177,11 +173,7 @@ class ArcCounter:
         return self.slice_base(np.arange(start, stop, dtype=np.int64))
 
     def band(self, slices_per_block: int = SLICES_PER_BLOCK) -> Band | None:
-        """The band in blocks, or ``None`` (count every slice): no last-length axis, or no memory.
-
-        ``|w(l)|^2 = l^2 + 2 l (u . e) + |u|^2`` is a parabola in the last link length
-        ``l``, so the band is at most two level ranges of ``l`` per prefix.
-        """
+        """The band in blocks (``|w(l)|^2`` is a parabola in the last length ``l``), or ``None``."""
         grid, arm = self.case.grid, self.case.arms[0]
         name = arm.lengths[-1]
         if not isinstance(name, str) or name in arm.angles or arm.lengths.count(name) != 1:
@@ -286,7 +278,7 @@ class ArcCounter:
 
 @dataclass(frozen=True)
 class ArcBlock:
-    """Marked states of a block of slices: per slice an interior run plus explicit levels."""
+    """Marked states of a block of slices: per slice an interior run and explicit levels."""
 
     ctx: ArcCounter
     k0: np.ndarray
@@ -477,14 +469,10 @@ def marked_set(
 ) -> MarkedSet:
     """Apply the threshold oracle ``cost <= epsilon`` (cost units) to a whole grid.
 
-    ``cost``: a vector of length ``2**N`` (with the ``case`` that verifies, or the
-    ``grid`` that decodes), a :class:`~qkinlib.cases.Case`, a
-    :class:`~qkinlib.cost.Cost`, or a :class:`MarkedSet` of the same ``epsilon``
-    (returned as is). A case's position term is counted in closed form unless
-    ``structured=False``; so is a case with its own exact counter (a method
-    ``structured_count(space, epsilon, *, executor)``). Other costs are swept in
-    chunks of ``chunk_size`` on ``executor`` (``None``: this process). Counts beyond
-    the time budget are refused before they start.
+    ``cost``: as for :func:`grover` (a MarkedSet is returned as is). A case's position term,
+    or its own ``structured_count(space, epsilon, *, executor)``, counts in closed form
+    unless ``structured=False``; other costs are swept in chunks of ``chunk_size`` on
+    ``executor``. Counts beyond the time budget are refused before they start.
 
     Examples
     --------
@@ -508,8 +496,6 @@ def marked_set(
 
 def _mark(space, eps, structured=True, chunk_size=1 << 22, executor=None) -> MarkedSet:
     if space.vector is not None:
-        from .oracle import ArrayMarkedSet
-
         return ArrayMarkedSet(space, eps, space.vector <= eps)
     if structured and space.case is not None and space.cost is space.case.cost:
         counter = getattr(space.case, "structured_count", None)
@@ -526,11 +512,7 @@ def _fejer(d: np.ndarray, P: int) -> np.ndarray:
 
 
 def phase_rows(omega: np.ndarray, P: int) -> np.ndarray:
-    """``Pr(y)`` rows ``(n, P)`` of phase estimation for phases ``omega = theta / pi`` ``(n,)``.
-
-    ``Pr(y) = (F(omega - y/P) + F(-omega - y/P)) / 2`` with the Fejer kernel ``F``;
-    the callers check their arguments.
-    """
+    """Rows ``(n, P)`` of ``Pr(y) = (F(omega - y/P) + F(-omega - y/P)) / 2``, Fejer kernel ``F``."""
     y = np.arange(P)[None, :] / P
     omega = np.asarray(omega, dtype=float)[:, None]
     p = 0.5 * (_fejer(omega - y, P) + _fejer(-omega - y, P))
@@ -567,11 +549,7 @@ def amplitude_error_bound(good_probability: float, evaluation_qubits: int) -> fl
 
 
 def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None):
-    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits ``eval``, then ``N``.
-
-    Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant:
-    read it with ``Statevector(qc).probabilities(list(range(t))[::-1])``.
-    """
+    """Phase estimation of ``Q`` after ``A``: ``t`` qubits ``eval`` (0 most significant), ``N``."""
     from qiskit import QuantumCircuit, QuantumRegister
     from qiskit.circuit.library import grover_operator, phase_estimation
 
@@ -588,11 +566,7 @@ def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation
 
 @dataclass(frozen=True)
 class AmplitudeEstimate:
-    """Quantum counting (:func:`estimate_count`): ``a_est = sin^2(pi y / 2**t)``, ``m = M a``.
-
-    ``error_bound`` is BHMT's bound, ``distribution`` the exact law of ``y``
-    ``(2**t,)``; ``oracle_queries`` counts ``2**t - 1`` controlled-``Q`` per shot.
-    """
+    """Quantum counting: ``a_est = sin^2(pi y / 2**t)``, ``distribution`` of ``y`` ``(2**t,)``."""
 
     good_probability: float
     estimate: float
@@ -631,9 +605,8 @@ def estimate_count(
 ) -> AmplitudeEstimate:
     """Estimate ``a`` (and ``m = M a``) by amplitude estimation, from the most frequent outcome.
 
-    ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`
-    (``epsilon`` may be omitted for a MarkedSet); ``evaluation_qubits``: ``t`` in
-    ``[1, 16]``; ``y`` is drawn from its exact distribution (any size).
+    Arguments as for :func:`qkinlib.search.grover` (no ``epsilon`` for a MarkedSet);
+    ``evaluation_qubits``: ``t`` in ``[1, 16]``; ``y`` is drawn from its exact law.
 
     Examples
     --------

@@ -1,8 +1,4 @@
-"""The threshold oracle ``cost <= epsilon``, its marked states, circuit and start state.
-
-:class:`SearchSpace` is what it reads; :class:`MarkedSet` what it marks (count,
-membership, uniform sampling; a mask, or per-block counts with blocks rebuilt on demand).
-"""
+"""The threshold oracle ``cost <= epsilon``: its space, marked states, circuit and start ``A``."""
 
 from __future__ import annotations
 
@@ -18,9 +14,7 @@ from ..cost import Cost
 from ..encoding import Axis, Grid
 from ..validation import array, choice, indices, instance, integer, real, text
 
-# Marked states of blocks are kept after counting while their total stays below this
-# many entries (int64); beyond it blocks are recomputed when a sample falls in them.
-_CACHE_ENTRIES = 1 << 23
+_CACHE_ENTRIES = 1 << 23  # marked states (int64) of blocks kept after counting, at most
 SHOT_CHUNK = 1 << 20  # shots drawn one index each, per batch
 ORACLES = ("auto", "diagonal", "marked")
 MARKED_LIMIT = 256  # "auto" builds one multi-controlled Z per marked state up to this many
@@ -28,10 +22,7 @@ MARKED_LIMIT = 256  # "auto" builds one multi-controlled Z per marked state up t
 
 @dataclass(frozen=True, eq=False)
 class SearchSpace:
-    """What the oracle reads: a ``grid`` and either its cost ``vector`` ``(2**N,)`` or a ``cost``.
-
-    ``case`` is set when candidates are verified with a case's analytic kinematics.
-    """
+    """A ``grid`` with its cost ``vector`` ``(2**N,)`` or ``cost``; ``case`` verifies, if set."""
 
     grid: Grid
     vector: np.ndarray | None = None
@@ -75,10 +66,7 @@ def _vector_space(cost, case, grid) -> SearchSpace:
 
 
 def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, MarkedSet | None]:
-    """The space of ``cost`` (vector, Case, Cost or MarkedSet), checked against case and grid.
-
-    Returns the space and ``cost`` itself when it is a MarkedSet counted for ``epsilon``.
-    """
+    """The space of ``cost`` (vector, Case, Cost or MarkedSet) and ``cost`` if a MarkedSet."""
     if case is not None:
         instance(case, "case", Case, "qkinlib.cases.Case")
     if grid is not None:
@@ -122,11 +110,9 @@ def _check_draw(rng, size) -> int:
 
 
 class MarkedSet:
-    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`.
+    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`: ``count`` is ``m``.
 
-    ``count`` is ``m``, ``method`` how it was counted (``"mask"``, ``"arc"``,
-    ``"pairs"``, ``"sweep"``, ``"split"``). Subclasses implement ``_select`` (the
-    marked states of given ranks).
+    ``method``: how it was counted; subclasses implement ``_select`` (states of given ranks).
 
     Examples
     --------
@@ -227,11 +213,11 @@ class ArrayMarkedSet(MarkedSet):
 
 
 class IndexBlock:
-    """A block whose ``marked`` states are listed (int64): ``count``, ``stored``, ``select``."""
+    """A block whose ``marked`` states are listed (int64); ``stored``: entries held."""
 
     def __init__(self, marked: np.ndarray):
         self.marked, self.count = marked, int(marked.size)
-        self.stored = self.count  # entries held, counted against _CACHE_ENTRIES
+        self.stored = self.count
 
     def select(self, ranks):
         """The marked states of the given ranks, int64."""
@@ -241,8 +227,7 @@ class IndexBlock:
 class BlockMarkedSet(MarkedSet):
     """Marked states counted block by block: ``counts[b]`` per block, ``load(b)`` rebuilds one.
 
-    A block has ``count``, ``stored`` and ``select(ranks)`` (as :class:`IndexBlock`);
-    ``cache`` holds blocks already built.
+    Blocks are as :class:`IndexBlock`; ``cache`` holds those already built.
 
     Examples
     --------
@@ -335,11 +320,10 @@ def _check_mask(mask, name: str = "mask") -> np.ndarray:
 
 
 def phase_oracle(mask, form: str = "auto"):
-    """``S_f``: a ``QuantumCircuit`` flipping the sign of the marked basis states.
+    """``S_f``: a ``QuantumCircuit`` flipping the sign of the marked states (``mask`` ``(2**N,)``).
 
-    ``mask``: boolean ``(2**N,)`` (qubit ``i`` is bit ``i`` of the flat index).
-    ``form``: ``"diagonal"`` (one ``DiagonalGate``), ``"marked"`` (X gates around one
-    multi-controlled phase per marked state) or ``"auto"`` (``"marked"`` up to 256).
+    ``form``: ``"diagonal"`` (one ``DiagonalGate``), ``"marked"`` (one multi-controlled
+    phase per marked state) or ``"auto"`` (``"marked"`` up to 256).
 
     Examples
     --------
@@ -385,10 +369,8 @@ def _probability_vector(p, what: str) -> np.ndarray:
 class StatePreparation:
     """A state preparation ``A|0> = sum_x alpha_x |x>`` on ``num_qubits`` qubits (Qiskit order).
 
-    Build it with :meth:`uniform` (the Hadamard layer), :meth:`from_amplitudes`,
-    :meth:`from_probabilities` (small grids) or :meth:`product`
-    (independent per-axis level distributions, any size). The good probability is
-    ``a = sum_{x marked} |alpha_x|^2``.
+    From :meth:`uniform`, :meth:`from_amplitudes`, :meth:`from_probabilities` or
+    :meth:`product` (per-axis distributions, any size).
 
     Examples
     --------

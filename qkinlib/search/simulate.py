@@ -1,11 +1,7 @@
 """Grover search end to end (Algorithm 1) on four simulators that agree to rounding.
 
-``"exact"``: the two-dimensional subspace, ``Q^K|s> = sin((2K+1) theta)|g> +
-cos((2K+1) theta)|b>``, any size; ``"statevector"``: one float64 vector (a uniform-start
-diffusion is one pass ``psi <- 2 mean - psi``); ``"circuit"``: ``A`` and ``K`` copies of
-Qiskit's ``grover_operator`` (``(2|s><s| - I) S_f``) on Aer; ``"qulacs"``: the same
-gates on Qulacs. Qubit ``i`` is bit ``i`` of the flat grid index; every measured
-configuration is decoded and verified with the case's analytic kinematics.
+``"exact"`` (the two-dimensional subspace, any size), ``"statevector"`` (one float64
+vector), ``"circuit"`` (Qiskit's ``grover_operator`` on Aer), ``"qulacs"`` (the same gates).
 """
 
 from __future__ import annotations
@@ -46,9 +42,8 @@ _OUTCOME_BYTES = 1536  # a counts entry and its verified Solution
 class Solution:
     """One measured configuration, decoded (``values``, grid units) and verified.
 
-    ``cost`` is the oracle's; ``verified_cost`` the case's analytic cost (m^2; ``cost``
-    without a case); ``error = sqrt(verified_cost)`` (m, else ``None``); ``feasible``:
-    ``verified_cost <= epsilon`` and the case's hard constraints; ``hits``: shots.
+    ``verified_cost``: the case's analytic cost (m^2; else ``cost``); ``error``: its root
+    (m, else ``None``); ``feasible``: within epsilon and the hard constraints; ``hits``: shots.
     """
 
     index: int
@@ -65,15 +60,10 @@ class Solution:
 class GroverResult:
     """Outcome of :func:`grover`.
 
-    ``status``: ``"ok"`` (a measured configuration verified), ``"no_marked_states"``
-    (nothing has ``cost <= epsilon``: the target is beyond reach at this threshold),
-    ``"all_marked"`` (every state is marked: ``epsilon`` is probably in the wrong unit)
-    or ``"not_verified"`` (marked states exist, none measured passed the check);
-    ``message`` says so in words. ``solutions`` holds every measured configuration,
-    decoded and verified, best first (``best`` is the first). ``good_probability`` is
-    ``a``; ``uniform_iterations`` the uniform start's ``K``. ``oracle_queries =
-    iterations * shots``. ``probabilities``: the exact outcome distribution (up to 20
-    qubits). Times in s.
+    ``status``: ``"ok"``, ``"no_marked_states"``, ``"all_marked"`` or ``"not_verified"``
+    (``message`` says it in words). ``solutions``: every measured configuration, best
+    first. ``good_probability``: ``a``; ``oracle_queries = iterations * shots``;
+    ``probabilities``: the exact outcome distribution (up to 20 qubits). Times in s.
     """
 
     method: str
@@ -150,7 +140,6 @@ class GroverResult:
 
 
 def _counts_dict(grid, k, c) -> dict[str, int]:
-    """Distinct outcomes and counts -> ``{bitstring: count}``, most frequent first."""
     k, c = np.asarray(k, dtype=np.int64), np.asarray(c, dtype=np.int64)
     return {grid.bitstring(int(k[i])): int(c[i]) for i in np.lexsort((k, -c))}
 
@@ -214,35 +203,26 @@ def outcome_probabilities(mask, iterations: int, prep: StatePreparation | None =
     return np.abs(final_state(mask, iterations, prep)) ** 2
 
 
-def _weighted_marked(marked: MarkedSet, prep, rng, size: int) -> np.ndarray:
-    if size == 0:
-        return np.empty(0, dtype=np.int64)
-    idx = marked.indices()
-    return idx[_inverse_cdf(prep.probabilities(idx), rng, size)]
-
-
-def _rejected(marked: MarkedSet, prep, rng, size: int) -> np.ndarray:
-    out = np.empty(0, dtype=np.int64)
-    for _ in range(10_000):
-        if out.size >= size:
-            return out
-        k = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
-        out = np.concatenate([out, k[~marked.contains(k)][: size - out.size]])
-    raise ValueError("could not sample unmarked states from the state preparation")
-
-
 def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
     """``P_K``, the distinct measured indices (ascending) and their counts."""
     m, M = marked.count, marked.num_states
     p = 0.0 if m == 0 else 1.0 if m == M else math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2
     n_good = int(rng.binomial(shots, p))
-    uniform = prep.uniform_start
 
-    def good(size):
-        return marked.sample(rng, size) if uniform else _weighted_marked(marked, prep, rng, size)
+    def good(size):  # marked states weighted by A
+        if prep.uniform_start or size == 0:
+            return marked.sample(rng, size)
+        idx = marked.indices()
+        return idx[_inverse_cdf(prep.probabilities(idx), rng, size)]
 
-    def bad(size):
-        return marked.sample_unmarked(rng, size) if uniform else _rejected(marked, prep, rng, size)
+    def bad(size):  # unmarked states by rejection from A
+        out = marked.sample_unmarked(rng, size) if prep.uniform_start else np.empty(0, np.int64)
+        for _ in range(10_000):
+            if out.size >= size:
+                return out
+            k = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
+            out = np.concatenate([out, k[~marked.contains(k)][: size - out.size]])
+        raise ValueError("could not sample unmarked states from the state preparation")
 
     if shots <= SHOT_CHUNK:  # one index per shot
         require_memory(16 * shots, f"the {shots} measured indices")
@@ -285,7 +265,7 @@ def _require_statevector(n: int, prep=None) -> None:
 
 
 def _flip_sum(psi, mask, marked, weights=None):
-    """Flip the marked amplitudes; return ``sum_marked w_x^* psi_x`` before the flip."""
+    """Flip the marked amplitudes; return ``sum_marked w_x^* psi_x`` from before."""
     if marked is not None:
         vals = psi[marked]
         total = vals.sum() if weights is None else np.vdot(weights[marked], vals)
@@ -320,20 +300,8 @@ def _statevector(mask: np.ndarray, iterations: int, prep: StatePreparation) -> n
     return psi
 
 
-def _check_qulacs(n: int, prep: StatePreparation, oracle: str) -> None:
-    """Refuse what Qulacs cannot hold, or an ``A`` whose synthesis needs beyond 2**14 CNOTs."""
-    width = prep.num_qubits if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
-    if not prep.uniform_start and prep.qc is None and width > 14:
-        raise ValueError(
-            f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
-            f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or 'circuit'"
-        )
-    form = "marked" if oracle == "marked" else "diagonal"
-    require_memory(peak_bytes("qulacs", n, 0, form=form), f"a {n}-qubit Qulacs simulation")
-
-
 def _qulacs_gates(circ) -> list:
-    """Qulacs gates of a Qiskit circuit of ``u`` and ``cx`` gates (Qulacs ``U3`` is ``u``)."""
+    """Qulacs gates of a Qiskit circuit of ``u`` and ``cx`` gates."""
     from qulacs import gate
 
     out = []
@@ -376,10 +344,7 @@ def _oracle_gates(mask: np.ndarray, oracle: str) -> list:
 
 
 def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
-    """The final ``QuantumState`` and the phase that makes it ``Q^K A|0>`` exactly.
-
-    The diffusion ``A^dagger X (CZ) X A`` is ``-(2|s><s| - I)``: hence ``(-1)^K``.
-    """
+    """The final ``QuantumState`` and the phase (``(-1)^K`` and ``A``'s) making it ``Q^K A|0>``."""
     from qiskit import transpile
     from qulacs import QuantumCircuit, QuantumState, gate
 
@@ -404,7 +369,6 @@ def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
 
 
 def _circuit_cost(n: int, iterations: int, m: int, oracle: str) -> tuple[float, int]:
-    """Seconds and bytes of building and running ``iterations`` Grover operators on Aer."""
     size = 1 << n
     if _oracle_form(oracle, m) == "diagonal":
         seconds = 1e-3 + size * budget.CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE
@@ -426,11 +390,9 @@ def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
 
 
 def grover_circuit(marked, iterations: int, state_preparation=None, measure=True, *, oracle="auto"):
-    """The Qiskit circuit ``Q^K A|0>`` (``A``, ``K`` copies of ``grover_operator``, measurements).
+    """The Qiskit circuit ``Q^K A|0>`` (``K`` copies of ``grover_operator``, measurements).
 
-    ``marked``: a boolean mask ``(2**N,)`` or a MarkedSet. ``measure`` appends
-    ``measure_all``; ``oracle``: the form of :func:`phase_oracle`. Building beyond
-    memory or the time budget is refused.
+    ``marked``: a boolean mask ``(2**N,)`` or a MarkedSet; ``oracle``: as :func:`phase_oracle`.
 
     Examples
     --------
@@ -468,9 +430,8 @@ def _grover_circuit(mask, iterations, prep, measure, oracle):
 def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
     """Run a measured circuit on ``AerSimulator`` (statevector): counts and exact probabilities.
 
-    Returns ``{bitstring: count}`` (Qiskit order) and the outcome probabilities
-    ``(2**N,)`` before measurement, from one run. Beyond 2**20 shots the counts are
-    drawn from the probabilities. ``threads``: Aer's ``max_parallel_threads``.
+    Returns ``{bitstring: count}`` (Qiskit order) and the probabilities ``(2**N,)``, from
+    one run (beyond 2**20 shots the counts are drawn from them).
 
     Examples
     --------
@@ -503,9 +464,7 @@ def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
 def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="diagonal") -> int:
     """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
 
-    Per state: the state, its probabilities, the sampler's cumulative sum and the
-    mask; Aer holds the ``2**N`` diagonal entries as Python numbers (about 40 bytes)
-    in every one of its ``K + 3`` copies, Lightning a sparse oracle.
+    Aer holds the diagonal as Python numbers in every one of its ``K + 3`` copies.
 
     Examples
     --------
@@ -525,7 +484,6 @@ def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="
 
 
 def _require_run(method, n, k, m, prep, oracle, shots) -> None:
-    """Refuse a simulation or a measurement record beyond memory or the time budget."""
     size = 1 << n
     amp = budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
     what = f"iterations={k} on the {method!r} simulator ({n} qubits)"
@@ -557,15 +515,11 @@ def grover(
 ) -> GroverResult:
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
-    ``cost``: a vector ``(2**N,)`` (e.g. a surrogate's prediction, with the ``case``
-    that verifies or the ``grid`` that decodes), a Case (counted in closed form at any
-    size), a Cost, or a counted MarkedSet. ``epsilon``: cost units (m^2 for the cases;
-    ``case.epsilon`` is 5 mm squared). ``method``: one of :data:`METHODS`.
+    ``cost``: a vector ``(2**N,)`` (with the ``case`` that verifies or the ``grid`` that
+    decodes), a Case, a Cost or a MarkedSet; ``epsilon`` in cost units (m^2 for the cases).
     ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))``
-    from ``A``). ``seed`` seeds every random choice. ``state_preparation``: ``A``
-    (default the Hadamard layer). ``oracle``: the ``S_f`` form of ``"circuit"`` and
-    ``"qulacs"``. Nothing (or everything) marked is a status, not an exception; runs
-    beyond memory or the time budget are refused before the marking.
+    from ``A``, default the Hadamard layer). ``oracle``: the ``S_f`` form of ``"circuit"``
+    and ``"qulacs"``. Runs beyond memory or the time budget are refused before marking.
 
     Examples
     --------
@@ -587,8 +541,16 @@ def grover(
         _require_statevector(n, prep)
     elif method == "circuit" and n > 20:
         raise ValueError(f"method='circuit' supports up to 20 qubits, got {n}; use 'statevector'")
-    elif method == "qulacs":
-        _check_qulacs(n, prep, oracle)
+    elif method == "qulacs":  # what Qulacs cannot hold, or A synthesised beyond 2**14 CNOTs
+        width = n if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
+        if not prep.uniform_start and prep.qc is None and width > 14:
+            raise ValueError(
+                f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
+                f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or "
+                "'circuit'"
+            )
+        form = "marked" if oracle == "marked" else "diagonal"
+        require_memory(peak_bytes("qulacs", n, 0, form=form), f"a {n}-qubit Qulacs simulation")
 
     t = time.perf_counter()
     marked = given or _mark(space, eps)
@@ -680,7 +642,6 @@ _SIMULATORS = {
 
 
 def _status(space, marked: MarkedSet, solutions, verified: int, shots: int) -> tuple[str, str]:
-    """Algorithm 1's outcomes, in words; the surrogate is named only when one marked."""
     m, size, eps = marked.count, marked.num_states, marked.epsilon
     surrogate = space.vector is not None and space.case is not None
     redo = "retrain the surrogate or adjust epsilon" if surrogate else "adjust epsilon"
