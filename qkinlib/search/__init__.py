@@ -1,10 +1,7 @@
-"""Grover search over the cost Hamiltonian (Section III.B stages 3-5, Algorithm 1).
+"""Grover search over the cost Hamiltonian (Algorithm 1): :func:`grover`, :func:`marked_set`.
 
-:func:`grover` (threshold oracle ``cost <= epsilon``, ``K`` iterations, shots, decoding,
-verification) on one of :data:`METHODS`; :func:`marked_set` (closed-form counts for the
-cases); Qiskit circuits; :func:`bbht`, :func:`threshold_descent` and
-:func:`estimate_count` for an unknown ``m``; :class:`StatePreparation` (``A|0>``);
-:mod:`~qkinlib.search.peers` (the same search on peer simulators, timed).
+:func:`bbht`, :func:`threshold_descent` and :func:`estimate_count` do not need ``m``;
+:mod:`~qkinlib.search.peers` times the same search on peer simulators.
 """
 
 from . import peers

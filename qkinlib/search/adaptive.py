@@ -1,10 +1,7 @@
 """Searches that do not know ``m``: BBHT exponential search and Durr-Hoyer threshold descent.
 
-BBHT (1998, Sec. 4): draw ``j`` uniformly below ``ceil(b)``, run ``j`` iterations,
-measure and check; on failure ``b = min(6/5 b, sqrt(M))``. Expected iterations stay
-below ``9 M / (2 sqrt(m (M - m)))`` for ``0 < m <= 3M/4`` (Theorem 3). Durr-Hoyer
-(1996): repeat BBHT for ``cost < cost(y)`` (the oracle ``cost <= nextafter(cost(y),
--inf)``) and move to what it finds, within ``22.5 sqrt(M) + 1.4 log2(M)^2`` iterations.
+BBHT (1998): ``j`` uniform below ``ceil(b)`` iterations, then ``b = min(6/5 b, sqrt(M))``.
+Durr-Hoyer (1996): BBHT for ``cost < cost(y)``, moving ``y`` to what it finds.
 """
 
 from __future__ import annotations
@@ -28,11 +25,9 @@ DEFAULT_LAMBDA = 6.0 / 5.0
 
 @dataclass(frozen=True)
 class BBHTResult:
-    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j``.
+    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j`` (``oracle_queries`` their sum).
 
-    ``oracle_queries = sum(rounds)``, ``classical_checks = len(rounds)``;
-    ``expected_queries`` is the exact expectation for this ``m``, ``query_bound`` BBHT's
-    bound (``None`` outside ``0 < m <= 3M/4``).
+    ``expected_queries``: the exact expectation for this ``m``; ``query_bound``: BBHT's.
     """
 
     found: bool
@@ -65,10 +60,7 @@ class DescentRound:
 
 @dataclass(frozen=True)
 class DescentResult:
-    """Outcome of :func:`threshold_descent`: ``best`` (decoded, verified) and the round ``history``.
-
-    ``global_minimum`` is the true minimum when the cost was a vector, else ``None``.
-    """
+    """Outcome of :func:`threshold_descent`: ``best`` (verified), the rounds, the true minimum."""
 
     best: Solution
     history: tuple[DescentRound, ...]
@@ -168,7 +160,7 @@ def durr_hoyer_budget(num_states: int) -> int:
 
 
 def _sampler(marked: MarkedSet, rng, method: str):
-    """``measure(j)``: one measurement after ``j`` iterations (exact model or state vector)."""
+    """``measure(j)``: one measurement after ``j`` iterations."""
     if method == "exact":
         theta = math.asin(math.sqrt(marked.fraction))
 
@@ -211,7 +203,6 @@ def _run_bbht(marked: MarkedSet, measure, rng, queries: int, lam: float):
 
 
 def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]:
-    """The loop's method, lambda and query budget, refused beyond memory or the time budget."""
     method, lam = choice(method, "method", ("exact", "statevector")), _lam(lam)
     M, n = space.num_states, space.num_qubits
     if method == "statevector":
@@ -245,8 +236,7 @@ def bbht(
 
     ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`;
     ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
-    iterations (default ``64 sqrt(M) + 64``; with nothing marked the search stops there);
-    ``lam`` in ``(1, 4/3)``.
+    iterations (default ``64 sqrt(M) + 64``); ``lam`` in ``(1, 4/3)``.
 
     Examples
     --------
@@ -305,10 +295,8 @@ def threshold_descent(
 ) -> DescentResult:
     """Durr-Hoyer minimum finding over a cost vector, a case or a Cost.
 
-    ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
-    iterations (default :func:`durr_hoyer_budget`); the other arguments as for
-    :func:`bbht`. Costs up to 26 qubits are evaluated once into a vector; larger
-    cases are recounted per round.
+    Arguments as for :func:`bbht` (``max_queries`` default :func:`durr_hoyer_budget`). Costs
+    up to 26 qubits are evaluated once into a vector; larger cases are recounted per round.
 
     Examples
     --------

@@ -27,7 +27,6 @@ from .oracle import (
     IndexBlock,
     MarkedSet,
     SearchSpace,
-    _block_set,
     _check_mask,
     _check_preparation,
     _multinomial,
@@ -311,6 +310,16 @@ class ArcBlock:
         return self.ctx.flat(self.k0[s], level)
 
 
+def _block_set(space, epsilon, built, load, method: str) -> BlockMarkedSet:
+    """Count the ``(count, block or None)`` of each block, keeping small blocks; ``load(b)``."""
+    counts, cache, stored = [], {}, 0
+    for b, (count, block) in enumerate(built):
+        counts.append(count)
+        if count and block is not None and stored + block.stored <= _CACHE_ENTRIES:
+            cache[b], stored = block, stored + block.stored
+    return BlockMarkedSet(space, epsilon, counts, load, method, cache)
+
+
 def _price(seconds: float, what: str) -> None:
     budget.require_time(seconds, what, hint="use fewer qubits per parameter")
 
@@ -339,7 +348,7 @@ def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
         w = None if band is None else np.concatenate([w[i] for (_, w), i in zip(parts, pick)])
         rate = budget.measured_rate(lambda: ctx.count(k0, w), k0.size)
         _price(2 * slices / rate, f"counting {slices} slices of the {space.num_qubits}-qubit space")
-    return _block_set(space, ctx.epsilon, list(blocks), load, "arc")
+    return _block_set(space, ctx.epsilon, ((c.count, c) for c in map(load, blocks)), load, "arc")
 
 
 def _arm_axes(arm) -> set[str]:
@@ -400,7 +409,7 @@ def _pair_count(space: SearchSpace, epsilon: float, targets) -> BlockMarkedSet:
         idx[down] = np.searchsorted(e_bs, e_bs[idx[down] - 1], side="left")
     nz = idx > 0
     block = _PairBlock(k_a[keep][nz], idx[nz].astype(np.int64), k_bs)
-    return _block_set(space, epsilon, [0], lambda _b: block, "pairs")
+    return _block_set(space, epsilon, [(block.count, block)], lambda _b: block, "pairs")
 
 
 def _closed_form(space: SearchSpace, epsilon: float) -> BlockMarkedSet | None:
@@ -432,7 +441,7 @@ class _SweepBlock:
 
     def __call__(self, start: int, stop: int):
         k = self.marked(start, stop)
-        return int(k.size), (k if k.size <= self.keep else None)
+        return int(k.size), (IndexBlock(k) if k.size <= self.keep else None)
 
 
 def _price_sweep(space: SearchSpace) -> None:
@@ -449,19 +458,12 @@ def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMar
     _price_sweep(space)
     num_blocks = -(-size // chunk)
     task = _SweepBlock(space, epsilon, max(_CACHE_ENTRIES // num_blocks, 1 << 16))
-    counts = np.zeros(num_blocks, dtype=np.int64)
-    cache, stored = {}, 0
-    for b, (count, marked) in enumerate(
-        imap_blocks(task, size, block_size=chunk, executor=executor)
-    ):
-        counts[b] = count
-        if count and marked is not None and stored + count <= _CACHE_ENTRIES:
-            cache[b], stored = IndexBlock(marked), stored + count
+    built = imap_blocks(task, size, block_size=chunk, executor=executor)
 
     def load(b: int) -> IndexBlock:
         return IndexBlock(task.marked(b * chunk, min((b + 1) * chunk, size)))
 
-    return BlockMarkedSet(space, epsilon, counts, load, "sweep", cache)
+    return _block_set(space, epsilon, built, load, "sweep")
 
 
 def marked_set(

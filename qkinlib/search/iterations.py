@@ -1,9 +1,4 @@
-"""Grover iteration counts and success probabilities in the two-dimensional picture.
-
-From a start with good probability ``a`` (``m / M`` for the uniform start), each
-iteration rotates by ``2 theta``, ``theta = arcsin(sqrt(a))``; after ``K`` iterations
-``P_K = sin^2((2K + 1) theta)``. Algorithm 1 uses ``K = floor(pi/4 sqrt(M/m))``.
-"""
+"""Grover iteration counts and success probabilities, ``theta = arcsin(sqrt(a))``."""
 
 from __future__ import annotations
 
@@ -33,22 +28,13 @@ def success_probability(good_probability: float, iterations: int) -> float:
 
 
 def iterations_for_probability(good_probability: float) -> int:
-    """The paper's rule for any start: ``floor(pi / (4 sqrt(a)))``, 0 for ``a`` 0 or 1.
-
-    Examples
-    --------
-    >>> iterations_for_probability(1 / 16), iterations_for_probability(0.0)
-    (3, 0)
-    """
+    """The paper's rule for any start: ``floor(pi / (4 sqrt(a)))``, 0 for ``a`` 0 or 1."""
     a = real(good_probability, "good_probability", low=0.0, high=1.0)
     return 0 if a in (0.0, 1.0) else int(math.floor(math.pi / 4.0 / math.sqrt(a)))
 
 
 def optimal_iterations(num_states: int, num_marked: int) -> int:
     """Algorithm 1's ``K = floor(pi / 4 * sqrt(M / m))`` (0 when nothing or everything is marked).
-
-    It can fall below the exact optimum (``M = 16, m = 9``: ``P_1 = 0.316 < P_0``);
-    :func:`best_iterations` gives that.
 
     Examples
     --------

@@ -260,17 +260,6 @@ class BlockMarkedSet(MarkedSet):
         return out
 
 
-def _block_set(space, epsilon, blocks, load, method: str) -> BlockMarkedSet:
-    """Count by loading every block once, keeping the small ones for sampling."""
-    counts = np.zeros(len(blocks), dtype=np.int64)
-    cache, stored = {}, 0
-    for b, block in enumerate(map(load, blocks)):
-        counts[b] = block.count
-        if block.count and stored + block.stored <= _CACHE_ENTRIES:
-            cache[b], stored = block, stored + block.stored
-    return BlockMarkedSet(space, epsilon, counts, lambda b: load(blocks[b]), method, cache)
-
-
 def _multinomial(support, weights, shots: int, rng) -> tuple[np.ndarray, np.ndarray]:
     """Distinct outcomes and counts of ``shots`` draws from ``support`` (memory of the support)."""
     w = np.asarray(weights, dtype=float)
@@ -380,8 +369,6 @@ class StatePreparation:
     >>> prep = StatePreparation.product(grid, [[0.25, 0.75], [0.5, 0.5]])
     >>> prep.probabilities(np.arange(4)).tolist()
     [0.125, 0.375, 0.125, 0.375]
-    >>> StatePreparation.uniform(2).amplitudes().tolist()
-    [0.5, 0.5, 0.5, 0.5]
     """
 
     num_qubits: int

@@ -1,11 +1,7 @@
 """The same Grover search on peer simulators, timed against a memory-bandwidth floor.
 
-Every simulator runs ``K`` iterations on the same random marked set (``2**N / 4096``
-states) from the uniform start and returns the outcome distribution, checked against
-the exact one: Qulacs (gate level), PennyLane ``lightning.qubit`` (a sparse diagonal
-``QubitUnitary`` oracle and ``GroverOperator``), Qiskit Aer (``grover_operator`` of a
-``DiagonalGate``, transpiled once and composed ``K`` times), qkinlib's state vector and
-exact model. The floor is ``K`` in-place numpy passes over a float64 vector of ``2**N``.
+Each runs ``K`` iterations on one random marked set (``2**N / 4096`` states) and returns
+the distribution, checked against the exact one; the floor is one in-place numpy pass.
 """
 
 from __future__ import annotations
@@ -37,10 +33,8 @@ FRACTION = 4096  # m = M / 4096 marked states: K = floor(pi/4 * 64) = 50
 class SimulatorTiming:
     """Wall times (s) of one simulator on one size.
 
-    ``seconds`` runs ``iterations_run`` iterations (set-up included), ``setup`` none;
-    ``per_iteration = (seconds - setup) / iterations_run`` (NaN for ``"exact"`` and
-    below the noise); ``floor`` the floor's per iteration; ``deviation`` the largest
-    difference from the exact distribution.
+    ``seconds``: ``iterations_run`` iterations, ``setup``: none; ``per_iteration`` their
+    difference per iteration (NaN if not measurable); ``deviation``: from the exact law.
     """
 
     simulator: str
@@ -76,13 +70,13 @@ def random_mask(num_qubits: int, seed: int = 0) -> np.ndarray:
     return mask
 
 
+def _uniform(mask):
+    return StatePreparation.uniform(mask.size.bit_length() - 1)
+
+
 def _qulacs(mask, k, threads):
     state, phase = _qulacs_run(mask, k, _uniform(mask), "diagonal")
     return np.abs(state.get_vector() * phase) ** 2
-
-
-def _uniform(mask):
-    return StatePreparation.uniform(mask.size.bit_length() - 1)
 
 
 def _lightning(mask, k, threads):
@@ -91,7 +85,8 @@ def _lightning(mask, k, threads):
 
     n = mask.size.bit_length() - 1
     wires = list(range(n))
-    order = _reversed_bits(n)  # PennyLane's wire 0 is the most significant bit
+    x = np.arange(1 << n, dtype=np.int64)  # PennyLane's wire 0 is the most significant bit
+    order = sum(((x >> b) & 1) << (n - 1 - b) for b in range(n))
     diagonal = sp.diags(np.where(mask[order], -1.0, 1.0).astype(complex)).tocsr()
 
     @qml.qnode(qml.device("lightning.qubit", wires=n))
@@ -104,14 +99,6 @@ def _lightning(mask, k, threads):
         return qml.probs(wires=wires)
 
     return np.asarray(circuit())[order]
-
-
-def _reversed_bits(n: int) -> np.ndarray:
-    x = np.arange(1 << n, dtype=np.int64)
-    out = np.zeros_like(x)
-    for b in range(n):
-        out |= ((x >> b) & 1) << (n - 1 - b)
-    return out
 
 
 def _aer(mask, k, threads):
@@ -138,23 +125,13 @@ def _sv(mask, k, threads):
     return psi * psi
 
 
-def _exact(mask, k, threads):
-    return outcome_probabilities(mask, k)
-
-
 _RUNNERS: dict[str, Callable] = {
     "qulacs": _qulacs,
     "lightning": _lightning,
     "aer": _aer,
     "statevector": _sv,
-    "exact": _exact,
+    "exact": lambda mask, k, threads: outcome_probabilities(mask, k),
 }
-
-
-def _floor_per_iteration(size: int, repeat: int) -> float:
-    """One in-place pass over a float64 state: read and write every entry once."""
-    state = np.full(size, size**-0.5)
-    return best_of(lambda: np.negative(state, out=state), repeat=max(5, repeat))
 
 
 def time_simulators(
@@ -169,17 +146,9 @@ def time_simulators(
 ) -> list[SimulatorTiming]:
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
-    ``num_qubits``: 2 to 26 (``2**N / 4096`` marked); ``simulators``: names from
-    ``SIMULATORS``; ``iterations``: ``K`` (default the paper's, 50 from 12 qubits);
-    ``peer_iterations``: what Qulacs, Lightning and Aer run (their ``search_seconds``
-    extrapolate to ``K``); best of ``repeat``; ``threads`` for Aer (Qulacs and
-    Lightning read ``OMP_NUM_THREADS``); ``seed`` of the marked set.
-
-    Examples
-    --------
-    >>> rows = time_simulators(8, simulators=("statevector", "exact"), iterations=3)
-    >>> [(r.simulator, r.iterations, r.deviation < 1e-12) for r in rows]
-    [('statevector', 3, True), ('exact', 3, True)]
+    ``num_qubits``: 2 to 26; ``iterations``: ``K`` (default the paper's);
+    ``peer_iterations``: what Qulacs, Lightning and Aer run (``search_seconds``
+    extrapolate to ``K``); best of ``repeat``; ``threads`` for Aer.
     """
     n = integer(num_qubits, "num_qubits", low=2, high=26)
     names = [choice(s, "simulators", SIMULATORS) for s in simulators]
@@ -189,7 +158,8 @@ def time_simulators(
     k = optimal_iterations(mask.size, int(mask.sum())) if iterations is None else iterations
     k = integer(k, "iterations", low=1)
     k_peer = k if peer_iterations is None else integer(peer_iterations, "peer_iterations", low=1)
-    floor = _floor_per_iteration(mask.size, repeat)
+    state = np.full(mask.size, mask.size**-0.5)  # the floor: one in-place pass
+    floor = best_of(lambda: np.negative(state, out=state), repeat=max(5, repeat))
     rows = []
     for name in names:
         k_run = k_peer if name in ("qulacs", "lightning", "aer") else k
@@ -218,14 +188,7 @@ def _time(run, name, mask, k, threads, repeat):
 
 
 def table_rows(timings) -> list[dict]:
-    """One row per timing for ``qkinlib.report.markdown_table`` (``vs state vector``: ratio).
-
-    Examples
-    --------
-    >>> rows = table_rows(time_simulators(8, simulators=("statevector",), iterations=2))
-    >>> rows[0]["simulator"], rows[0]["vs state vector"]
-    ('qkinlib statevector', 1.0)
-    """
+    """One row per timing for ``qkinlib.report.markdown_table``."""
     timings = list(timings)
     sv = {t.num_qubits: t.search_seconds for t in timings if t.simulator == "statevector"}
     return [

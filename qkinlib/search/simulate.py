@@ -465,22 +465,14 @@ def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="
     """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
 
     Aer holds the diagonal as Python numbers in every one of its ``K + 3`` copies.
-
-    Examples
-    --------
-    >>> peak_bytes("statevector", 20, 50) == 26 * 2**20
-    True
-    >>> round(peak_bytes("aer", 20, 50) / 2**30, 2)  # GiB: grows with K
-    2.1
     """
-    name = choice(name, "name", ("qulacs", "lightning", "aer", "statevector", "exact"))
-    n = integer(num_qubits, "num_qubits", low=1, high=64)
-    k = integer(iterations, "iterations", low=0)
     uniform = prep is None or prep.uniform_start
     sv = 9 + (8 if uniform else 3 * (8 if prep.is_real else 16))  # state(s), mask
     qulacs = 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8  # state, oracle, copy, p
-    per_state = dict(qulacs=qulacs, lightning=80, aer=40 * (k + 3) + 24, statevector=sv, exact=17)
-    return int((per_state[name] + 9) * (1 << n))  # + the probabilities and the mask
+    per_state = dict(
+        qulacs=qulacs, lightning=80, aer=40 * (iterations + 3) + 24, statevector=sv, exact=17
+    )
+    return int((per_state[name] + 9) * (1 << num_qubits))  # + the probabilities and the mask
 
 
 def _require_run(method, n, k, m, prep, oracle, shots) -> None:
