@@ -11,23 +11,20 @@ from qkinlib.search.adaptive import round_success_probability
 COST = np.linspace(0.0, 1.0, 16)
 
 
-def _vector(n, m, seed):
-    """A cost vector over 2**n states with exactly m states at cost <= 0.5."""
+def _vector(n, m, seed):  # exactly m states at cost <= 0.5
     rng = np.random.default_rng(seed)
     cost = 1.0 + rng.random(1 << n)
     cost[rng.choice(1 << n, m, replace=False)] = 0.25
     return cost
 
 
-def test_round_success_probability_is_the_average_over_j():
+def test_round_success_probability_is_the_average_over_j_and_expectations_within_bound():
     for theta in (0.01, 0.1, 0.5, 1.2):
         for bound in (1, 2, 7, 40):
             j = np.arange(bound)
             expected = np.mean(np.sin((2 * j + 1) * theta) ** 2)
             assert round_success_probability(theta, bound) == pytest.approx(expected, abs=1e-12)
-
-
-def test_expected_queries_respect_the_bbht_bound_for_every_m():
+    # the exact expectation respects BBHT's bound for every m
     M = 4096
     for m in list(range(1, 40)) + list(range(40, 3 * M // 4 + 1, 37)):
         assert 0 <= search.bbht_expected_queries(M, m) < search.bbht_query_bound(M, m)
@@ -45,8 +42,9 @@ def test_simulated_bbht_query_counts_match_the_exact_expectation(m):
     expected = search.bbht_expected_queries(2048, m)
     assert abs(queries.mean() - expected) <= 4 * queries.std() / math.sqrt(queries.size)
     assert queries.mean() < search.bbht_query_bound(2048, m)
-    assert all(r.classical_checks == len(r.rounds) == len(r.rounds) for r in runs)
-    assert all(r.oracle_queries == sum(r.rounds) for r in runs)
+    assert all(
+        r.classical_checks == len(r.rounds) and r.oracle_queries == sum(r.rounds) for r in runs
+    )
 
 
 def test_bbht_on_the_state_vector_and_with_nothing_marked():

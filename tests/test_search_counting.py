@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from qiskit.quantum_info import Statevector
 
 from qkinlib import budget, cases, search
 from qkinlib.cost import Cost, PositionTerm, Term
@@ -24,16 +25,11 @@ SMALL_CASES = [
 ]
 
 
-def _slices(case):
-    return np.arange(ArcCounter.build(case, case.epsilon).num_slices, dtype=np.int64)
-
-
 def _bases(band):
     return np.concatenate([band.candidates(b)[0] for b in range(band.num_blocks)])
 
 
 def arc_slice_counts(case, eps, slices):
-    """Marked states of each slice (numbered by all axes but the first joint), by the counter."""
     ctx = ArcCounter.build(case, eps)
     k0 = ctx.slice_base(np.asarray(slices, dtype=np.int64))
     block = ctx.count(k0)
@@ -119,7 +115,7 @@ def test_band_holds_every_slice_with_a_marked_state(target):
     """Targets near the base (no hole in the band), at full reach and out of reach."""
     case = cases.two_dof(4, target=target)
     diagonal = case.cost.diagonal()
-    slices = _slices(case)
+    slices = np.arange(ArcCounter.build(case, case.epsilon).num_slices, dtype=np.int64)
     for eps in (case.epsilon, 1e-3, 0.02, 0.3, float(np.sort(diagonal)[7])):
         ctx = ArcCounter.build(case, eps)
         cand = _bases(ctx.band())
@@ -161,11 +157,10 @@ def test_band_blocks_cover_the_band_once_and_chains_without_a_length_count_every
     found = np.sort(np.concatenate([b.select(np.arange(b.count)) for b in blocks]))
     np.testing.assert_array_equal(found, truth)
     chain = cases.planar_chain(3, 4)
-    assert ArcCounter.build(chain, chain.epsilon).band() is None
-    np.testing.assert_array_equal(
-        marked_set(chain, chain.epsilon).indices(),
-        np.flatnonzero(chain.cost.diagonal() <= chain.epsilon),
-    )
+    eps = chain.epsilon
+    assert ArcCounter.build(chain, eps).band() is None
+    truth = np.flatnonzero(chain.cost.diagonal() <= eps)
+    np.testing.assert_array_equal(marked_set(chain, eps).indices(), truth)
 
 
 def test_36_qubit_dual_arm_count_and_samples_are_marked():
@@ -188,25 +183,13 @@ def test_the_banded_count_is_priced_by_the_slices_it_visits(monkeypatch):
         marked_set(case, case.epsilon)
 
 
-def _vector(n, m, seed):
-    """A cost vector over 2**n states with exactly m states at cost <= 0.5."""
-    rng = np.random.default_rng(seed)
-    cost = 1.0 + rng.random(1 << n)
-    cost[rng.choice(1 << n, m, replace=False)] = 0.25
-    return cost
-
-
-def test_qpe_distribution_matches_the_phase_estimation_circuit():
-    from qiskit.quantum_info import Statevector
-
-    mask = _vector(4, 3, seed=2) <= 0.5
+def test_qpe_distribution_matches_the_circuit_and_bhmt_bound_holds_w_p_8_over_pi_squared():
+    mask = np.isin(np.arange(16), [2, 9, 14])
     for t in (3, 5):
         qc = amplitude_estimation_circuit(mask, t)
         probs = Statevector(qc).probabilities(list(range(t))[::-1])
         np.testing.assert_allclose(probs, qpe_distribution(3 / 16, t), atol=1e-9)
-
-
-def test_bhmt_bound_holds_with_probability_at_least_8_over_pi_squared():
+    # BHMT's bound holds with probability at least 8 / pi^2
     for a in (1 / 4096, 0.003, 0.05, 0.3, 0.5, 0.9):
         for t in (4, 6, 9):
             p = qpe_distribution(a, t)
@@ -224,10 +207,7 @@ def test_estimate_count_on_a_case_within_its_error_bound():
     assert all(abs(r.count_estimate - m) <= r.count_error_bound + 1e-9 for r in good)
 
 
-@pytest.mark.parametrize(
-    "kw, match",
-    [(dict(evaluation_qubits=0), "evaluation_qubits"), (dict(epsilon=None), "epsilon")],
-)
-def test_estimate_count_checks_its_arguments(kw, match):
-    with pytest.raises(ValueError, match=match):
-        search.estimate_count(np.linspace(0, 1, 16), **{"epsilon": 0.5, **kw})
+def test_estimate_count_checks_its_arguments():
+    for kw, match in ((dict(evaluation_qubits=0, epsilon=0.5), "evaluation_qubits"), ({}, "eps")):
+        with pytest.raises(ValueError, match=match):
+            search.estimate_count(np.linspace(0, 1, 16), **kw)

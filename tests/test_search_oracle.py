@@ -8,6 +8,7 @@ from qkinlib import cases, search
 from qkinlib.search import StatePreparation, marked_set
 
 COST = np.linspace(0.0, 1.0, 16)
+TWO, ONE = cases.two_dof(2), cases.one_dof(4)
 
 
 def test_block_sampling_is_uniform_over_marked_and_unmarked_states():
@@ -25,15 +26,13 @@ def test_block_sampling_is_uniform_over_marked_and_unmarked_states():
     assert not np.any(found.contains(others)) and np.unique(others).size > 4000
 
 
-def test_phase_oracle_forms_are_the_same_operator():
+def test_phase_oracle_forms_are_one_operator_and_preparations_agree_with_their_circuit():
     mask = np.zeros(16, dtype=bool)
     mask[[1, 7, 12]] = True
     d = Operator(search.phase_oracle(mask, "diagonal")).data
     np.testing.assert_allclose(d, Operator(search.phase_oracle(mask, "marked")).data, atol=1e-12)
     np.testing.assert_allclose(np.diag(d), np.where(mask, -1, 1), atol=1e-12)
-
-
-def test_state_preparation_probabilities_and_sampling_agree_with_its_circuit():
+    # a state preparation's probabilities and samples agree with its circuit
     rng = np.random.default_rng(1)
     prep = StatePreparation.product(cases.one_dof(2).grid, [rng.dirichlet(np.ones(4))] * 2)
     p = prep.probabilities(np.arange(16))
@@ -49,29 +48,20 @@ def test_state_preparation_probabilities_and_sampling_agree_with_its_circuit():
         (lambda: StatePreparation.from_amplitudes(np.ones(8)), "unit norm"),
         (lambda: StatePreparation.from_amplitudes(np.ones(3) / np.sqrt(3)), "length 2"),
         (lambda: StatePreparation.from_probabilities(np.ones(8)), "sum to 1"),
-        (lambda: StatePreparation.product(cases.two_dof(2).grid, [np.ones(4) / 4]), "per axis"),
-        (lambda: StatePreparation.product(cases.two_dof(2).grid, [np.ones(8) / 8] * 4), "4 entr"),
+        (lambda: StatePreparation.product(TWO.grid, [np.ones(4) / 4]), "per axis"),
+        (lambda: StatePreparation.product(TWO.grid, [np.ones(8) / 8] * 4), "4 entr"),
         (lambda: search.phase_oracle(COST <= 0.5, "qrom"), "form"),
         (lambda: search.phase_oracle(np.ones(3, dtype=bool)), r"got shape \(3,\)"),
         (lambda: marked_set(marked_set(COST, 0.5), 0.4), "differs from the MarkedSet"),
-        (
-            lambda: marked_set(cases.two_dof(2), 0.1, grid=cases.one_dof(4).grid),
-            "grid .* differs from the grid",
-        ),
-        (
-            lambda: marked_set(COST, 0.1, case=cases.two_dof(2), grid=cases.one_dof(4).grid),
-            "grid .* contradicts case",
-        ),
+        (lambda: marked_set(TWO, 0.1, grid=ONE.grid), "grid .* differs from the grid"),
+        (lambda: marked_set(COST, 0.1, case=TWO, grid=ONE.grid), "grid .* contradicts case"),
     ],
 )
 def test_bad_input_names_what_is_wrong(call, match):
     with pytest.raises(ValueError, match=match):
         call()
-
-
-@pytest.mark.parametrize("bad", [COST, [[True], [True, False]]], ids=["cost", "ragged"])
-def test_a_mask_must_be_booleans(bad):
-    with pytest.raises(TypeError, match="must be a boolean vector of length 2\\*\\*N"):
-        search.phase_oracle(bad)
     counted = marked_set(COST, 0.5)
     assert marked_set(counted, 0.5) is counted
+    for bad in (COST, [[True], [True, False]]):  # not booleans, ragged
+        with pytest.raises(TypeError, match="must be a boolean vector of length 2\\*\\*N"):
+            search.phase_oracle(bad)

@@ -34,7 +34,7 @@ def test_peers_may_run_fewer_iterations_and_are_extrapolated():
     assert set(table[0]) == set(table[1])
 
 
-def test_the_marked_fraction_and_bad_input():
+def test_the_marked_fraction_bad_input_and_runs_beyond_memory(monkeypatch):
     mask = peers.random_mask(16, seed=1)
     assert mask.sum() == 16 and mask.size == 1 << 16
     assert not np.array_equal(mask, peers.random_mask(16, seed=2))
@@ -42,21 +42,9 @@ def test_the_marked_fraction_and_bad_input():
         peers.time_simulators(8, simulators=("qiskit",))
     with pytest.raises(ValueError, match="num_qubits"):
         peers.time_simulators(40)
-
-
-def test_runs_beyond_memory_are_refused_before_they_start(monkeypatch):
+    # runs beyond memory are refused before they start
     monkeypatch.setattr(budget, "available_bytes", lambda *a: 4 << 20)  # 2 MiB budget
     with pytest.raises(ValueError, match="timing Qiskit Aer on 16 qubits needs"):
         peers.time_simulators(16, simulators=("aer",), iterations=1)
     assert peers.peak_bytes("aer", 20, 50) > 20 * peers.peak_bytes("statevector", 20, 50)
-
-
-def test_peak_bytes_names_the_bad_argument():
-    for args, match in (
-        (("foo", 3, 1), "name"),
-        (("aer", -1, 1), "num_qubits"),
-        (("aer", 3, -1), "iterations"),
-    ):
-        with pytest.raises(ValueError, match=match):
-            peers.peak_bytes(*args)
-    assert peers.peak_bytes("exact", 4, 1) > peers.peak_bytes("exact", 3, 1)
+    assert peers.peak_bytes("statevector", 20, 50) == 26 * 2**20

@@ -18,13 +18,10 @@ from qkinlib.search.simulate import _qulacs_run, final_state, statevector_state
 COST = np.linspace(0.0, 1.0, 16)
 
 
-def qulacs_state(mask, k, prep=None, *, oracle="diagonal", shots=0, seed=0):
-    """Qulacs' final state (and ``shots`` indices from its own sampler)."""
+def qulacs_state(mask, k, prep=None, *, oracle="diagonal"):
     prep = prep or StatePreparation.uniform(mask.size.bit_length() - 1)
     state, phase = _qulacs_run(mask, k, prep, oracle)
-    if not shots:
-        return state.get_vector() * phase
-    return np.asarray(state.sampling(shots, seed)), state.get_vector() * phase
+    return state.get_vector() * phase
 
 
 def _random_mask(n, m, seed):
@@ -34,7 +31,7 @@ def _random_mask(n, m, seed):
 
 
 def _qiskit_reference(mask, iterations, prep_circuit=None):
-    """Qiskit's own path: oracle from a Statevector of the mask, grover_operator, Statevector."""
+    """Qiskit's own path: oracle from a Statevector of the mask, grover_operator."""
     n = mask.size.bit_length() - 1
     q = grover_operator(Statevector(mask.astype(complex)), state_preparation=prep_circuit)
     qc = QuantumCircuit(n)
@@ -167,21 +164,23 @@ def test_nothing_or_everything_marked_and_the_surrogate_hint():
     r = search.grover(wrong, np.sort(wrong)[3], case=case, seed=2)
     assert r.marked_count == 4 and r.best.verified_cost == pytest.approx(true_cost[r.best.index])
     assert r.status == "not_verified" and "retrain the surrogate" in r.message
+    space, _ = resolve(np.arange(16.0))  # a marked set with its own membership: the costliest
+    r = search.grover(ArrayMarkedSet(space, 0.5, np.arange(16) == 15), 0.5, seed=0, shots=200)
+    assert r.good_shots == r.counts.get("1111", 0) > 150
 
 
-def _product_preparation(case, sharpness=3.0):
-    best = case.grid.split(int(np.argmin(case.cost.diagonal())))
+def _product_preparation(case, peak, sharpness):
     marginals = []
     for i, axis in enumerate(case.grid.axes):
-        d = np.abs(np.arange(axis.levels) - best[i])
+        d = np.abs(np.arange(axis.levels) - peak[i])
         w = np.exp(-np.minimum(d, axis.levels - d) / sharpness)
         marginals.append(w / w.sum())
-    return StatePreparation.product(case.grid, marginals, name="biased")
+    return StatePreparation.product(case.grid, marginals, name="biased"), marginals
 
 
 def test_amplitude_amplification_with_a_biased_start():
     case = cases.two_dof(3)
-    prep = _product_preparation(case)
+    prep, _ = _product_preparation(case, case.grid.split(int(np.argmin(case.cost.diagonal()))), 3)
     mask = case.cost.diagonal() <= 0.01
     a = float(np.sum(prep.amplitudes()[mask] ** 2))
     runs = {
@@ -201,13 +200,7 @@ def test_biased_start_on_the_36_qubit_dual_arm_grid():
     marked = search.marked_set(case, case.epsilon)
     levels = case.grid.split(marked.indices())
     feasible = case.verify(case.grid.decode(marked.indices())).feasible
-    peak = levels[np.argmax(feasible)]
-    marginals = []
-    for i in range(4):
-        d = np.abs(np.arange(512) - peak[i])
-        w = np.exp(-np.minimum(d, 512 - d) / 20.0)
-        marginals.append(w / w.sum())
-    prep = StatePreparation.product(case.grid, marginals)
+    prep, marginals = _product_preparation(case, levels[np.argmax(feasible)], 20.0)
     r = search.grover(marked, case.epsilon, state_preparation=prep, seed=0, shots=256)
     a = sum(np.prod([marginals[i][levels[j, i]] for i in range(4)]) for j in range(len(levels)))
     assert r.good_probability == pytest.approx(a, rel=1e-12)
@@ -216,19 +209,9 @@ def test_biased_start_on_the_36_qubit_dual_arm_grid():
     assert r.verified_shots == sum(s.hits for s in r.solutions if ok[s.index]) > 0
 
 
-def test_good_shots_follow_a_marked_set_with_its_own_membership():
-    space, _ = resolve(np.arange(16.0))
-    mask = np.zeros(16, dtype=bool)
-    mask[15] = True  # marks the costliest state, not cost <= epsilon
-    r = search.grover(ArrayMarkedSet(space, 0.5, mask), 0.5, seed=0, shots=200)
-    assert r.good_shots == r.counts.get("1111", 0) > 150
-
-
 def test_qulacs_samples_come_from_qulacs_and_follow_its_seed():
-    mask = _random_mask(6, 4, seed=3)
-    a, _ = qulacs_state(mask, 3, shots=500, seed=11)
-    b, _ = qulacs_state(mask, 3, shots=500, seed=11)
-    c, _ = qulacs_state(mask, 3, shots=500, seed=12)
+    state = _qulacs_run(_random_mask(6, 4, seed=3), 3, StatePreparation.uniform(6), "diagonal")[0]
+    a, b, c = (np.asarray(state.sampling(500, s)) for s in (11, 11, 12))
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c) and np.all((a >= 0) & (a < 64))
 
@@ -263,6 +246,9 @@ def _never_mark(*args, **kwargs):
     raise AssertionError("the marked set was computed before the size check")
 
 
+DENSE = StatePreparation.from_probabilities(np.full(1 << 15, 2.0**-15))
+
+
 @pytest.mark.parametrize(
     "call, match",
     [
@@ -270,12 +256,7 @@ def _never_mark(*args, **kwargs):
         (lambda: search.grover(cases.two_dof(4), 0.02, method="qulacs"), "16-qubit Qulacs"),
         (lambda: search.grover(cases.one_dof(15), 1e-4, method="statevector"), "30-qubit state"),
         (
-            lambda: search.grover(
-                np.zeros(1 << 15),
-                0.5,
-                method="qulacs",
-                state_preparation=StatePreparation.from_probabilities(np.full(1 << 15, 2.0**-15)),
-            ),
+            lambda: search.grover(np.zeros(1 << 15), 0.5, method="qulacs", state_preparation=DENSE),
             "cannot build the state preparation",
         ),
     ],
