@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -316,10 +317,7 @@ def threshold_descent(
     if vector is not None:
         evaluated = SearchSpace(space.grid, vector=vector, case=space.case)
         order = np.argsort(vector, kind="stable")
-        sorted_cost = vector[order]
-
-        def below(threshold: float) -> MarkedSet:
-            return _BelowThreshold(evaluated, order, sorted_cost, threshold)
+        below = partial(_BelowThreshold, evaluated, order, vector[order])
     else:
 
         def below(threshold: float) -> MarkedSet:

@@ -144,11 +144,6 @@ class ArcCounter:
         )
 
     @property
-    def levels(self) -> int:
-        """Levels of the first joint angle."""
-        return 1 << self.qubits
-
-    @property
     def num_slices(self) -> int:
         """Slices of the grid: ``M / levels``."""
         return self.case.grid.size >> self.qubits
@@ -159,11 +154,7 @@ class ArcCounter:
 
     def flat(self, k0: np.ndarray, level: np.ndarray) -> np.ndarray:
         """Flat index of first-joint ``level`` (mod ``levels``) in slice ``k0``."""
-        return k0 | (np.mod(level, self.levels).astype(np.int64) << self.offset)
-
-    def marked(self, k: np.ndarray) -> np.ndarray:
-        """``case.cost.at(k) <= epsilon``: the sweep's own test."""
-        return self.case.cost.at(k) <= self.epsilon
+        return k0 | (np.mod(level, 1 << self.qubits).astype(np.int64) << self.offset)
 
     def all_slices(self, block: int) -> np.ndarray:
         """Slice bases of block ``block`` when every slice is counted."""
@@ -223,7 +214,7 @@ class ArcCounter:
 
     def count(self, k0: np.ndarray, w: np.ndarray | None = None) -> ArcBlock:
         """Marked states of the slices with bases ``k0`` (tips ``w`` ``(n, 2)`` m, else from FK)."""
-        n = self.levels
+        n = 1 << self.qubits
         if w is None:
             values = self.case.grid.decode(k0)
             values[:, self.column] = 0.0
@@ -255,14 +246,16 @@ class ArcCounter:
         one = np.ones_like(lo, bool)
         rows, cols = np.nonzero(np.stack([one, one, hi > lo, hi >= lo], 1))
         hit = np.zeros(cand.shape, dtype=bool)
-        hit[rows, cols] = self.marked(self.flat(k0[ia[rows]], cand[rows, cols]))
+        hit[rows, cols] = (
+            self.case.cost.at(self.flat(k0[ia[rows]], cand[rows, cols])) <= self.epsilon
+        )
         slices = [np.repeat(ia, 4)[hit.ravel()]]
         levels = [np.mod(cand.ravel()[hit.ravel()], n)]
         idense = np.flatnonzero(dense)
         if idense.size:
             every = np.arange(n, dtype=np.int64)
             flat = self.flat(k0[idense][:, None], every[None, :])
-            rs, ls = np.nonzero(self.marked(flat.ravel()).reshape(flat.shape))
+            rs, ls = np.nonzero(self.case.cost.at(flat.ravel()).reshape(flat.shape) <= self.epsilon)
             slices.append(idense[rs])
             levels.append(every[ls])
         es, el = np.concatenate(slices), np.concatenate(levels)
@@ -478,7 +471,6 @@ def marked_set(
 
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib import cases
     >>> marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2).count
     2

@@ -116,7 +116,6 @@ class MarkedSet:
 
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib.search import marked_set
     >>> m = marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2)
     >>> m.count, m.num_states, m.fraction, m.indices().tolist(), m.contains([0, 1]).tolist()
@@ -231,8 +230,6 @@ class BlockMarkedSet(MarkedSet):
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from qkinlib.search.oracle import IndexBlock, resolve
     >>> space, _ = resolve(np.arange(8.0))  # cost = index; two blocks of four
     >>> load = lambda b: IndexBlock(np.arange(4 * b, 4 * b + 4)[: 4 - 2 * b])
     >>> m = BlockMarkedSet(space, 5.0, [4, 2], load, "sweep")
@@ -316,7 +313,6 @@ def phase_oracle(mask, form: str = "auto"):
 
     Examples
     --------
-    >>> import numpy as np
     >>> mask = np.zeros(8, dtype=bool)
     >>> mask[5] = True
     >>> dict(phase_oracle(mask).count_ops()), dict(phase_oracle(mask, "diagonal").count_ops())
@@ -363,7 +359,6 @@ class StatePreparation:
 
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib import cases
     >>> grid = cases.one_dof(1).grid  # two axes of one qubit
     >>> prep = StatePreparation.product(grid, [[0.25, 0.75], [0.5, 0.5]])

@@ -230,24 +230,22 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
         rng.shuffle(out)  # no effect on the counts; keeps a shared generator's stream as it was
         keys, c = np.unique(out, return_counts=True)
         return p, keys, c.astype(np.int64)
-    parts = [  # as counts: memory of the listed outcomes or of one batch, whatever the shots
-        _counts_of(m <= _LISTABLE, marked.indices, good, n_good, prep, rng),
-        _counts_of(
-            M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good, prep, rng
-        ),
+
+    def counts(listable: bool, listed, draw, n: int):  # one multinomial, or batches of shots
+        if n == 0:
+            return np.empty(0, np.int64), np.empty(0, np.int64)
+        if listable:
+            idx = np.asarray(listed(), dtype=np.int64)
+            return _multinomial(idx, prep.probabilities(idx), n, rng)
+        return _draw_counts(draw, n)
+
+    parts = [  # memory of the listed outcomes or of one batch, whatever the shots
+        counts(m <= _LISTABLE, marked.indices, good, n_good),
+        counts(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good),
     ]
     keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
     order = np.argsort(keys)
     return p, keys[order], c[order]
-
-
-def _counts_of(listable: bool, listed, draw, n: int, prep, rng):
-    if n == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64)
-    if listable:  # one multinomial over the listed outcomes
-        idx = np.asarray(listed(), dtype=np.int64)
-        return _multinomial(idx, prep.probabilities(idx), n, rng)
-    return _draw_counts(draw, n)
 
 
 def statevector_state(mask, iterations: int, prep: StatePreparation | None = None):
