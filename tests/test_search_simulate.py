@@ -275,12 +275,16 @@ def test_runs_growing_with_the_iterations_are_priced(monkeypatch):
         search.grover(COST[:4], 0.3, method="circuit", iterations=10**5)  # ~35 s, 1.2 GB
     with pytest.raises(ValueError, match="iterations=10000000000 on the 'statevector'"):
         search.grover(COST, 0.3, method="statevector", iterations=10**10)
-    estimates = []
-    monkeypatch.setattr(budget, "require_time", lambda s, *a, **k: estimates.append(s))
+    costs = []
+    monkeypatch.setattr(budget, "require_time", lambda s, *a, **k: costs.append(s))
+    monkeypatch.setattr(simulate, "require_memory", lambda b, *a, **k: costs.append(b))
     for m, form in ((256, "marked"), (257, "diagonal")):  # "auto" is priced as the form it builds
         mask = np.zeros(1 << 10, dtype=bool)
         mask[:m] = True
         assert ("diagonal" in search.phase_oracle(mask).count_ops()) == (form == "diagonal")
         assert (len(simulate._oracle_gates(mask, "auto")) == 1) == (form == "diagonal")
-        costs = [simulate._circuit_cost(10, 1, m, o) for o in ("auto", form, "diagonal", "marked")]
-        assert costs[0] == costs[1] != costs[2 if form == "marked" else 3]
+        costs.clear()
+        for o in ("auto", form, "diagonal", "marked"):
+            simulate._require_circuit(10, 1, m, o)
+        auto, same, diagonal, marked = (costs[i : i + 2] for i in range(0, 8, 2))  # bytes, s
+        assert auto == same != (diagonal if form == "marked" else marked)

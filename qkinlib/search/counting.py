@@ -182,14 +182,6 @@ class ArcCounter:
         u = arm.end_effector(grid, values) - self.base
         values[:, col] = 1.0
         e = arm.end_effector(grid, values) - self.base - u
-        lo, hi = self._band_levels(u, e, axis)
-        cum = np.cumsum(np.maximum(hi - lo + 1, 0).sum(axis=1))
-        total = int(cum[-1]) if cum.size else 0
-        cuts = np.searchsorted(cum, np.arange(1, -(-total // slices_per_block)) * slices_per_block)
-        edges = np.concatenate([[0], cuts, [count]]).astype(np.int64)
-        return Band(k_pre, u, e, lo, hi, axis, offset, edges)
-
-    def _band_levels(self, u, e, axis: Axis) -> tuple[np.ndarray, np.ndarray]:
         a, b, uu = np.sum(e * e, axis=1), np.sum(u * e, axis=1), np.sum(u * u, axis=1)
         reach = math.sqrt(self.epsilon + _COST_SLACK) + _POSITION_SLACK
         r_hi, r_lo = self.dist + reach, max(self.dist - reach, 0.0)
@@ -210,7 +202,11 @@ class ArcCounter:
         lo = np.clip(np.stack([lo1, lo2], axis=1), 0, None)
         hi = np.clip(np.stack([hi1, hi2], axis=1), None, axis.levels - 1)
         hi[outer < 0.0] = -1  # no length reaches the band
-        return lo, hi
+        cum = np.cumsum(np.maximum(hi - lo + 1, 0).sum(axis=1))
+        total = int(cum[-1]) if cum.size else 0
+        cuts = np.searchsorted(cum, np.arange(1, -(-total // slices_per_block)) * slices_per_block)
+        edges = np.concatenate([[0], cuts, [count]]).astype(np.int64)
+        return Band(k_pre, u, e, lo, hi, axis, offset, edges)
 
     def count(self, k0: np.ndarray, w: np.ndarray | None = None) -> ArcBlock:
         """Marked states of the slices with bases ``k0`` (tips ``w`` ``(n, 2)`` m, else from FK)."""

@@ -44,27 +44,6 @@ class SearchSpace:
         return self.vector[k] if self.vector is not None else self.cost.at(k)
 
 
-def _vector_space(cost, case, grid) -> SearchSpace:
-    if isinstance(cost, (str, bytes)) or not isinstance(cost, (Sequence, np.ndarray)):
-        raise TypeError(
-            f"cost must be a 1-D array of length 2**N, a Case or a Cost, got {type(cost).__name__}"
-        )
-    v = array(cost, "cost", ndim=1)
-    if v.size < 2 or v.size & (v.size - 1):
-        raise ValueError(
-            f"cost must be a 1-D array whose length is a power of two 2**N with N >= 1, "
-            f"got shape {v.shape}"
-        )
-    grid = case.grid if case is not None else grid
-    if grid is None:
-        n = v.size.bit_length() - 1
-        grid = Grid([Axis("index", 0.0, float(v.size - 1), n)])
-    if grid.size != v.size:
-        whose = f"case {case.name!r}" if case is not None else f"the grid {grid!r}"
-        raise ValueError(f"cost has length {v.size} but {whose} has {grid.size} states")
-    return SearchSpace(grid, vector=v, case=case)
-
-
 def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, MarkedSet | None]:
     """The space of ``cost`` (vector, Case, Cost or MarkedSet) and ``cost`` if a MarkedSet."""
     if case is not None:
@@ -85,7 +64,24 @@ def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, Mark
             raise ValueError(f"epsilon={epsilon!r} differs from the MarkedSet's {cost.epsilon!r}")
         return cost.space, cost
     if not isinstance(cost, (Case, Cost)):
-        return _vector_space(cost, case, grid), None
+        if isinstance(cost, (str, bytes)) or not isinstance(cost, (Sequence, np.ndarray)):
+            raise TypeError(
+                "cost must be a 1-D array of length 2**N, a Case or a Cost, "
+                f"got {type(cost).__name__}"
+            )
+        v = array(cost, "cost", ndim=1)
+        if v.size < 2 or v.size & (v.size - 1):
+            raise ValueError(
+                f"cost must be a 1-D array whose length is a power of two 2**N with N >= 1, "
+                f"got shape {v.shape}"
+            )
+        grid = case.grid if case is not None else grid
+        if grid is None:
+            grid = Grid([Axis("index", 0.0, float(v.size - 1), v.size.bit_length() - 1)])
+        if grid.size != v.size:
+            whose = f"case {case.name!r}" if case is not None else f"the grid {grid!r}"
+            raise ValueError(f"cost has length {v.size} but {whose} has {grid.size} states")
+        return SearchSpace(grid, vector=v, case=case), None
     if grid is not None and grid != cost.grid:
         raise ValueError(f"grid {grid!r} differs from the grid {cost.grid!r} of the cost")
     if isinstance(cost, Case):
@@ -313,8 +309,7 @@ def phase_oracle(mask, form: str = "auto"):
 
     Examples
     --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
+    >>> mask = np.arange(8) == 5
     >>> dict(phase_oracle(mask).count_ops()), dict(phase_oracle(mask, "diagonal").count_ops())
     ({'x': 2, 'mcphase': 1}, {'diagonal': 1})
     """

@@ -203,8 +203,8 @@ def outcome_probabilities(mask, iterations: int, prep: StatePreparation | None =
     return np.abs(final_state(mask, iterations, prep)) ** 2
 
 
-def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
-    """``P_K``, the distinct measured indices (ascending) and their counts."""
+def _run_exact(marked: MarkedSet, a: float, k: int, prep, shots: int, rng, oracle):
+    """``P_K``, counts drawn from the two-dimensional model, the law (up to 20 qubits)."""
     m, M = marked.count, marked.num_states
     p = 0.0 if m == 0 else 1.0 if m == M else math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2
     n_good = int(rng.binomial(shots, p))
@@ -220,16 +220,9 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
         for _ in range(10_000):
             if out.size >= size:
                 return out
-            k = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
-            out = np.concatenate([out, k[~marked.contains(k)][: size - out.size]])
+            x = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
+            out = np.concatenate([out, x[~marked.contains(x)][: size - out.size]])
         raise ValueError("could not sample unmarked states from the state preparation")
-
-    if shots <= SHOT_CHUNK:  # one index per shot
-        require_memory(16 * shots, f"the {shots} measured indices")
-        out = np.concatenate([good(n_good), bad(shots - n_good)])
-        rng.shuffle(out)  # no effect on the counts; keeps a shared generator's stream as it was
-        keys, c = np.unique(out, return_counts=True)
-        return p, keys, c.astype(np.int64)
 
     def counts(listable: bool, listed, draw, n: int):  # one multinomial, or batches of shots
         if n == 0:
@@ -239,13 +232,20 @@ def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
             return _multinomial(idx, prep.probabilities(idx), n, rng)
         return _draw_counts(draw, n)
 
-    parts = [  # memory of the listed outcomes or of one batch, whatever the shots
-        counts(m <= _LISTABLE, marked.indices, good, n_good),
-        counts(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good),
-    ]
-    keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
-    order = np.argsort(keys)
-    return p, keys[order], c[order]
+    if shots <= SHOT_CHUNK:  # one index per shot
+        require_memory(16 * shots, f"the {shots} measured indices")
+        out = np.concatenate([good(n_good), bad(shots - n_good)])
+        rng.shuffle(out)  # no effect on the counts; keeps a shared generator's stream as it was
+        keys, c = np.unique(out, return_counts=True)
+    else:
+        parts = [  # memory of the listed outcomes or of one batch, whatever the shots
+            counts(m <= _LISTABLE, marked.indices, good, n_good),
+            counts(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good),
+        ]
+        keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+    small = marked.space.num_qubits <= 20
+    probabilities = outcome_probabilities(marked.mask(), k, prep) if small else None
+    return p, _counts_dict(marked.space.grid, keys, c), probabilities
 
 
 def statevector_state(mask, iterations: int, prep: StatePreparation | None = None):
@@ -366,25 +366,18 @@ def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
     return state, (-1.0) ** iterations * np.exp(1j * float(phase))
 
 
-def _circuit_cost(n: int, iterations: int, m: int, oracle: str) -> tuple[float, int]:
+def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
     size = 1 << n
     if _oracle_form(oracle, m) == "diagonal":
         seconds = 1e-3 + size * budget.CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE
         nbytes = 12_000 + 160 * size
     else:
-        per_gate = (
-            n * budget.CIRCUIT_SECONDS_PER_GATE_QUBIT + size * budget.CIRCUIT_SECONDS_PER_AMPLITUDE
-        )
-        seconds = 1e-3 + max(m, 4) * per_gate
+        amp = budget.CIRCUIT_SECONDS_PER_AMPLITUDE
+        seconds = 1e-3 + max(m, 4) * (n * budget.CIRCUIT_SECONDS_PER_GATE_QUBIT + size * amp)
         nbytes = 12_000 + (m + 2) * n * 512
-    return iterations * seconds, iterations * nbytes + 64 * size
-
-
-def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
-    seconds, nbytes = _circuit_cost(n, iterations, m, oracle)
     what = f"iterations={iterations} Grover operators on the circuit simulator ({n} qubits)"
-    require_memory(nbytes, what)
-    _price(seconds, what)
+    require_memory(iterations * nbytes + 64 * size, what)
+    _price(iterations * seconds, what)
 
 
 def grover_circuit(marked, iterations: int, state_preparation=None, measure=True, *, oracle="auto"):
@@ -394,9 +387,7 @@ def grover_circuit(marked, iterations: int, state_preparation=None, measure=True
 
     Examples
     --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
-    >>> qc = grover_circuit(mask, 2)
+    >>> qc = grover_circuit(np.arange(8) == 5, 2)
     >>> qc.num_qubits, qc.count_ops()["measure"]
     (3, 3)
     """
@@ -433,9 +424,7 @@ def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
 
     Examples
     --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
-    >>> counts, p = run_circuit(grover_circuit(mask, 2), 200, seed=3)
+    >>> counts, p = run_circuit(grover_circuit(np.arange(8) == 5, 2), 200, seed=3)
     >>> max(counts, key=counts.get), sum(counts.values()), round(float(p[5]), 4)
     ('101', 200, 0.9453)
     """
@@ -467,9 +456,8 @@ def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="
     uniform = prep is None or prep.uniform_start
     sv = 9 + (8 if uniform else 3 * (8 if prep.is_real else 16))  # state(s), mask
     qulacs = 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8  # state, oracle, copy, p
-    per_state = dict(
-        qulacs=qulacs, lightning=80, aer=40 * (iterations + 3) + 24, statevector=sv, exact=17
-    )
+    aer = 40 * (iterations + 3) + 24
+    per_state = dict(qulacs=qulacs, lightning=80, aer=aer, statevector=sv, exact=17)
     return int((per_state[name] + 9) * (1 << num_qubits))  # + the probabilities and the mask
 
 
@@ -584,14 +572,6 @@ def grover(
         prep.name,
         probabilities,
     )
-
-
-def _run_exact(marked, a, k, prep, shots, rng, oracle):
-    p, keys, hits = _exact_counts(marked, a, k, shots, rng, prep)
-    probabilities = None
-    if marked.space.num_qubits <= 20:
-        probabilities = outcome_probabilities(marked.mask(), k, prep)
-    return p, _counts_dict(marked.space.grid, keys, hits), probabilities
 
 
 def _run_statevector(marked, a, k, prep, shots, rng, oracle):
