@@ -235,9 +235,8 @@ def bbht(
 ) -> BBHTResult:
     """Find one state with ``cost <= epsilon`` without knowing how many there are.
 
-    ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`;
-    ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
-    iterations (default ``64 sqrt(M) + 64``); ``lam`` in ``(1, 4/3)``.
+    Arguments as for :func:`qkinlib.search.grover`; ``method``: ``"exact"`` or ``"statevector"``;
+    ``max_queries``: of Grover iterations (default ``64 sqrt(M) + 64``); ``lam`` in ``(1, 4/3)``.
 
     Examples
     --------

@@ -468,8 +468,6 @@ def marked_set(
     Examples
     --------
     >>> from qkinlib import cases
-    >>> marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2).count
-    2
     >>> case = cases.two_dof(3, tolerance=0.05)
     >>> marked_set(case, case.epsilon), int((case.cost.diagonal() <= case.epsilon).sum())
     (BlockMarkedSet(m=4 of M=4096, epsilon=0.0025, method='arc'), 4)

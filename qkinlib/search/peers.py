@@ -27,6 +27,7 @@ LABELS = {
     "exact": "qkinlib exact",
 }
 FRACTION = 4096  # m = M / 4096 marked states: K = floor(pi/4 * 64) = 50
+_WARM: set[str] = set()  # simulators already run once
 
 
 @dataclass(frozen=True)
@@ -120,16 +121,11 @@ def _aer(mask, k, threads):
     return np.asarray(result.data()["p"], dtype=float)
 
 
-def _sv(mask, k, threads):
-    psi = _statevector(mask, k, _uniform(mask))
-    return psi * psi
-
-
 _RUNNERS: dict[str, Callable] = {
     "qulacs": _qulacs,
     "lightning": _lightning,
     "aer": _aer,
-    "statevector": _sv,
+    "statevector": lambda mask, k, threads: _statevector(mask, k, _uniform(mask)) ** 2,
     "exact": lambda mask, k, threads: outcome_probabilities(mask, k),
 }
 
@@ -172,9 +168,6 @@ def time_simulators(
         args = (seconds, setup, per, floor, deviation)
         rows.append(SimulatorTiming(name, n, int(mask.sum()), k, k_run, *args))
     return rows
-
-
-_WARM: set[str] = set()
 
 
 def _time(run, name, mask, k, threads, repeat):

@@ -461,23 +461,6 @@ def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="
     return int((per_state[name] + 9) * (1 << num_qubits))  # + the probabilities and the mask
 
 
-def _require_run(method, n, k, m, prep, oracle, shots) -> None:
-    size = 1 << n
-    amp = budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
-    what = f"iterations={k} on the {method!r} simulator ({n} qubits)"
-    if method == "circuit":
-        _require_circuit(n, k, m, oracle)
-    elif method == "statevector":
-        _price(k * (5e-6 + size * amp), what)
-    elif method == "qulacs":  # about 2N + 2 passes over the state per iteration
-        _price(k * (5e-5 + (2 * n + 2) * size * amp), what)
-    distinct = min(shots, size)
-    record = f"the record of shots={shots} (up to {distinct} distinct outcomes, each verified)"
-    require_memory(distinct * _OUTCOME_BYTES, record)
-    draw = shots * 2e-7 if shots > SHOT_CHUNK and size > _LISTABLE else 0.0
-    _price(distinct * 2e-5 + draw, f"drawing and verifying shots={shots}")
-
-
 def grover(
     cost,
     epsilon,
@@ -537,7 +520,20 @@ def grover(
     uniform_k = optimal_iterations(marked.num_states, marked.count)
     if iterations is None:
         iterations = uniform_k if prep.uniform_start else iterations_for_probability(a)
-    _require_run(method, n, iterations, marked.count, prep, oracle, shots)
+    size = 1 << n
+    amp = budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
+    what = f"iterations={iterations} on the {method!r} simulator ({n} qubits)"
+    if method == "circuit":
+        _require_circuit(n, iterations, marked.count, oracle)
+    elif method == "statevector":
+        _price(iterations * (5e-6 + size * amp), what)
+    elif method == "qulacs":  # about 2N + 2 passes over the state per iteration
+        _price(iterations * (5e-5 + (2 * n + 2) * size * amp), what)
+    distinct = min(shots, size)
+    record = f"the record of shots={shots} (up to {distinct} distinct outcomes, each verified)"
+    require_memory(distinct * _OUTCOME_BYTES, record)
+    draw = shots * 2e-7 if shots > SHOT_CHUNK and size > _LISTABLE else 0.0
+    _price(distinct * 2e-5 + draw, f"drawing and verifying shots={shots}")
     run = _SIMULATORS[method]
     p_k, counts, probabilities = run(marked, a, iterations, prep, shots, rng, oracle)
 
