@@ -13,16 +13,9 @@ from qkinlib.kinematics import two_link_ik
 from qkinlib.search import marked_set
 from qkinlib.search.counting import ArcCounter, amplitude_estimation_circuit, qpe_distribution
 
-SMALL_CASES = [
-    cases.two_dof(3),
-    cases.two_dof(4),
-    cases.two_dof(4, target=(0.3, -0.2)),
-    cases.dual_arm(3),
-    cases.dual_arm(4),
-    cases.one_dof(6),
-    cases.one_dof(9),
-    cases.planar_chain(3, 4),
-]
+SMALL_CASES = [cases.two_dof(3), cases.two_dof(4), cases.two_dof(4, target=(0.3, -0.2))]
+SMALL_CASES += [cases.dual_arm(3), cases.dual_arm(4), cases.one_dof(6), cases.one_dof(9)]
+SMALL_CASES += [cases.planar_chain(3, 4)]
 
 
 def _bases(band):
@@ -58,7 +51,7 @@ def test_count_equals_a_full_sweep_at_six_qubits_per_parameter():
         np.testing.assert_array_equal(found.indices(), np.flatnonzero(diagonal <= eps))
 
 
-def test_sweep_fallback_and_vector_agree_with_brute_force_across_blocks():
+def test_sweep_vector_and_term_structure_agree_with_brute_force():
     case = cases.two_dof(3)
     diagonal = case.cost.diagonal()
     for eps in (1e-3, 0.3):
@@ -67,9 +60,6 @@ def test_sweep_fallback_and_vector_agree_with_brute_force_across_blocks():
         assert swept.method == "sweep"
         np.testing.assert_array_equal(swept.indices(), truth)
         np.testing.assert_array_equal(marked_set(diagonal, eps).indices(), truth)
-
-
-def test_structure_is_read_from_the_term_type_and_its_own_targets():
     case = cases.two_dof(3)
     term = case.cost.terms[0]
     # A plain Term named "position" with its own function: swept, never counted as arcs.
@@ -108,11 +98,11 @@ def test_arc_counts_on_random_and_near_solution_slices_of_the_36_qubit_grid():
         assert eps != case.epsilon or brute.sum() > 50
 
 
-@pytest.mark.parametrize(
-    "target", [(1.2, 0.8), (0.3, -0.2), (0.001, 0.0), (3.9, 0.3), (0.0, 4.5)], ids=str
-)
+TARGETS = [(1.2, 0.8), (0.3, -0.2), (0.001, 0.0), (3.9, 0.3), (0.0, 4.5)]  # near the base, far
+
+
+@pytest.mark.parametrize("target", TARGETS, ids=str)
 def test_band_holds_every_slice_with_a_marked_state(target):
-    """Targets near the base (no hole in the band), at full reach and out of reach."""
     case = cases.two_dof(4, target=target)
     diagonal = case.cost.diagonal()
     slices = np.arange(ArcCounter.build(case, case.epsilon).num_slices, dtype=np.int64)
@@ -163,14 +153,6 @@ def test_band_blocks_cover_the_band_once_and_chains_without_a_length_count_every
     np.testing.assert_array_equal(marked_set(chain, eps).indices(), truth)
 
 
-def test_36_qubit_dual_arm_count_and_samples_are_marked():
-    case = cases.dual_arm(9)
-    found = marked_set(case, 4 * case.epsilon)
-    assert found.count > 0 and found.method == "pairs" and found.indices().size == found.count
-    draws = found.sample(np.random.default_rng(0), 200)
-    np.testing.assert_array_equal(case.cost.at(draws) <= 4 * case.epsilon, True)
-
-
 def test_the_banded_count_is_priced_by_the_slices_it_visits(monkeypatch):
     estimates = []
     monkeypatch.setattr(budget, "require_time", lambda s, *a, **k: estimates.append(s))
@@ -197,7 +179,7 @@ def test_qpe_distribution_matches_the_circuit_and_bhmt_bound_holds_w_p_8_over_pi
             assert p[np.abs(estimates - a) <= search.amplitude_error_bound(a, t)].sum() >= 0.81
 
 
-def test_estimate_count_on_a_case_within_its_error_bound():
+def test_estimate_count_within_its_error_bound_and_bad_arguments():
     case = cases.two_dof(4)
     m = int(np.sum(case.cost.diagonal() <= 0.01))
     runs = [search.estimate_count(case, 0.01, evaluation_qubits=9, seed=s) for s in range(300)]
@@ -205,9 +187,6 @@ def test_estimate_count_on_a_case_within_its_error_bound():
     assert np.mean([r.within_bound for r in runs]) >= 8 / math.pi**2 - 4 * math.sqrt(0.2 / 300)
     good = [r for r in runs if r.within_bound]
     assert all(abs(r.count_estimate - m) <= r.count_error_bound + 1e-9 for r in good)
-
-
-def test_estimate_count_checks_its_arguments():
     for kw, match in ((dict(evaluation_qubits=0, epsilon=0.5), "evaluation_qubits"), ({}, "eps")):
         with pytest.raises(ValueError, match=match):
             search.estimate_count(np.linspace(0, 1, 16), **kw)

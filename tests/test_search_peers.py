@@ -9,7 +9,7 @@ from qkinlib import budget
 from qkinlib.search import peers
 
 
-def test_every_simulator_returns_the_exact_distribution():
+def test_every_simulator_returns_the_exact_distribution_and_peers_extrapolate():
     rows = peers.time_simulators(9, iterations=4, seed=3)
     assert [r.simulator for r in rows] == list(peers.SIMULATORS)
     for r in rows:
@@ -17,9 +17,6 @@ def test_every_simulator_returns_the_exact_distribution():
         assert (r.num_qubits, r.marked, r.iterations, r.iterations_run) == (9, 1, 4, 4)
         assert r.seconds > 0 and r.setup > 0 and r.floor > 0
     assert math.isnan(rows[-1].per_iteration)  # exact: no time per iteration
-
-
-def test_peers_may_run_fewer_iterations_and_are_extrapolated():
     rows = peers.time_simulators(8, simulators=("qulacs", "statevector"), peer_iterations=2)
     q, sv = rows
     assert (q.iterations, q.iterations_run) == (12, 2) and sv.iterations_run == 12  # m = 1

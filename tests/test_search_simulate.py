@@ -1,6 +1,4 @@
-"""The four simulators agree with each other, with Qiskit's grover_operator and with Qulacs'
-own reflection; grover decodes, verifies and reports; bad input and oversized runs are refused
-before any marking."""
+"""The simulators agree with each other, Qiskit and Qulacs; grover verifies, reports, refuses."""
 
 import numpy as np
 import pytest
@@ -31,7 +29,6 @@ def _random_mask(n, m, seed):
 
 
 def _qiskit_reference(mask, iterations, prep_circuit=None):
-    """Qiskit's own path: oracle from a Statevector of the mask, grover_operator."""
     n = mask.size.bit_length() - 1
     q = grover_operator(Statevector(mask.astype(complex)), state_preparation=prep_circuit)
     qc = QuantumCircuit(n)
@@ -42,7 +39,7 @@ def _qiskit_reference(mask, iterations, prep_circuit=None):
 
 
 def _qulacs_reflection(mask, iterations, start):
-    """Another Qulacs construction: a diagonal oracle and Qulacs' StateReflection about |s>."""
+    """A diagonal oracle and Qulacs' StateReflection about |s>."""
     n = mask.size.bit_length() - 1
     s = qulacs.QuantumState(n)
     s.load(start.astype(complex))
@@ -86,8 +83,8 @@ def test_non_uniform_preparations_agree_on_every_simulator_and_with_qiskit():
             np.testing.assert_allclose(ours, statevector_state(mask, k, prep), atol=1e-9)
             np.testing.assert_allclose(ours, final_state(mask, k, prep), atol=1e-9)
             np.testing.assert_allclose(ours, _qiskit_reference(mask, k, prep.circuit()), atol=1e-9)
-            start = prep.amplitudes()
-            np.testing.assert_allclose(ours, _qulacs_reflection(mask, k, start), atol=1e-9)
+            reflected = _qulacs_reflection(mask, k, prep.amplitudes())
+            np.testing.assert_allclose(ours, reflected, atol=1e-9)
 
 
 def test_aer_reports_the_same_distribution_and_matching_counts_in_one_run(monkeypatch):
@@ -134,7 +131,7 @@ def test_grover_methods_agree_on_a_case(case, eps):
         assert r.status == "ok" and r.best.feasible
 
 
-def test_results_carry_the_decoded_verified_solutions_in_qiskit_bit_order():
+def test_solutions_in_qiskit_bit_order_nothing_or_everything_marked_and_the_hints():
     case = cases.two_dof(3)
     r = search.grover(case, 0.01, method="circuit", seed=0, shots=500)
     marked = set(np.flatnonzero(case.cost.diagonal() <= 0.01))
@@ -147,9 +144,6 @@ def test_results_carry_the_decoded_verified_solutions_in_qiskit_bit_order():
         np.testing.assert_allclose(case.grid.decode(s.index), list(s.values.values()))
         e = np.sqrt(case.position_cost(case.grid.decode(s.index)[None])[0])
         assert s.error == pytest.approx(e) and s.feasible == (s.index in marked)
-
-
-def test_nothing_or_everything_marked_and_the_surrogate_hint():
     case = cases.two_dof(3)
     for method in search.METHODS:
         r = search.grover(case, 0.5 * case.cost.diagonal().min(), method=method, seed=1, shots=64)
@@ -178,7 +172,7 @@ def _product_preparation(case, peak, sharpness):
     return StatePreparation.product(case.grid, marginals, name="biased"), marginals
 
 
-def test_amplitude_amplification_with_a_biased_start():
+def test_amplitude_amplification_with_biased_starts_up_to_36_qubits():
     case = cases.two_dof(3)
     prep, _ = _product_preparation(case, case.grid.split(int(np.argmin(case.cost.diagonal()))), 3)
     mask = case.cost.diagonal() <= 0.01
@@ -193,11 +187,11 @@ def test_amplitude_amplification_with_a_biased_start():
             search.success_probability(a, r.iterations), abs=1e-9
         )
         np.testing.assert_allclose(r.probabilities, runs["exact"].probabilities, atol=1e-9)
-
-
-def test_biased_start_on_the_36_qubit_dual_arm_grid():
     case = cases.dual_arm(9)
-    marked = search.marked_set(case, case.epsilon)
+    marked = search.marked_set(case, case.epsilon)  # counted by pairs, sampled from the marked
+    assert marked.method == "pairs" and marked.indices().size == marked.count > 0
+    draws = marked.sample(np.random.default_rng(0), 200)
+    np.testing.assert_array_equal(case.cost.at(draws) <= case.epsilon, True)
     levels = case.grid.split(marked.indices())
     feasible = case.verify(case.grid.decode(marked.indices())).feasible
     prep, marginals = _product_preparation(case, levels[np.argmax(feasible)], 20.0)

@@ -308,7 +308,6 @@ def threshold_descent(
     rng = generator(seed)
     space, given = resolve(cost, case, grid)
     method, lam, queries = _checked(method, lam, max_queries, space, durr_hoyer_budget)
-    M = space.num_states
     vector = space.vector
     if vector is None and space.num_qubits <= 26:
         _price_sweep(space)
@@ -322,7 +321,7 @@ def threshold_descent(
         def below(threshold: float) -> MarkedSet:
             return _mark(space, float(np.nextafter(threshold, -np.inf)))
 
-    y = int(rng.integers(0, M))
+    y = int(rng.integers(0, space.num_states))
     best = float(space.cost_at(np.array([y]))[0])
     used, checks, history = 0, 1, []
     while used < queries:

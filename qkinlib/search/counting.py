@@ -477,9 +477,7 @@ def marked_set(
     chunk_size = integer(chunk_size, "chunk_size", low=1)
     pool = check_executor(executor)
     space, given = resolve(cost, case, grid, eps)
-    if given is not None:
-        return given
-    return _mark(space, eps, structured, chunk_size, pool)
+    return given or _mark(space, eps, structured, chunk_size, pool)
 
 
 def _mark(space, eps, structured=True, chunk_size=1 << 22, executor=None) -> MarkedSet:

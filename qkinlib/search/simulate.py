@@ -60,10 +60,9 @@ class Solution:
 class GroverResult:
     """Outcome of :func:`grover`.
 
-    ``status``: ``"ok"``, ``"no_marked_states"``, ``"all_marked"`` or ``"not_verified"``
-    (``message`` says it in words). ``solutions``: every measured configuration, best
-    first. ``good_probability``: ``a``; ``oracle_queries = iterations * shots``;
-    ``probabilities``: the exact outcome distribution (up to 20 qubits). Times in s.
+    ``status``: ``"ok"``, ``"no_marked_states"``, ``"all_marked"`` or ``"not_verified"``;
+    ``solutions``: every measured configuration, best first; ``good_probability``: ``a``;
+    ``probabilities``: the exact outcome law (up to 20 qubits). Times in s.
     """
 
     method: str
@@ -139,8 +138,7 @@ class GroverResult:
         )
 
 
-def _counts_dict(grid, k, c) -> dict[str, int]:
-    k, c = np.asarray(k, dtype=np.int64), np.asarray(c, dtype=np.int64)
+def _counts_dict(grid, k: np.ndarray, c: np.ndarray) -> dict[str, int]:
     return {grid.bitstring(int(k[i])): int(c[i]) for i in np.lexsort((k, -c))}
 
 
@@ -159,8 +157,6 @@ def indices_from_counts(grid, counts: dict[str, int]) -> tuple[np.ndarray, np.nd
 
 def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solution]:
     """Decode and verify every measured configuration; best (feasible, lowest cost) first."""
-    if not counts:
-        return []
     grid = space.grid
     k, hits = indices_from_counts(grid, counts)
     values = grid.decode(k)
