@@ -26,10 +26,7 @@ DEFAULT_LAMBDA = 6.0 / 5.0
 
 @dataclass(frozen=True)
 class BBHTResult:
-    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j`` (``oracle_queries`` their sum).
-
-    ``expected_queries``: the exact expectation for this ``m``; ``query_bound``: BBHT's.
-    """
+    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j``; ``query_bound``: BBHT's."""
 
     found: bool
     index: int | None

@@ -232,8 +232,7 @@ class ArcCounter:
         dense |= degenerate | ((c >= -1.0 - _C_MARGIN) & (c <= -1.0 + _C_MARGIN) & ~degenerate)
         keep = ~dense[ia]
         ia, lo, hi = ia[keep], lo[keep], hi[keep]
-        interior_start = np.zeros(k0.size, dtype=np.int64)
-        interior = np.zeros(k0.size, dtype=np.int64)
+        interior_start, interior = np.zeros((2, k0.size), dtype=np.int64)
         interior_start[ia] = lo + 1
         interior[ia] = np.maximum(hi - lo - 1, 0)
         interior[full] = n
@@ -317,19 +316,15 @@ def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
     band = ctx.band()
     if band is None:
         blocks, slices = range(-(-ctx.num_slices // SLICES_PER_BLOCK)), ctx.num_slices
-
-        def load(b):
-            return ctx.count(ctx.all_slices(b))
-
-        def sample(b):
-            return ctx.all_slices(b), None
     else:
         blocks, slices = range(band.num_blocks), band.num_candidates
 
-        def load(b):
-            return ctx.count(*band.candidates(b))
+    def sample(b):  # slice bases and, in the band, their tips
+        return (ctx.all_slices(b), None) if band is None else band.candidates(b)
 
-        sample = band.candidates
+    def load(b):
+        return ctx.count(*sample(b))
+
     if slices > 16 * _SAMPLE:  # priced by the slices it visits, timed on three blocks
         parts = [sample(b) for b in sorted({0, len(blocks) // 2, len(blocks) - 1})]
         pick = [np.linspace(0, k.size - 1, _SAMPLE // 3).astype(np.int64) for k, _ in parts]

@@ -106,9 +106,7 @@ def _check_draw(rng, size) -> int:
 
 
 class MarkedSet:
-    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`: ``count`` is ``m``.
-
-    ``method``: how it was counted; subclasses implement ``_select`` (states of given ranks).
+    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`: ``m`` is ``count``.
 
     Examples
     --------
@@ -158,9 +156,8 @@ class MarkedSet:
         out = np.empty(0, dtype=np.int64)
         while out.size < size:
             need = size - out.size
-            draw = min(
-                max(2 * need, int(need / max(1.0 - self.fraction, 1e-9) * 1.2) + 16), 1 << 22
-            )
+            expected = int(need / max(1.0 - self.fraction, 1e-9) * 1.2) + 16
+            draw = min(max(2 * need, expected), 1 << 22)
             k = rng.integers(0, self.num_states, size=draw, dtype=np.int64)
             out = np.concatenate([out, k[~self.contains(k)][:need]])
         return out
@@ -211,8 +208,7 @@ class IndexBlock:
     """A block whose ``marked`` states are listed (int64); ``stored``: entries held."""
 
     def __init__(self, marked: np.ndarray):
-        self.marked, self.count = marked, int(marked.size)
-        self.stored = self.count
+        self.marked, self.count, self.stored = marked, int(marked.size), int(marked.size)
 
     def select(self, ranks):
         """The marked states of the given ranks, int64."""
@@ -220,9 +216,7 @@ class IndexBlock:
 
 
 class BlockMarkedSet(MarkedSet):
-    """Marked states counted block by block: ``counts[b]`` per block, ``load(b)`` rebuilds one.
-
-    Blocks are as :class:`IndexBlock`; ``cache`` holds those already built.
+    """Marked states by block: ``counts[b]`` per block, ``load(b)`` rebuilds one (an IndexBlock).
 
     Examples
     --------
@@ -348,9 +342,6 @@ def _probability_vector(p, what: str) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class StatePreparation:
     """A state preparation ``A|0> = sum_x alpha_x |x>`` on ``num_qubits`` qubits (Qiskit order).
-
-    From :meth:`uniform`, :meth:`from_amplitudes`, :meth:`from_probabilities` or
-    :meth:`product` (per-axis distributions, any size).
 
     Examples
     --------

@@ -34,8 +34,8 @@ _WARM: set[str] = set()  # simulators already run once
 class SimulatorTiming:
     """Wall times (s) of one simulator on one size.
 
-    ``seconds``: ``iterations_run`` iterations, ``setup``: none; ``per_iteration`` their
-    difference per iteration (NaN if not measurable); ``deviation``: from the exact law.
+    ``seconds``: ``iterations_run`` iterations, ``setup``: none; ``per_iteration``: the
+    difference per iteration (NaN if unmeasurable); ``deviation``: from the exact law.
     """
 
     simulator: str

@@ -349,14 +349,12 @@ def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
         a_qc = transpile(prep.circuit(), basis_gates=["u", "cx"], optimization_level=0)
         a_gates, a_dagger = _qulacs_gates(a_qc), _qulacs_gates(a_qc.inverse())
         phase = a_qc.global_phase
-    a, q = QuantumCircuit(n), QuantumCircuit(n)
-    for g in a_gates:
-        a.add_gate(g)
+    q, state = QuantumCircuit(n), QuantumState(n)
     flips = [gate.X(i) for i in range(n)]
     for g in _oracle_gates(mask, oracle) + a_dagger + flips + [_mcz(n)] + flips + a_gates:
         q.add_gate(g)
-    state = QuantumState(n)
-    a.update_quantum_state(state)
+    for g in a_gates:
+        g.update_quantum_state(state)
     for _ in range(iterations):
         q.update_quantum_state(state)
     return state, (-1.0) ** iterations * np.exp(1j * float(phase))
@@ -445,10 +443,7 @@ def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
 
 
 def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="diagonal") -> int:
-    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
-
-    Aer holds the diagonal as Python numbers in every one of its ``K + 3`` copies.
-    """
+    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above)."""
     uniform = prep is None or prep.uniform_start
     sv = 9 + (8 if uniform else 3 * (8 if prep.is_real else 16))  # state(s), mask
     qulacs = 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8  # state, oracle, copy, p
@@ -587,12 +582,12 @@ def _run_qulacs(marked, a, k, prep, shots, rng, oracle):
     state, phase = _qulacs_run(mask, k, prep, oracle)
     p = np.abs(state.get_vector() * phase) ** 2
     if shots <= SHOT_CHUNK:  # Qulacs' own sampler, one index per shot
-        idx = np.asarray(state.sampling(shots, seed), dtype=np.int64)
-        keys, c = np.unique(idx, return_counts=True)
-        counts = _counts_dict(grid, keys, c)
+        drawn = np.unique(
+            np.asarray(state.sampling(shots, seed), dtype=np.int64), return_counts=True
+        )
     else:  # counts drawn from Qulacs' state, memory independent of shots
-        counts = _counts_dict(grid, *_from_probabilities(p, shots, rng))
-    return float(np.sum(p[mask])), counts, p
+        drawn = _from_probabilities(p, shots, rng)
+    return float(np.sum(p[mask])), _counts_dict(grid, *drawn), p
 
 
 _SIMULATORS = {
@@ -612,8 +607,8 @@ def _status(space, marked: MarkedSet, solutions, verified: int, shots: int) -> t
             f"no configuration has cost <= epsilon = {eps:.6g} (0 of {size} marked): the "
             f"target is beyond reach at this tolerance; {redo} (Algorithm 1)"
         )
-    best = solutions[0] if solutions else None
-    if best is None or not best.feasible:
+    best = solutions[0]
+    if not best.feasible:
         return "not_verified", (
             f"{m} of {size} configurations are marked, but none of the {len(solutions)} "
             f"measured ones passed verification: {redo} (Algorithm 1)"
