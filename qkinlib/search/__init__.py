@@ -1,7 +1,6 @@
 """Grover search over the cost Hamiltonian (Algorithm 1): :func:`grover`, :func:`marked_set`.
 
-:func:`bbht`, :func:`threshold_descent` and :func:`estimate_count` do not need ``m``;
-:mod:`~qkinlib.search.peers` times the same search on peer simulators.
+:func:`bbht`, :func:`threshold_descent`, :func:`estimate_count` do not need ``m``.
 """
 
 from . import peers

@@ -302,8 +302,7 @@ def threshold_descent(
     (37, 0.0, [49.0, 16.0, 4.0, 0.0])
     """
     start = time.perf_counter()
-    rng = generator(seed)
-    space, given = resolve(cost, case, grid)
+    rng, (space, _) = generator(seed), resolve(cost, case, grid)
     method, lam, queries = _checked(method, lam, max_queries, space, durr_hoyer_budget)
     vector = space.vector
     if vector is None and space.num_qubits <= 26:
@@ -333,9 +332,8 @@ def threshold_descent(
         )
         if x is None:
             break
-    solution = verify_counts(space, math.inf, {space.grid.bitstring(y): 1})[0]
     return DescentResult(
-        solution,
+        verify_counts(space, math.inf, {space.grid.bitstring(y): 1})[0],
         tuple(history),
         int(used),
         int(checks),

@@ -92,11 +92,8 @@ class Band:
         keep = lengths > 0
         which = np.repeat(np.repeat(np.arange(lo.shape[0]), 2), lengths)
         run = lengths[keep]
-        level = (
-            np.arange(which.size, dtype=np.int64)
-            - np.repeat(np.cumsum(run) - run, run)
-            + np.repeat(lo.ravel()[keep], run)
-        )
+        start = np.repeat(lo.ravel()[keep] - np.cumsum(run) + run, run)  # less each run's offset
+        level = np.arange(which.size, dtype=np.int64) + start
         u, e = self.u[part][which], self.e[part][which]
         w = u + self.axis.value(level)[:, None] * e
         return self.k_pre[part][which] | (level << self.offset), w
@@ -455,10 +452,9 @@ def marked_set(
 ) -> MarkedSet:
     """Apply the threshold oracle ``cost <= epsilon`` (cost units) to a whole grid.
 
-    ``cost``: as for :func:`grover` (a MarkedSet is returned as is). A case's position term,
-    or its own ``structured_count(space, epsilon, *, executor)``, counts in closed form
-    unless ``structured=False``; other costs are swept in chunks of ``chunk_size`` on
-    ``executor``. Counts beyond the time budget are refused before they start.
+    ``cost``: as for :func:`grover`. A case's position term (or its ``structured_count(space,
+    epsilon, *, executor)``) counts in closed form unless ``structured=False``, other costs in
+    chunks of ``chunk_size`` on ``executor``; counts beyond the time budget are refused.
 
     Examples
     --------
@@ -596,8 +592,7 @@ def estimate_count(
     (4, 4.2, 63, True)
     """
     t = _t(evaluation_qubits)
-    shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
-    rng = generator(seed)
+    shots, rng = integer(shots, "shots", low=1, high=MAX_SHOTS), generator(seed)
     if epsilon is None and not isinstance(cost, MarkedSet):
         raise ValueError("epsilon is required unless cost is a MarkedSet")
     eps = cost.epsilon if epsilon is None else check_epsilon(epsilon)

@@ -1,7 +1,6 @@
 """The same Grover search on peer simulators, timed against a memory-bandwidth floor.
 
-Each runs ``K`` iterations on one random marked set (``2**N / 4096`` states) and returns
-the distribution, checked against the exact one; the floor is one in-place numpy pass.
+Each runs ``K`` iterations on one random marked set (``2**N / 4096`` states), checked exactly.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ from ..budget import require_memory
 from ..report import best_of
 from ..validation import choice, integer
 from .iterations import optimal_iterations
-from .oracle import StatePreparation
+from .oracle import StatePreparation, _phase_oracle
 from .simulate import _qulacs_run, _statevector, outcome_probabilities, peak_bytes
 
 SIMULATORS = ("qulacs", "lightning", "aer", "statevector", "exact")
@@ -104,17 +103,15 @@ def _lightning(mask, k, threads):
 
 def _aer(mask, k, threads):
     from qiskit import QuantumCircuit, transpile
-    from qiskit.circuit.library import DiagonalGate, grover_operator
+    from qiskit.circuit.library import grover_operator
     from qiskit_aer import AerSimulator
 
     n = mask.size.bit_length() - 1
     sim = AerSimulator(method="statevector", max_parallel_threads=threads)
-    oracle = QuantumCircuit(n)
-    oracle.append(DiagonalGate(np.where(mask, -1.0, 1.0)), range(n))
-    q = transpile(grover_operator(oracle), sim, optimization_level=0)  # once, not K times
+    q = transpile(grover_operator(_phase_oracle(mask, "diagonal")), sim, optimization_level=0)
     qc = QuantumCircuit(n)
     qc.h(range(n))
-    for _ in range(k):
+    for _ in range(k):  # Q transpiled once, not K times
         qc.compose(q, inplace=True)
     qc.save_probabilities(label="p")
     result = sim.run(qc, shots=1).result()
@@ -142,9 +139,8 @@ def time_simulators(
 ) -> list[SimulatorTiming]:
     """Time ``simulators`` on one random marked set of ``num_qubits`` qubits.
 
-    ``num_qubits``: 2 to 26; ``iterations``: ``K`` (default the paper's);
-    ``peer_iterations``: what Qulacs, Lightning and Aer run (``search_seconds``
-    extrapolate to ``K``); best of ``repeat``; ``threads`` for Aer.
+    ``num_qubits``: 2 to 26; ``iterations``: ``K`` (default the paper's); ``peer_iterations``:
+    what Qulacs, Lightning and Aer run (extrapolated to ``K``); best of ``repeat``.
     """
     n = integer(num_qubits, "num_qubits", low=2, high=26)
     names = [choice(s, "simulators", SIMULATORS) for s in simulators]

@@ -1,7 +1,6 @@
 """Grover search end to end (Algorithm 1) on four simulators that agree to rounding.
 
-``"exact"`` (the two-dimensional subspace, any size), ``"statevector"`` (one float64
-vector), ``"circuit"`` (Qiskit's ``grover_operator`` on Aer), ``"qulacs"`` (the same gates).
+``"exact"`` (two-dimensional subspace), ``"statevector"``, ``"circuit"`` (Aer), ``"qulacs"``.
 """
 
 from __future__ import annotations
@@ -61,8 +60,7 @@ class GroverResult:
     """Outcome of :func:`grover`.
 
     ``status``: ``"ok"``, ``"no_marked_states"``, ``"all_marked"`` or ``"not_verified"``;
-    ``solutions``: every measured configuration, best first; ``good_probability``: ``a``;
-    ``probabilities``: the exact outcome law (up to 20 qubits). Times in s.
+    ``solutions``: best first; ``probabilities``: the exact law (up to 20 qubits). Times in s.
     """
 
     method: str
@@ -185,7 +183,6 @@ def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solutio
 
 def final_state(mask: np.ndarray, iterations: int, prep: StatePreparation | None = None):
     """``Q^K A|0>`` as a full vector from the two-dimensional model (small grids)."""
-    mask = np.asarray(mask, dtype=bool)
     s = (prep or StatePreparation.uniform(mask.size.bit_length() - 1)).amplitudes()
     a = min(float(np.sum(np.abs(s[mask]) ** 2)), 1.0)
     angle = (2 * iterations + 1) * math.asin(math.sqrt(a))
@@ -413,8 +410,8 @@ def _grover_circuit(mask, iterations, prep, measure, oracle):
 def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
     """Run a measured circuit on ``AerSimulator`` (statevector): counts and exact probabilities.
 
-    Returns ``{bitstring: count}`` (Qiskit order) and the probabilities ``(2**N,)``, from
-    one run (beyond 2**20 shots the counts are drawn from them).
+    Returns ``{bitstring: count}`` (Qiskit order; beyond 2**20 shots drawn from the
+    probabilities) and the probabilities ``(2**N,)``, from one run.
 
     Examples
     --------
@@ -469,9 +466,8 @@ def grover(
 
     ``cost``: a vector ``(2**N,)`` (with the ``case`` that verifies or the ``grid`` that
     decodes), a Case, a Cost or a MarkedSet; ``epsilon`` in cost units (m^2 for the cases).
-    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))``
-    from ``A``, default the Hadamard layer). ``oracle``: the ``S_f`` form of ``"circuit"``
-    and ``"qulacs"``. Runs beyond memory or the time budget are refused before marking.
+    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))`` from
+    ``A``); ``oracle``: the ``S_f`` form. Runs beyond the budgets are refused before marking.
 
     Examples
     --------
@@ -572,8 +568,7 @@ def _run_circuit(marked, a, k, prep, shots, rng, oracle):
     mask = marked.mask()
     qc = _grover_circuit(mask, k, prep, True, oracle)
     raw, p = run_circuit(qc, shots, int(rng.integers(0, 2**31 - 1)))
-    counts = dict(sorted(raw.items(), key=lambda kv: (-kv[1], kv[0])))
-    return float(np.sum(p[mask])), counts, p
+    return float(np.sum(p[mask])), dict(sorted(raw.items(), key=lambda kv: (-kv[1], kv[0]))), p
 
 
 def _run_qulacs(marked, a, k, prep, shots, rng, oracle):
