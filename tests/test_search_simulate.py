@@ -1,6 +1,4 @@
-"""The four simulators agree with each other, with Qiskit's grover_operator and with Qulacs'
-own reflection; grover decodes, verifies and reports; bad input and oversized runs are refused
-before any marking."""
+"""The simulators agree with each other, Qiskit and Qulacs; grover verifies, reports, refuses."""
 
 import numpy as np
 import pytest
@@ -18,13 +16,10 @@ from qkinlib.search.simulate import _qulacs_run, final_state, statevector_state
 COST = np.linspace(0.0, 1.0, 16)
 
 
-def qulacs_state(mask, k, prep=None, *, oracle="diagonal", shots=0, seed=0):
-    """Qulacs' final state (and ``shots`` indices from its own sampler)."""
+def qulacs_state(mask, k, prep=None, *, oracle="diagonal"):
     prep = prep or StatePreparation.uniform(mask.size.bit_length() - 1)
     state, phase = _qulacs_run(mask, k, prep, oracle)
-    if not shots:
-        return state.get_vector() * phase
-    return np.asarray(state.sampling(shots, seed)), state.get_vector() * phase
+    return state.get_vector() * phase
 
 
 def _random_mask(n, m, seed):
@@ -34,7 +29,6 @@ def _random_mask(n, m, seed):
 
 
 def _qiskit_reference(mask, iterations, prep_circuit=None):
-    """Qiskit's own path: oracle from a Statevector of the mask, grover_operator, Statevector."""
     n = mask.size.bit_length() - 1
     q = grover_operator(Statevector(mask.astype(complex)), state_preparation=prep_circuit)
     qc = QuantumCircuit(n)
@@ -45,7 +39,7 @@ def _qiskit_reference(mask, iterations, prep_circuit=None):
 
 
 def _qulacs_reflection(mask, iterations, start):
-    """Another Qulacs construction: a diagonal oracle and Qulacs' StateReflection about |s>."""
+    """A diagonal oracle and Qulacs' StateReflection about |s>."""
     n = mask.size.bit_length() - 1
     s = qulacs.QuantumState(n)
     s.load(start.astype(complex))
@@ -89,8 +83,8 @@ def test_non_uniform_preparations_agree_on_every_simulator_and_with_qiskit():
             np.testing.assert_allclose(ours, statevector_state(mask, k, prep), atol=1e-9)
             np.testing.assert_allclose(ours, final_state(mask, k, prep), atol=1e-9)
             np.testing.assert_allclose(ours, _qiskit_reference(mask, k, prep.circuit()), atol=1e-9)
-            start = prep.amplitudes()
-            np.testing.assert_allclose(ours, _qulacs_reflection(mask, k, start), atol=1e-9)
+            reflected = _qulacs_reflection(mask, k, prep.amplitudes())
+            np.testing.assert_allclose(ours, reflected, atol=1e-9)
 
 
 def test_aer_reports_the_same_distribution_and_matching_counts_in_one_run(monkeypatch):
@@ -137,7 +131,7 @@ def test_grover_methods_agree_on_a_case(case, eps):
         assert r.status == "ok" and r.best.feasible
 
 
-def test_results_carry_the_decoded_verified_solutions_in_qiskit_bit_order():
+def test_solutions_in_qiskit_bit_order_nothing_or_everything_marked_and_the_hints():
     case = cases.two_dof(3)
     r = search.grover(case, 0.01, method="circuit", seed=0, shots=500)
     marked = set(np.flatnonzero(case.cost.diagonal() <= 0.01))
@@ -150,9 +144,6 @@ def test_results_carry_the_decoded_verified_solutions_in_qiskit_bit_order():
         np.testing.assert_allclose(case.grid.decode(s.index), list(s.values.values()))
         e = np.sqrt(case.position_cost(case.grid.decode(s.index)[None])[0])
         assert s.error == pytest.approx(e) and s.feasible == (s.index in marked)
-
-
-def test_nothing_or_everything_marked_and_the_surrogate_hint():
     case = cases.two_dof(3)
     for method in search.METHODS:
         r = search.grover(case, 0.5 * case.cost.diagonal().min(), method=method, seed=1, shots=64)
@@ -167,21 +158,23 @@ def test_nothing_or_everything_marked_and_the_surrogate_hint():
     r = search.grover(wrong, np.sort(wrong)[3], case=case, seed=2)
     assert r.marked_count == 4 and r.best.verified_cost == pytest.approx(true_cost[r.best.index])
     assert r.status == "not_verified" and "retrain the surrogate" in r.message
+    space, _ = resolve(np.arange(16.0))  # a marked set with its own membership: the costliest
+    r = search.grover(ArrayMarkedSet(space, 0.5, np.arange(16) == 15), 0.5, seed=0, shots=200)
+    assert r.good_shots == r.counts.get("1111", 0) > 150
 
 
-def _product_preparation(case, sharpness=3.0):
-    best = case.grid.split(int(np.argmin(case.cost.diagonal())))
+def _product_preparation(case, peak, sharpness):
     marginals = []
     for i, axis in enumerate(case.grid.axes):
-        d = np.abs(np.arange(axis.levels) - best[i])
+        d = np.abs(np.arange(axis.levels) - peak[i])
         w = np.exp(-np.minimum(d, axis.levels - d) / sharpness)
         marginals.append(w / w.sum())
-    return StatePreparation.product(case.grid, marginals, name="biased")
+    return StatePreparation.product(case.grid, marginals, name="biased"), marginals
 
 
-def test_amplitude_amplification_with_a_biased_start():
+def test_amplitude_amplification_with_biased_starts_up_to_36_qubits():
     case = cases.two_dof(3)
-    prep = _product_preparation(case)
+    prep, _ = _product_preparation(case, case.grid.split(int(np.argmin(case.cost.diagonal()))), 3)
     mask = case.cost.diagonal() <= 0.01
     a = float(np.sum(prep.amplitudes()[mask] ** 2))
     runs = {
@@ -194,20 +187,14 @@ def test_amplitude_amplification_with_a_biased_start():
             search.success_probability(a, r.iterations), abs=1e-9
         )
         np.testing.assert_allclose(r.probabilities, runs["exact"].probabilities, atol=1e-9)
-
-
-def test_biased_start_on_the_36_qubit_dual_arm_grid():
     case = cases.dual_arm(9)
-    marked = search.marked_set(case, case.epsilon)
+    marked = search.marked_set(case, case.epsilon)  # counted by pairs, sampled from the marked
+    assert marked.method == "pairs" and marked.indices().size == marked.count > 0
+    draws = marked.sample(np.random.default_rng(0), 200)
+    np.testing.assert_array_equal(case.cost.at(draws) <= case.epsilon, True)
     levels = case.grid.split(marked.indices())
     feasible = case.verify(case.grid.decode(marked.indices())).feasible
-    peak = levels[np.argmax(feasible)]
-    marginals = []
-    for i in range(4):
-        d = np.abs(np.arange(512) - peak[i])
-        w = np.exp(-np.minimum(d, 512 - d) / 20.0)
-        marginals.append(w / w.sum())
-    prep = StatePreparation.product(case.grid, marginals)
+    prep, marginals = _product_preparation(case, levels[np.argmax(feasible)], 20.0)
     r = search.grover(marked, case.epsilon, state_preparation=prep, seed=0, shots=256)
     a = sum(np.prod([marginals[i][levels[j, i]] for i in range(4)]) for j in range(len(levels)))
     assert r.good_probability == pytest.approx(a, rel=1e-12)
@@ -216,19 +203,9 @@ def test_biased_start_on_the_36_qubit_dual_arm_grid():
     assert r.verified_shots == sum(s.hits for s in r.solutions if ok[s.index]) > 0
 
 
-def test_good_shots_follow_a_marked_set_with_its_own_membership():
-    space, _ = resolve(np.arange(16.0))
-    mask = np.zeros(16, dtype=bool)
-    mask[15] = True  # marks the costliest state, not cost <= epsilon
-    r = search.grover(ArrayMarkedSet(space, 0.5, mask), 0.5, seed=0, shots=200)
-    assert r.good_shots == r.counts.get("1111", 0) > 150
-
-
 def test_qulacs_samples_come_from_qulacs_and_follow_its_seed():
-    mask = _random_mask(6, 4, seed=3)
-    a, _ = qulacs_state(mask, 3, shots=500, seed=11)
-    b, _ = qulacs_state(mask, 3, shots=500, seed=11)
-    c, _ = qulacs_state(mask, 3, shots=500, seed=12)
+    state = _qulacs_run(_random_mask(6, 4, seed=3), 3, StatePreparation.uniform(6), "diagonal")[0]
+    a, b, c = (np.asarray(state.sampling(500, s)) for s in (11, 11, 12))
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c) and np.all((a >= 0) & (a < 64))
 
@@ -263,6 +240,9 @@ def _never_mark(*args, **kwargs):
     raise AssertionError("the marked set was computed before the size check")
 
 
+DENSE = StatePreparation.from_probabilities(np.full(1 << 15, 2.0**-15))
+
+
 @pytest.mark.parametrize(
     "call, match",
     [
@@ -270,14 +250,11 @@ def _never_mark(*args, **kwargs):
         (lambda: search.grover(cases.two_dof(4), 0.02, method="qulacs"), "16-qubit Qulacs"),
         (lambda: search.grover(cases.one_dof(15), 1e-4, method="statevector"), "30-qubit state"),
         (
-            lambda: search.grover(
-                np.zeros(1 << 15), 0.5, method="qulacs",
-                state_preparation=StatePreparation.from_probabilities(np.full(1 << 15, 2.0**-15)),
-            ),
+            lambda: search.grover(np.zeros(1 << 15), 0.5, method="qulacs", state_preparation=DENSE),
             "cannot build the state preparation",
         ),
     ],
-)  # fmt: skip
+)
 def test_oversized_runs_are_refused_before_marking(monkeypatch, call, match):
     monkeypatch.setattr(simulate, "_mark", _never_mark)
     budget_bytes = 32 << 30 if "30-qubit" in match else 2 << 20  # peak of 30 qubits: 26 GiB
@@ -292,12 +269,16 @@ def test_runs_growing_with_the_iterations_are_priced(monkeypatch):
         search.grover(COST[:4], 0.3, method="circuit", iterations=10**5)  # ~35 s, 1.2 GB
     with pytest.raises(ValueError, match="iterations=10000000000 on the 'statevector'"):
         search.grover(COST, 0.3, method="statevector", iterations=10**10)
-    estimates = []
-    monkeypatch.setattr(budget, "require_time", lambda s, *a, **k: estimates.append(s))
+    costs = []
+    monkeypatch.setattr(budget, "require_time", lambda s, *a, **k: costs.append(s))
+    monkeypatch.setattr(simulate, "require_memory", lambda b, *a, **k: costs.append(b))
     for m, form in ((256, "marked"), (257, "diagonal")):  # "auto" is priced as the form it builds
         mask = np.zeros(1 << 10, dtype=bool)
         mask[:m] = True
         assert ("diagonal" in search.phase_oracle(mask).count_ops()) == (form == "diagonal")
         assert (len(simulate._oracle_gates(mask, "auto")) == 1) == (form == "diagonal")
-        costs = [simulate._circuit_cost(10, 1, m, o) for o in ("auto", form, "diagonal", "marked")]
-        assert costs[0] == costs[1] != costs[2 if form == "marked" else 3]
+        costs.clear()
+        for o in ("auto", form, "diagonal", "marked"):
+            simulate._require_circuit(10, 1, m, o)
+        auto, same, diagonal, marked = (costs[i : i + 2] for i in range(0, 8, 2))  # bytes, s
+        assert auto == same != (diagonal if form == "marked" else marked)

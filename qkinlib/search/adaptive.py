@@ -1,10 +1,7 @@
 """Searches that do not know ``m``: BBHT exponential search and Durr-Hoyer threshold descent.
 
-BBHT (1998, Sec. 4): draw ``j`` uniformly below ``ceil(b)``, run ``j`` iterations,
-measure and check; on failure ``b = min(6/5 b, sqrt(M))``. Expected iterations stay
-below ``9 M / (2 sqrt(m (M - m)))`` for ``0 < m <= 3M/4`` (Theorem 3). Durr-Hoyer
-(1996): repeat BBHT for ``cost < cost(y)`` (the oracle ``cost <= nextafter(cost(y),
--inf)``) and move to what it finds, within ``22.5 sqrt(M) + 1.4 log2(M)^2`` iterations.
+BBHT (1998): ``j`` uniform below ``ceil(b)`` iterations, then ``b = min(6/5 b, sqrt(M))``.
+Durr-Hoyer (1996): BBHT for ``cost < cost(y)``, moving ``y`` to what it finds.
 """
 
 from __future__ import annotations
@@ -12,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -28,12 +26,7 @@ DEFAULT_LAMBDA = 6.0 / 5.0
 
 @dataclass(frozen=True)
 class BBHTResult:
-    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j``.
-
-    ``oracle_queries = sum(rounds)``, ``classical_checks = len(rounds)``;
-    ``expected_queries`` is the exact expectation for this ``m``, ``query_bound`` BBHT's
-    bound (``None`` outside ``0 < m <= 3M/4``).
-    """
+    """Outcome of :func:`bbht`: ``rounds`` lists each round's ``j``; ``query_bound``: BBHT's."""
 
     found: bool
     index: int | None
@@ -65,10 +58,7 @@ class DescentRound:
 
 @dataclass(frozen=True)
 class DescentResult:
-    """Outcome of :func:`threshold_descent`: ``best`` (decoded, verified) and the round ``history``.
-
-    ``global_minimum`` is the true minimum when the cost was a vector, else ``None``.
-    """
+    """Outcome of :func:`threshold_descent`: ``best`` (verified), the rounds, the true minimum."""
 
     best: Solution
     history: tuple[DescentRound, ...]
@@ -168,7 +158,7 @@ def durr_hoyer_budget(num_states: int) -> int:
 
 
 def _sampler(marked: MarkedSet, rng, method: str):
-    """``measure(j)``: one measurement after ``j`` iterations (exact model or state vector)."""
+    """``measure(j)``: one measurement after ``j`` iterations."""
     if method == "exact":
         theta = math.asin(math.sqrt(marked.fraction))
 
@@ -211,7 +201,6 @@ def _run_bbht(marked: MarkedSet, measure, rng, queries: int, lam: float):
 
 
 def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]:
-    """The loop's method, lambda and query budget, refused beyond memory or the time budget."""
     method, lam = choice(method, "method", ("exact", "statevector")), _lam(lam)
     M, n = space.num_states, space.num_qubits
     if method == "statevector":
@@ -223,22 +212,28 @@ def _checked(method, lam, max_queries, space, default) -> tuple[str, float, int]
     sv = method == "statevector"
     per_round = budget.LOOP_SECONDS + sv * M * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
     budget.require_time(
-        rounds * per_round, f"max_queries={queries} ({rounds:.3g} rounds of measurement and check)",
+        rounds * per_round,
+        f"max_queries={queries} ({rounds:.3g} rounds of measurement and check)",
         hint="lower max_queries (the default is the algorithm's own budget)",
-    )  # fmt: skip
+    )
     return method, lam, queries
 
 
 def bbht(
-    cost, epsilon, *, method="exact", seed=None, max_queries=None, lam=DEFAULT_LAMBDA, case=None,
+    cost,
+    epsilon,
+    *,
+    method="exact",
+    seed=None,
+    max_queries=None,
+    lam=DEFAULT_LAMBDA,
+    case=None,
     grid=None,
-) -> BBHTResult:  # fmt: skip
+) -> BBHTResult:
     """Find one state with ``cost <= epsilon`` without knowing how many there are.
 
-    ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`;
-    ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
-    iterations (default ``64 sqrt(M) + 64``; with nothing marked the search stops there);
-    ``lam`` in ``(1, 4/3)``.
+    Arguments as for :func:`qkinlib.search.grover`; ``method``: ``"exact"`` or ``"statevector"``;
+    ``max_queries``: of Grover iterations (default ``64 sqrt(M) + 64``); ``lam`` in ``(1, 4/3)``.
 
     Examples
     --------
@@ -256,11 +251,20 @@ def bbht(
     x, rounds = _run_bbht(marked, _sampler(marked, rng, method), rng, queries, lam)
     M, m = space.num_states, marked.count
     return BBHTResult(
-        x is not None, x, None if x is None else space.grid.bitstring(x),
-        None if x is None else float(space.cost_at(np.array([x]))[0]), m, space.num_qubits,
-        int(sum(rounds)), len(rounds), tuple(rounds), bbht_expected_queries(M, m, lam),
-        bbht_query_bound(M, m, lam), method, time.perf_counter() - start,
-    )  # fmt: skip
+        x is not None,
+        x,
+        None if x is None else space.grid.bitstring(x),
+        None if x is None else float(space.cost_at(np.array([x]))[0]),
+        m,
+        space.num_qubits,
+        int(sum(rounds)),
+        len(rounds),
+        tuple(rounds),
+        bbht_expected_queries(M, m, lam),
+        bbht_query_bound(M, m, lam),
+        method,
+        time.perf_counter() - start,
+    )
 
 
 class _BelowThreshold(MarkedSet):
@@ -288,10 +292,8 @@ def threshold_descent(
 ) -> DescentResult:
     """Durr-Hoyer minimum finding over a cost vector, a case or a Cost.
 
-    ``method``: ``"exact"`` or ``"statevector"``; ``max_queries``: budget of Grover
-    iterations (default :func:`durr_hoyer_budget`); the other arguments as for
-    :func:`bbht`. Costs up to 26 qubits are evaluated once into a vector; larger
-    cases are recounted per round.
+    Arguments as for :func:`bbht` (``max_queries`` default :func:`durr_hoyer_budget`). Costs
+    up to 26 qubits are evaluated once into a vector; larger cases are recounted per round.
 
     Examples
     --------
@@ -300,10 +302,8 @@ def threshold_descent(
     (37, 0.0, [49.0, 16.0, 4.0, 0.0])
     """
     start = time.perf_counter()
-    rng = generator(seed)
-    space, given = resolve(cost, case, grid)
+    rng, (space, _) = generator(seed), resolve(cost, case, grid)
     method, lam, queries = _checked(method, lam, max_queries, space, durr_hoyer_budget)
-    M = space.num_states
     vector = space.vector
     if vector is None and space.num_qubits <= 26:
         _price_sweep(space)
@@ -311,16 +311,13 @@ def threshold_descent(
     if vector is not None:
         evaluated = SearchSpace(space.grid, vector=vector, case=space.case)
         order = np.argsort(vector, kind="stable")
-        sorted_cost = vector[order]
-
-        def below(threshold: float) -> MarkedSet:
-            return _BelowThreshold(evaluated, order, sorted_cost, threshold)
+        below = partial(_BelowThreshold, evaluated, order, vector[order])
     else:
 
         def below(threshold: float) -> MarkedSet:
             return _mark(space, float(np.nextafter(threshold, -np.inf)))
 
-    y = int(rng.integers(0, M))
+    y = int(rng.integers(0, space.num_states))
     best = float(space.cost_at(np.array([y]))[0])
     used, checks, history = 0, 1, []
     while used < queries:
@@ -335,8 +332,14 @@ def threshold_descent(
         )
         if x is None:
             break
-    solution = verify_counts(space, math.inf, {space.grid.bitstring(y): 1})[0]
     return DescentResult(
-        solution, tuple(history), int(used), int(checks), queries, space.num_qubits, method,
-        time.perf_counter() - start, None if vector is None else float(vector.min()),
-    )  # fmt: skip
+        verify_counts(space, math.inf, {space.grid.bitstring(y): 1})[0],
+        tuple(history),
+        int(used),
+        int(checks),
+        queries,
+        space.num_qubits,
+        method,
+        time.perf_counter() - start,
+        None if vector is None else float(vector.min()),
+    )

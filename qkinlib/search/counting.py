@@ -1,12 +1,8 @@
 """Counting marked states: exactly (closed forms and sweeps) and by quantum counting.
 
-:func:`marked_set` counts a case whose cost is one :class:`~qkinlib.cost.PositionTerm`
-in closed form with the term's own targets: one arm by *arcs* in its first joint angle,
-visiting only the slices in the band ``| |w| - |d| | <= sqrt(eps)`` (``w`` the tip at
-angle 0, ``d`` the target, from the base); two arms on disjoint axes by *pairs*. Other
-costs are swept in blocks. Every path counts exactly what the sweep counts (arc ends,
-ill-conditioned slices and pair boundaries are decided by the cost itself), and the work
-is priced before it starts. :func:`estimate_count` is quantum counting (BHMT 2002).
+One :class:`~qkinlib.cost.PositionTerm` is counted in closed form: one arm by *arcs* in its
+first joint angle over the band ``| |w| - |d| | <= sqrt(eps)`` (``w`` the tip at angle 0,
+``d`` the target), two arms by *pairs*; each counts exactly what the sweep counts.
 """
 
 from __future__ import annotations
@@ -26,11 +22,11 @@ from ..validation import boolean, generator, integer, real
 from .oracle import (
     _CACHE_ENTRIES,
     SHOT_CHUNK,
+    ArrayMarkedSet,
     BlockMarkedSet,
     IndexBlock,
     MarkedSet,
     SearchSpace,
-    _block_set,
     _check_mask,
     _check_preparation,
     _multinomial,
@@ -65,9 +61,8 @@ def _position_term(case) -> PositionTerm | None:
 class Band:
     """The slices that can hold marked states, per prefix ``p`` (all axes but angle and length).
 
-    ``[lo[p, i], hi[p, i]]`` are two level ranges of the last length (``axis``, first
-    qubit ``offset``); ``u``, ``e`` the tip without that length and its direction (m);
-    ``edges`` cut the prefixes into blocks.
+    ``[lo[p, i], hi[p, i]]``: two level ranges of the last length ``axis``; ``u``, ``e``: the
+    tip without that length and its direction (m); ``edges`` cut the prefixes into blocks.
     """
 
     k_pre: np.ndarray
@@ -97,11 +92,8 @@ class Band:
         keep = lengths > 0
         which = np.repeat(np.repeat(np.arange(lo.shape[0]), 2), lengths)
         run = lengths[keep]
-        level = (
-            np.arange(which.size, dtype=np.int64)
-            - np.repeat(np.cumsum(run) - run, run)
-            + np.repeat(lo.ravel()[keep], run)
-        )
+        start = np.repeat(lo.ravel()[keep] - np.cumsum(run) + run, run)  # less each run's offset
+        level = np.arange(which.size, dtype=np.int64) + start
         u, e = self.u[part][which], self.e[part][which]
         w = u + self.axis.value(level)[:, None] * e
         return self.k_pre[part][which] | (level << self.offset), w
@@ -109,7 +101,7 @@ class Band:
 
 @dataclass(frozen=True)
 class ArcCounter:
-    """The arc count of a one-arm case at one threshold (see the module docstring)."""
+    """The arc count of a one-arm case at one threshold."""
 
     case: Case
     epsilon: float
@@ -136,14 +128,17 @@ class ArcCounter:
         base = np.asarray(arm.base, dtype=float)
         d = np.asarray(term.targets[0], dtype=float) - base
         return ArcCounter(
-            case, float(epsilon), col, case.grid.offsets[col], axis.qubits, axis.low,
-            axis.resolution, base, float(np.hypot(*d)), float(np.arctan2(d[1], d[0])),
-        )  # fmt: skip
-
-    @property
-    def levels(self) -> int:
-        """Levels of the first joint angle."""
-        return 1 << self.qubits
+            case,
+            float(epsilon),
+            col,
+            case.grid.offsets[col],
+            axis.qubits,
+            axis.low,
+            axis.resolution,
+            base,
+            float(np.hypot(*d)),
+            float(np.arctan2(d[1], d[0])),
+        )
 
     @property
     def num_slices(self) -> int:
@@ -156,11 +151,7 @@ class ArcCounter:
 
     def flat(self, k0: np.ndarray, level: np.ndarray) -> np.ndarray:
         """Flat index of first-joint ``level`` (mod ``levels``) in slice ``k0``."""
-        return k0 | (np.mod(level, self.levels).astype(np.int64) << self.offset)
-
-    def marked(self, k: np.ndarray) -> np.ndarray:
-        """``case.cost.at(k) <= epsilon``: the sweep's own test."""
-        return self.case.cost.at(k) <= self.epsilon
+        return k0 | (np.mod(level, 1 << self.qubits).astype(np.int64) << self.offset)
 
     def all_slices(self, block: int) -> np.ndarray:
         """Slice bases of block ``block`` when every slice is counted."""
@@ -169,11 +160,7 @@ class ArcCounter:
         return self.slice_base(np.arange(start, stop, dtype=np.int64))
 
     def band(self, slices_per_block: int = SLICES_PER_BLOCK) -> Band | None:
-        """The band in blocks, or ``None`` (count every slice): no last-length axis, or no memory.
-
-        ``|w(l)|^2 = l^2 + 2 l (u . e) + |u|^2`` is a parabola in the last link length
-        ``l``, so the band is at most two level ranges of ``l`` per prefix.
-        """
+        """The band in blocks (``|w(l)|^2`` is a parabola in the last length ``l``), or ``None``."""
         grid, arm = self.case.grid, self.case.arms[0]
         name = arm.lengths[-1]
         if not isinstance(name, str) or name in arm.angles or arm.lengths.count(name) != 1:
@@ -192,14 +179,6 @@ class ArcCounter:
         u = arm.end_effector(grid, values) - self.base
         values[:, col] = 1.0
         e = arm.end_effector(grid, values) - self.base - u
-        lo, hi = self._band_levels(u, e, axis)
-        cum = np.cumsum(np.maximum(hi - lo + 1, 0).sum(axis=1))
-        total = int(cum[-1]) if cum.size else 0
-        cuts = np.searchsorted(cum, np.arange(1, -(-total // slices_per_block)) * slices_per_block)
-        edges = np.concatenate([[0], cuts, [count]]).astype(np.int64)
-        return Band(k_pre, u, e, lo, hi, axis, offset, edges)
-
-    def _band_levels(self, u, e, axis: Axis) -> tuple[np.ndarray, np.ndarray]:
         a, b, uu = np.sum(e * e, axis=1), np.sum(u * e, axis=1), np.sum(u * u, axis=1)
         reach = math.sqrt(self.epsilon + _COST_SLACK) + _POSITION_SLACK
         r_hi, r_lo = self.dist + reach, max(self.dist - reach, 0.0)
@@ -220,11 +199,15 @@ class ArcCounter:
         lo = np.clip(np.stack([lo1, lo2], axis=1), 0, None)
         hi = np.clip(np.stack([hi1, hi2], axis=1), None, axis.levels - 1)
         hi[outer < 0.0] = -1  # no length reaches the band
-        return lo, hi
+        cum = np.cumsum(np.maximum(hi - lo + 1, 0).sum(axis=1))
+        total = int(cum[-1]) if cum.size else 0
+        cuts = np.searchsorted(cum, np.arange(1, -(-total // slices_per_block)) * slices_per_block)
+        edges = np.concatenate([[0], cuts, [count]]).astype(np.int64)
+        return Band(k_pre, u, e, lo, hi, axis, offset, edges)
 
     def count(self, k0: np.ndarray, w: np.ndarray | None = None) -> ArcBlock:
         """Marked states of the slices with bases ``k0`` (tips ``w`` ``(n, 2)`` m, else from FK)."""
-        n = self.levels
+        n = 1 << self.qubits
         if w is None:
             values = self.case.grid.decode(k0)
             values[:, self.column] = 0.0
@@ -246,8 +229,7 @@ class ArcCounter:
         dense |= degenerate | ((c >= -1.0 - _C_MARGIN) & (c <= -1.0 + _C_MARGIN) & ~degenerate)
         keep = ~dense[ia]
         ia, lo, hi = ia[keep], lo[keep], hi[keep]
-        interior_start = np.zeros(k0.size, dtype=np.int64)
-        interior = np.zeros(k0.size, dtype=np.int64)
+        interior_start, interior = np.zeros((2, k0.size), dtype=np.int64)
         interior_start[ia] = lo + 1
         interior[ia] = np.maximum(hi - lo - 1, 0)
         interior[full] = n
@@ -256,14 +238,16 @@ class ArcCounter:
         one = np.ones_like(lo, bool)
         rows, cols = np.nonzero(np.stack([one, one, hi > lo, hi >= lo], 1))
         hit = np.zeros(cand.shape, dtype=bool)
-        hit[rows, cols] = self.marked(self.flat(k0[ia[rows]], cand[rows, cols]))
+        hit[rows, cols] = (
+            self.case.cost.at(self.flat(k0[ia[rows]], cand[rows, cols])) <= self.epsilon
+        )
         slices = [np.repeat(ia, 4)[hit.ravel()]]
         levels = [np.mod(cand.ravel()[hit.ravel()], n)]
         idense = np.flatnonzero(dense)
         if idense.size:
             every = np.arange(n, dtype=np.int64)
             flat = self.flat(k0[idense][:, None], every[None, :])
-            rs, ls = np.nonzero(self.marked(flat.ravel()).reshape(flat.shape))
+            rs, ls = np.nonzero(self.case.cost.at(flat.ravel()).reshape(flat.shape) <= self.epsilon)
             slices.append(idense[rs])
             levels.append(every[ls])
         es, el = np.concatenate(slices), np.concatenate(levels)
@@ -278,7 +262,7 @@ class ArcCounter:
 
 @dataclass(frozen=True)
 class ArcBlock:
-    """Marked states of a block of slices: per slice an interior run plus explicit levels."""
+    """Marked states of a block of slices: per slice an interior run and explicit levels."""
 
     ctx: ArcCounter
     k0: np.ndarray
@@ -311,6 +295,16 @@ class ArcBlock:
         return self.ctx.flat(self.k0[s], level)
 
 
+def _block_set(space, epsilon, built, load, method: str) -> BlockMarkedSet:
+    """Count the ``(count, block or None)`` of each block, keeping small blocks; ``load(b)``."""
+    counts, cache, stored = [], {}, 0
+    for b, (count, block) in enumerate(built):
+        counts.append(count)
+        if count and block is not None and stored + block.stored <= _CACHE_ENTRIES:
+            cache[b], stored = block, stored + block.stored
+    return BlockMarkedSet(space, epsilon, counts, load, method, cache)
+
+
 def _price(seconds: float, what: str) -> None:
     budget.require_time(seconds, what, hint="use fewer qubits per parameter")
 
@@ -319,19 +313,15 @@ def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
     band = ctx.band()
     if band is None:
         blocks, slices = range(-(-ctx.num_slices // SLICES_PER_BLOCK)), ctx.num_slices
-
-        def load(b):
-            return ctx.count(ctx.all_slices(b))
-
-        def sample(b):
-            return ctx.all_slices(b), None
     else:
         blocks, slices = range(band.num_blocks), band.num_candidates
 
-        def load(b):
-            return ctx.count(*band.candidates(b))
+    def sample(b):  # slice bases and, in the band, their tips
+        return (ctx.all_slices(b), None) if band is None else band.candidates(b)
 
-        sample = band.candidates
+    def load(b):
+        return ctx.count(*sample(b))
+
     if slices > 16 * _SAMPLE:  # priced by the slices it visits, timed on three blocks
         parts = [sample(b) for b in sorted({0, len(blocks) // 2, len(blocks) - 1})]
         pick = [np.linspace(0, k.size - 1, _SAMPLE // 3).astype(np.int64) for k, _ in parts]
@@ -339,7 +329,7 @@ def _arc_count(space: SearchSpace, ctx: ArcCounter) -> BlockMarkedSet:
         w = None if band is None else np.concatenate([w[i] for (_, w), i in zip(parts, pick)])
         rate = budget.measured_rate(lambda: ctx.count(k0, w), k0.size)
         _price(2 * slices / rate, f"counting {slices} slices of the {space.num_qubits}-qubit space")
-    return _block_set(space, ctx.epsilon, list(blocks), load, "arc")
+    return _block_set(space, ctx.epsilon, ((c.count, c) for c in map(load, blocks)), load, "arc")
 
 
 def _arm_axes(arm) -> set[str]:
@@ -400,7 +390,7 @@ def _pair_count(space: SearchSpace, epsilon: float, targets) -> BlockMarkedSet:
         idx[down] = np.searchsorted(e_bs, e_bs[idx[down] - 1], side="left")
     nz = idx > 0
     block = _PairBlock(k_a[keep][nz], idx[nz].astype(np.int64), k_bs)
-    return _block_set(space, epsilon, [0], lambda _b: block, "pairs")
+    return _block_set(space, epsilon, [(block.count, block)], lambda _b: block, "pairs")
 
 
 def _closed_form(space: SearchSpace, epsilon: float) -> BlockMarkedSet | None:
@@ -432,7 +422,7 @@ class _SweepBlock:
 
     def __call__(self, start: int, stop: int):
         k = self.marked(start, stop)
-        return int(k.size), (k if k.size <= self.keep else None)
+        return int(k.size), (IndexBlock(k) if k.size <= self.keep else None)
 
 
 def _price_sweep(space: SearchSpace) -> None:
@@ -449,19 +439,12 @@ def _sweep(space: SearchSpace, epsilon: float, chunk: int, executor) -> BlockMar
     _price_sweep(space)
     num_blocks = -(-size // chunk)
     task = _SweepBlock(space, epsilon, max(_CACHE_ENTRIES // num_blocks, 1 << 16))
-    counts = np.zeros(num_blocks, dtype=np.int64)
-    cache, stored = {}, 0
-    for b, (count, marked) in enumerate(
-        imap_blocks(task, size, block_size=chunk, executor=executor)
-    ):
-        counts[b] = count
-        if count and marked is not None and stored + count <= _CACHE_ENTRIES:
-            cache[b], stored = IndexBlock(marked), stored + count
+    built = imap_blocks(task, size, block_size=chunk, executor=executor)
 
     def load(b: int) -> IndexBlock:
         return IndexBlock(task.marked(b * chunk, min((b + 1) * chunk, size)))
 
-    return BlockMarkedSet(space, epsilon, counts, load, "sweep", cache)
+    return _block_set(space, epsilon, built, load, "sweep")
 
 
 def marked_set(
@@ -469,21 +452,13 @@ def marked_set(
 ) -> MarkedSet:
     """Apply the threshold oracle ``cost <= epsilon`` (cost units) to a whole grid.
 
-    ``cost``: a vector of length ``2**N`` (with the ``case`` that verifies, or the
-    ``grid`` that decodes), a :class:`~qkinlib.cases.Case`, a
-    :class:`~qkinlib.cost.Cost`, or a :class:`MarkedSet` of the same ``epsilon``
-    (returned as is). A case's position term is counted in closed form unless
-    ``structured=False``; so is a case with its own exact counter (a method
-    ``structured_count(space, epsilon, *, executor)``). Other costs are swept in
-    chunks of ``chunk_size`` on ``executor`` (``None``: this process). Counts beyond
-    the time budget are refused before they start.
+    ``cost``: as for :func:`grover`. A case's position term (or its ``structured_count(space,
+    epsilon, *, executor)``) counts in closed form unless ``structured=False``, other costs in
+    chunks of ``chunk_size`` on ``executor``; counts beyond the time budget are refused.
 
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib import cases
-    >>> marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2).count
-    2
     >>> case = cases.two_dof(3, tolerance=0.05)
     >>> marked_set(case, case.epsilon), int((case.cost.diagonal() <= case.epsilon).sum())
     (BlockMarkedSet(m=4 of M=4096, epsilon=0.0025, method='arc'), 4)
@@ -493,15 +468,11 @@ def marked_set(
     chunk_size = integer(chunk_size, "chunk_size", low=1)
     pool = check_executor(executor)
     space, given = resolve(cost, case, grid, eps)
-    if given is not None:
-        return given
-    return _mark(space, eps, structured, chunk_size, pool)
+    return given or _mark(space, eps, structured, chunk_size, pool)
 
 
 def _mark(space, eps, structured=True, chunk_size=1 << 22, executor=None) -> MarkedSet:
     if space.vector is not None:
-        from .oracle import ArrayMarkedSet
-
         return ArrayMarkedSet(space, eps, space.vector <= eps)
     if structured and space.case is not None and space.cost is space.case.cost:
         counter = getattr(space.case, "structured_count", None)
@@ -518,11 +489,7 @@ def _fejer(d: np.ndarray, P: int) -> np.ndarray:
 
 
 def phase_rows(omega: np.ndarray, P: int) -> np.ndarray:
-    """``Pr(y)`` rows ``(n, P)`` of phase estimation for phases ``omega = theta / pi`` ``(n,)``.
-
-    ``Pr(y) = (F(omega - y/P) + F(-omega - y/P)) / 2`` with the Fejer kernel ``F``;
-    the callers check their arguments.
-    """
+    """Rows ``(n, P)`` of ``Pr(y) = (F(omega - y/P) + F(-omega - y/P)) / 2``, Fejer kernel ``F``."""
     y = np.arange(P)[None, :] / P
     omega = np.asarray(omega, dtype=float)[:, None]
     p = 0.5 * (_fejer(omega - y, P) + _fejer(-omega - y, P))
@@ -559,11 +526,7 @@ def amplitude_error_bound(good_probability: float, evaluation_qubits: int) -> fl
 
 
 def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation=None):
-    """Phase estimation of ``Q`` after ``A``: ``t`` evaluation qubits ``eval``, then ``N``.
-
-    Qiskit's ``phase_estimation`` leaves ``y`` with evaluation qubit 0 most significant:
-    read it with ``Statevector(qc).probabilities(list(range(t))[::-1])``.
-    """
+    """Phase estimation of ``Q`` after ``A``: ``t`` qubits ``eval`` (0 most significant), ``N``."""
     from qiskit import QuantumCircuit, QuantumRegister
     from qiskit.circuit.library import grover_operator, phase_estimation
 
@@ -580,11 +543,7 @@ def amplitude_estimation_circuit(mask, evaluation_qubits: int, state_preparation
 
 @dataclass(frozen=True)
 class AmplitudeEstimate:
-    """Quantum counting (:func:`estimate_count`): ``a_est = sin^2(pi y / 2**t)``, ``m = M a``.
-
-    ``error_bound`` is BHMT's bound, ``distribution`` the exact law of ``y``
-    ``(2**t,)``; ``oracle_queries`` counts ``2**t - 1`` controlled-``Q`` per shot.
-    """
+    """Quantum counting: ``a_est = sin^2(pi y / 2**t)``, ``distribution`` of ``y`` ``(2**t,)``."""
 
     good_probability: float
     estimate: float
@@ -610,13 +569,21 @@ class AmplitudeEstimate:
         return self.error_bound * (1 << self.num_qubits)
 
 
-def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int = 1, seed=None,
-                   state_preparation=None, case=None, grid=None) -> AmplitudeEstimate:  # fmt: skip
+def estimate_count(
+    cost,
+    epsilon=None,
+    *,
+    evaluation_qubits: int = 8,
+    shots: int = 1,
+    seed=None,
+    state_preparation=None,
+    case=None,
+    grid=None,
+) -> AmplitudeEstimate:
     """Estimate ``a`` (and ``m = M a``) by amplitude estimation, from the most frequent outcome.
 
-    ``cost``, ``epsilon``, ``case``, ``grid`` as for :func:`qkinlib.search.grover`
-    (``epsilon`` may be omitted for a MarkedSet); ``evaluation_qubits``: ``t`` in
-    ``[1, 16]``; ``y`` is drawn from its exact distribution (any size).
+    Arguments as for :func:`qkinlib.search.grover` (no ``epsilon`` for a MarkedSet);
+    ``evaluation_qubits``: ``t`` in ``[1, 16]``; ``y`` is drawn from its exact law.
 
     Examples
     --------
@@ -625,8 +592,7 @@ def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int
     (4, 4.2, 63, True)
     """
     t = _t(evaluation_qubits)
-    shots = integer(shots, "shots", low=1, high=MAX_SHOTS)
-    rng = generator(seed)
+    shots, rng = integer(shots, "shots", low=1, high=MAX_SHOTS), generator(seed)
     if epsilon is None and not isinstance(cost, MarkedSet):
         raise ValueError("epsilon is required unless cost is a MarkedSet")
     eps = cost.epsilon if epsilon is None else check_epsilon(epsilon)
@@ -644,6 +610,16 @@ def estimate_count(cost, epsilon=None, *, evaluation_qubits: int = 8, shots: int
     y = min(counts, key=lambda k: (-counts[k], k))
     estimate = math.sin(math.pi * y / (1 << t)) ** 2
     return AmplitudeEstimate(
-        float(a), float(estimate), space.num_qubits, marked.count, marked.num_states * estimate,
-        int(y), t, shots, amplitude_error_bound(a, t), shots * ((1 << t) - 1), counts, p,
-    )  # fmt: skip
+        float(a),
+        float(estimate),
+        space.num_qubits,
+        marked.count,
+        marked.num_states * estimate,
+        int(y),
+        t,
+        shots,
+        amplitude_error_bound(a, t),
+        shots * ((1 << t) - 1),
+        counts,
+        p,
+    )

@@ -1,8 +1,4 @@
-"""The threshold oracle ``cost <= epsilon``, its marked states, circuit and start state.
-
-:class:`SearchSpace` is what it reads; :class:`MarkedSet` what it marks (count,
-membership, uniform sampling; a mask, or per-block counts with blocks rebuilt on demand).
-"""
+"""The threshold oracle ``cost <= epsilon``: its space, marked states, circuit and start ``A``."""
 
 from __future__ import annotations
 
@@ -18,9 +14,7 @@ from ..cost import Cost
 from ..encoding import Axis, Grid
 from ..validation import array, choice, indices, instance, integer, real, text
 
-# Marked states of blocks are kept after counting while their total stays below this
-# many entries (int64); beyond it blocks are recomputed when a sample falls in them.
-_CACHE_ENTRIES = 1 << 23
+_CACHE_ENTRIES = 1 << 23  # marked states (int64) of blocks kept after counting, at most
 SHOT_CHUNK = 1 << 20  # shots drawn one index each, per batch
 ORACLES = ("auto", "diagonal", "marked")
 MARKED_LIMIT = 256  # "auto" builds one multi-controlled Z per marked state up to this many
@@ -28,10 +22,7 @@ MARKED_LIMIT = 256  # "auto" builds one multi-controlled Z per marked state up t
 
 @dataclass(frozen=True, eq=False)
 class SearchSpace:
-    """What the oracle reads: a ``grid`` and either its cost ``vector`` ``(2**N,)`` or a ``cost``.
-
-    ``case`` is set when candidates are verified with a case's analytic kinematics.
-    """
+    """A ``grid`` with its cost ``vector`` ``(2**N,)`` or ``cost``; ``case`` verifies, if set."""
 
     grid: Grid
     vector: np.ndarray | None = None
@@ -53,32 +44,8 @@ class SearchSpace:
         return self.vector[k] if self.vector is not None else self.cost.at(k)
 
 
-def _vector_space(cost, case, grid) -> SearchSpace:
-    if isinstance(cost, (str, bytes)) or not isinstance(cost, (Sequence, np.ndarray)):
-        raise TypeError(
-            f"cost must be a 1-D array of length 2**N, a Case or a Cost, got {type(cost).__name__}"
-        )
-    v = array(cost, "cost", ndim=1)
-    if v.size < 2 or v.size & (v.size - 1):
-        raise ValueError(
-            f"cost must be a 1-D array whose length is a power of two 2**N with N >= 1, "
-            f"got shape {v.shape}"
-        )
-    grid = case.grid if case is not None else grid
-    if grid is None:
-        n = v.size.bit_length() - 1
-        grid = Grid([Axis("index", 0.0, float(v.size - 1), n)])
-    if grid.size != v.size:
-        whose = f"case {case.name!r}" if case is not None else f"the grid {grid!r}"
-        raise ValueError(f"cost has length {v.size} but {whose} has {grid.size} states")
-    return SearchSpace(grid, vector=v, case=case)
-
-
 def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, MarkedSet | None]:
-    """The space of ``cost`` (vector, Case, Cost or MarkedSet), checked against case and grid.
-
-    Returns the space and ``cost`` itself when it is a MarkedSet counted for ``epsilon``.
-    """
+    """The space of ``cost`` (vector, Case, Cost or MarkedSet) and ``cost`` if a MarkedSet."""
     if case is not None:
         instance(case, "case", Case, "qkinlib.cases.Case")
     if grid is not None:
@@ -97,7 +64,24 @@ def resolve(cost, case=None, grid=None, epsilon=None) -> tuple[SearchSpace, Mark
             raise ValueError(f"epsilon={epsilon!r} differs from the MarkedSet's {cost.epsilon!r}")
         return cost.space, cost
     if not isinstance(cost, (Case, Cost)):
-        return _vector_space(cost, case, grid), None
+        if isinstance(cost, (str, bytes)) or not isinstance(cost, (Sequence, np.ndarray)):
+            raise TypeError(
+                "cost must be a 1-D array of length 2**N, a Case or a Cost, "
+                f"got {type(cost).__name__}"
+            )
+        v = array(cost, "cost", ndim=1)
+        if v.size < 2 or v.size & (v.size - 1):
+            raise ValueError(
+                f"cost must be a 1-D array whose length is a power of two 2**N with N >= 1, "
+                f"got shape {v.shape}"
+            )
+        grid = case.grid if case is not None else grid
+        if grid is None:
+            grid = Grid([Axis("index", 0.0, float(v.size - 1), v.size.bit_length() - 1)])
+        if grid.size != v.size:
+            whose = f"case {case.name!r}" if case is not None else f"the grid {grid!r}"
+            raise ValueError(f"cost has length {v.size} but {whose} has {grid.size} states")
+        return SearchSpace(grid, vector=v, case=case), None
     if grid is not None and grid != cost.grid:
         raise ValueError(f"grid {grid!r} differs from the grid {cost.grid!r} of the cost")
     if isinstance(cost, Case):
@@ -122,15 +106,10 @@ def _check_draw(rng, size) -> int:
 
 
 class MarkedSet:
-    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`.
-
-    ``count`` is ``m``, ``method`` how it was counted (``"mask"``, ``"arc"``,
-    ``"pairs"``, ``"sweep"``, ``"split"``). Subclasses implement ``_select`` (the
-    marked states of given ranks).
+    """The states with ``cost <= epsilon`` of a :class:`SearchSpace`: ``m`` is ``count``.
 
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib.search import marked_set
     >>> m = marked_set(np.array([0.3, 0.1, 0.2, 0.4]), 0.2)
     >>> m.count, m.num_states, m.fraction, m.indices().tolist(), m.contains([0, 1]).tolist()
@@ -177,9 +156,8 @@ class MarkedSet:
         out = np.empty(0, dtype=np.int64)
         while out.size < size:
             need = size - out.size
-            draw = min(
-                max(2 * need, int(need / max(1.0 - self.fraction, 1e-9) * 1.2) + 16), 1 << 22
-            )
+            expected = int(need / max(1.0 - self.fraction, 1e-9) * 1.2) + 16
+            draw = min(max(2 * need, expected), 1 << 22)
             k = rng.integers(0, self.num_states, size=draw, dtype=np.int64)
             out = np.concatenate([out, k[~self.contains(k)][:need]])
         return out
@@ -227,11 +205,10 @@ class ArrayMarkedSet(MarkedSet):
 
 
 class IndexBlock:
-    """A block whose ``marked`` states are listed (int64): ``count``, ``stored``, ``select``."""
+    """A block whose ``marked`` states are listed (int64); ``stored``: entries held."""
 
     def __init__(self, marked: np.ndarray):
-        self.marked, self.count = marked, int(marked.size)
-        self.stored = self.count  # entries held, counted against _CACHE_ENTRIES
+        self.marked, self.count, self.stored = marked, int(marked.size), int(marked.size)
 
     def select(self, ranks):
         """The marked states of the given ranks, int64."""
@@ -239,15 +216,10 @@ class IndexBlock:
 
 
 class BlockMarkedSet(MarkedSet):
-    """Marked states counted block by block: ``counts[b]`` per block, ``load(b)`` rebuilds one.
-
-    A block has ``count``, ``stored`` and ``select(ranks)`` (as :class:`IndexBlock`);
-    ``cache`` holds blocks already built.
+    """Marked states by block: ``counts[b]`` per block, ``load(b)`` rebuilds one (an IndexBlock).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from qkinlib.search.oracle import IndexBlock, resolve
     >>> space, _ = resolve(np.arange(8.0))  # cost = index; two blocks of four
     >>> load = lambda b: IndexBlock(np.arange(4 * b, 4 * b + 4)[: 4 - 2 * b])
     >>> m = BlockMarkedSet(space, 5.0, [4, 2], load, "sweep")
@@ -273,17 +245,6 @@ class BlockMarkedSet(MarkedSet):
             sel = which == b
             out[sel] = self.block(int(b)).select(ranks[sel] - self._offsets[b])
         return out
-
-
-def _block_set(space, epsilon, blocks, load, method: str) -> BlockMarkedSet:
-    """Count by loading every block once, keeping the small ones for sampling."""
-    counts = np.zeros(len(blocks), dtype=np.int64)
-    cache, stored = {}, 0
-    for b, block in enumerate(map(load, blocks)):
-        counts[b] = block.count
-        if block.count and stored + block.stored <= _CACHE_ENTRIES:
-            cache[b], stored = block, stored + block.stored
-    return BlockMarkedSet(space, epsilon, counts, lambda b: load(blocks[b]), method, cache)
 
 
 def _multinomial(support, weights, shots: int, rng) -> tuple[np.ndarray, np.ndarray]:
@@ -335,17 +296,14 @@ def _check_mask(mask, name: str = "mask") -> np.ndarray:
 
 
 def phase_oracle(mask, form: str = "auto"):
-    """``S_f``: a ``QuantumCircuit`` flipping the sign of the marked basis states.
+    """``S_f``: a ``QuantumCircuit`` flipping the sign of the marked states (``mask`` ``(2**N,)``).
 
-    ``mask``: boolean ``(2**N,)`` (qubit ``i`` is bit ``i`` of the flat index).
-    ``form``: ``"diagonal"`` (one ``DiagonalGate``), ``"marked"`` (X gates around one
-    multi-controlled phase per marked state) or ``"auto"`` (``"marked"`` up to 256).
+    ``form``: ``"diagonal"`` (one ``DiagonalGate``), ``"marked"`` (one multi-controlled
+    phase per marked state) or ``"auto"`` (``"marked"`` up to 256).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
+    >>> mask = np.arange(8) == 5
     >>> dict(phase_oracle(mask).count_ops()), dict(phase_oracle(mask, "diagonal").count_ops())
     ({'x': 2, 'mcphase': 1}, {'diagonal': 1})
     """
@@ -385,21 +343,13 @@ def _probability_vector(p, what: str) -> np.ndarray:
 class StatePreparation:
     """A state preparation ``A|0> = sum_x alpha_x |x>`` on ``num_qubits`` qubits (Qiskit order).
 
-    Build it with :meth:`uniform` (the Hadamard layer), :meth:`from_amplitudes`,
-    :meth:`from_probabilities` (small grids) or :meth:`product`
-    (independent per-axis level distributions, any size). The good probability is
-    ``a = sum_{x marked} |alpha_x|^2``.
-
     Examples
     --------
-    >>> import numpy as np
     >>> from qkinlib import cases
     >>> grid = cases.one_dof(1).grid  # two axes of one qubit
     >>> prep = StatePreparation.product(grid, [[0.25, 0.75], [0.5, 0.5]])
     >>> prep.probabilities(np.arange(4)).tolist()
     [0.125, 0.375, 0.125, 0.375]
-    >>> StatePreparation.uniform(2).amplitudes().tolist()
-    [0.5, 0.5, 0.5, 0.5]
     """
 
     num_qubits: int

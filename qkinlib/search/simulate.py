@@ -1,11 +1,6 @@
 """Grover search end to end (Algorithm 1) on four simulators that agree to rounding.
 
-``"exact"``: the two-dimensional subspace, ``Q^K|s> = sin((2K+1) theta)|g> +
-cos((2K+1) theta)|b>``, any size; ``"statevector"``: one float64 vector (a uniform-start
-diffusion is one pass ``psi <- 2 mean - psi``); ``"circuit"``: ``A`` and ``K`` copies of
-Qiskit's ``grover_operator`` (``(2|s><s| - I) S_f``) on Aer; ``"qulacs"``: the same
-gates on Qulacs. Qubit ``i`` is bit ``i`` of the flat grid index; every measured
-configuration is decoded and verified with the case's analytic kinematics.
+``"exact"`` (two-dimensional subspace), ``"statevector"``, ``"circuit"`` (Aer), ``"qulacs"``.
 """
 
 from __future__ import annotations
@@ -46,9 +41,8 @@ _OUTCOME_BYTES = 1536  # a counts entry and its verified Solution
 class Solution:
     """One measured configuration, decoded (``values``, grid units) and verified.
 
-    ``cost`` is the oracle's; ``verified_cost`` the case's analytic cost (m^2; ``cost``
-    without a case); ``error = sqrt(verified_cost)`` (m, else ``None``); ``feasible``:
-    ``verified_cost <= epsilon`` and the case's hard constraints; ``hits``: shots.
+    ``verified_cost``: the case's analytic cost (m^2; else ``cost``); ``error``: its root
+    (m, else ``None``); ``feasible``: within epsilon and the hard constraints; ``hits``: shots.
     """
 
     index: int
@@ -65,15 +59,8 @@ class Solution:
 class GroverResult:
     """Outcome of :func:`grover`.
 
-    ``status``: ``"ok"`` (a measured configuration verified), ``"no_marked_states"``
-    (nothing has ``cost <= epsilon``: the target is beyond reach at this threshold),
-    ``"all_marked"`` (every state is marked: ``epsilon`` is probably in the wrong unit)
-    or ``"not_verified"`` (marked states exist, none measured passed the check);
-    ``message`` says so in words. ``solutions`` holds every measured configuration,
-    decoded and verified, best first (``best`` is the first). ``good_probability`` is
-    ``a``; ``uniform_iterations`` the uniform start's ``K``. ``oracle_queries =
-    iterations * shots``. ``probabilities``: the exact outcome distribution (up to 20
-    qubits). Times in s.
+    ``status``: ``"ok"``, ``"no_marked_states"``, ``"all_marked"`` or ``"not_verified"``;
+    ``solutions``: best first; ``probabilities``: the exact law (up to 20 qubits). Times in s.
     """
 
     method: str
@@ -149,9 +136,7 @@ class GroverResult:
         )
 
 
-def _counts_dict(grid, k, c) -> dict[str, int]:
-    """Distinct outcomes and counts -> ``{bitstring: count}``, most frequent first."""
-    k, c = np.asarray(k, dtype=np.int64), np.asarray(c, dtype=np.int64)
+def _counts_dict(grid, k: np.ndarray, c: np.ndarray) -> dict[str, int]:
     return {grid.bitstring(int(k[i])): int(c[i]) for i in np.lexsort((k, -c))}
 
 
@@ -170,8 +155,6 @@ def indices_from_counts(grid, counts: dict[str, int]) -> tuple[np.ndarray, np.nd
 
 def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solution]:
     """Decode and verify every measured configuration; best (feasible, lowest cost) first."""
-    if not counts:
-        return []
     grid = space.grid
     k, hits = indices_from_counts(grid, counts)
     values = grid.decode(k)
@@ -184,16 +167,22 @@ def verify_counts(space, epsilon: float, counts: dict[str, int]) -> list[Solutio
         verified, error, feasible = cost, None, cost <= epsilon
     order = np.lexsort((k, verified, ~np.asarray(feasible, dtype=bool)))
     return [
-        Solution(int(k[i]), grid.bitstring(int(k[i])), dict(zip(grid.names, map(float, values[i]))),
-                 float(cost[i]), float(verified[i]), None if error is None else float(error[i]),
-                 bool(feasible[i]), int(hits[i]))
+        Solution(
+            int(k[i]),
+            grid.bitstring(int(k[i])),
+            dict(zip(grid.names, map(float, values[i]))),
+            float(cost[i]),
+            float(verified[i]),
+            None if error is None else float(error[i]),
+            bool(feasible[i]),
+            int(hits[i]),
+        )
         for i in order
-    ]  # fmt: skip
+    ]
 
 
 def final_state(mask: np.ndarray, iterations: int, prep: StatePreparation | None = None):
     """``Q^K A|0>`` as a full vector from the two-dimensional model (small grids)."""
-    mask = np.asarray(mask, dtype=bool)
     s = (prep or StatePreparation.uniform(mask.size.bit_length() - 1)).amplitudes()
     a = min(float(np.sum(np.abs(s[mask]) ** 2)), 1.0)
     angle = (2 * iterations + 1) * math.asin(math.sqrt(a))
@@ -207,59 +196,49 @@ def outcome_probabilities(mask, iterations: int, prep: StatePreparation | None =
     return np.abs(final_state(mask, iterations, prep)) ** 2
 
 
-def _weighted_marked(marked: MarkedSet, prep, rng, size: int) -> np.ndarray:
-    if size == 0:
-        return np.empty(0, dtype=np.int64)
-    idx = marked.indices()
-    return idx[_inverse_cdf(prep.probabilities(idx), rng, size)]
-
-
-def _rejected(marked: MarkedSet, prep, rng, size: int) -> np.ndarray:
-    out = np.empty(0, dtype=np.int64)
-    for _ in range(10_000):
-        if out.size >= size:
-            return out
-        k = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
-        out = np.concatenate([out, k[~marked.contains(k)][: size - out.size]])
-    raise ValueError("could not sample unmarked states from the state preparation")
-
-
-def _exact_counts(marked: MarkedSet, a: float, k: int, shots: int, rng, prep):
-    """``P_K``, the distinct measured indices (ascending) and their counts."""
+def _run_exact(marked: MarkedSet, a: float, k: int, prep, shots: int, rng, oracle):
+    """``P_K``, counts drawn from the two-dimensional model, the law (up to 20 qubits)."""
     m, M = marked.count, marked.num_states
     p = 0.0 if m == 0 else 1.0 if m == M else math.sin((2 * k + 1) * math.asin(math.sqrt(a))) ** 2
     n_good = int(rng.binomial(shots, p))
-    uniform = prep.uniform_start
 
-    def good(size):
-        return marked.sample(rng, size) if uniform else _weighted_marked(marked, prep, rng, size)
+    def good(size):  # marked states weighted by A
+        if prep.uniform_start or size == 0:
+            return marked.sample(rng, size)
+        idx = marked.indices()
+        return idx[_inverse_cdf(prep.probabilities(idx), rng, size)]
 
-    def bad(size):
-        return marked.sample_unmarked(rng, size) if uniform else _rejected(marked, prep, rng, size)
+    def bad(size):  # unmarked states by rejection from A
+        out = marked.sample_unmarked(rng, size) if prep.uniform_start else np.empty(0, np.int64)
+        for _ in range(10_000):
+            if out.size >= size:
+                return out
+            x = prep.sample(rng, min(max(4 * (size - out.size), 64), 1 << 22))
+            out = np.concatenate([out, x[~marked.contains(x)][: size - out.size]])
+        raise ValueError("could not sample unmarked states from the state preparation")
+
+    def counts(listable: bool, listed, draw, n: int):  # one multinomial, or batches of shots
+        if n == 0:
+            return np.empty(0, np.int64), np.empty(0, np.int64)
+        if listable:
+            idx = np.asarray(listed(), dtype=np.int64)
+            return _multinomial(idx, prep.probabilities(idx), n, rng)
+        return _draw_counts(draw, n)
 
     if shots <= SHOT_CHUNK:  # one index per shot
         require_memory(16 * shots, f"the {shots} measured indices")
         out = np.concatenate([good(n_good), bad(shots - n_good)])
         rng.shuffle(out)  # no effect on the counts; keeps a shared generator's stream as it was
         keys, c = np.unique(out, return_counts=True)
-        return p, keys, c.astype(np.int64)
-    parts = [  # as counts: memory of the listed outcomes or of one batch, whatever the shots
-        _counts_of(m <= _LISTABLE, marked.indices, good, n_good, prep, rng),
-        _counts_of(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good,
-                   prep, rng),
-    ]  # fmt: skip
-    keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
-    order = np.argsort(keys)
-    return p, keys[order], c[order]
-
-
-def _counts_of(listable: bool, listed, draw, n: int, prep, rng):
-    if n == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64)
-    if listable:  # one multinomial over the listed outcomes
-        idx = np.asarray(listed(), dtype=np.int64)
-        return _multinomial(idx, prep.probabilities(idx), n, rng)
-    return _draw_counts(draw, n)
+    else:
+        parts = [  # memory of the listed outcomes or of one batch, whatever the shots
+            counts(m <= _LISTABLE, marked.indices, good, n_good),
+            counts(M <= _LISTABLE, lambda: np.flatnonzero(~marked.mask()), bad, shots - n_good),
+        ]
+        keys, c = np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+    small = marked.space.num_qubits <= 20
+    probabilities = outcome_probabilities(marked.mask(), k, prep) if small else None
+    return p, _counts_dict(marked.space.grid, keys, c), probabilities
 
 
 def statevector_state(mask, iterations: int, prep: StatePreparation | None = None):
@@ -277,7 +256,7 @@ def _require_statevector(n: int, prep=None) -> None:
 
 
 def _flip_sum(psi, mask, marked, weights=None):
-    """Flip the marked amplitudes; return ``sum_marked w_x^* psi_x`` before the flip."""
+    """Flip the marked amplitudes; return ``sum_marked w_x^* psi_x`` from before."""
     if marked is not None:
         vals = psi[marked]
         total = vals.sum() if weights is None else np.vdot(weights[marked], vals)
@@ -312,20 +291,8 @@ def _statevector(mask: np.ndarray, iterations: int, prep: StatePreparation) -> n
     return psi
 
 
-def _check_qulacs(n: int, prep: StatePreparation, oracle: str) -> None:
-    """Refuse what Qulacs cannot hold, or an ``A`` whose synthesis needs beyond 2**14 CNOTs."""
-    width = prep.num_qubits if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
-    if not prep.uniform_start and prep.qc is None and width > 14:
-        raise ValueError(
-            f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
-            f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or 'circuit'"
-        )
-    form = "marked" if oracle == "marked" else "diagonal"
-    require_memory(peak_bytes("qulacs", n, 0, form=form), f"a {n}-qubit Qulacs simulation")
-
-
 def _qulacs_gates(circ) -> list:
-    """Qulacs gates of a Qiskit circuit of ``u`` and ``cx`` gates (Qulacs ``U3`` is ``u``)."""
+    """Qulacs gates of a Qiskit circuit of ``u`` and ``cx`` gates."""
     from qulacs import gate
 
     out = []
@@ -368,10 +335,7 @@ def _oracle_gates(mask: np.ndarray, oracle: str) -> list:
 
 
 def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
-    """The final ``QuantumState`` and the phase that makes it ``Q^K A|0>`` exactly.
-
-    The diffusion ``A^dagger X (CZ) X A`` is ``-(2|s><s| - I)``: hence ``(-1)^K``.
-    """
+    """The final ``QuantumState`` and the phase (``(-1)^K`` and ``A``'s) making it ``Q^K A|0>``."""
     from qiskit import transpile
     from qulacs import QuantumCircuit, QuantumState, gate
 
@@ -382,53 +346,39 @@ def _qulacs_run(mask, iterations: int, prep: StatePreparation, oracle: str):
         a_qc = transpile(prep.circuit(), basis_gates=["u", "cx"], optimization_level=0)
         a_gates, a_dagger = _qulacs_gates(a_qc), _qulacs_gates(a_qc.inverse())
         phase = a_qc.global_phase
-    a, q = QuantumCircuit(n), QuantumCircuit(n)
-    for g in a_gates:
-        a.add_gate(g)
+    q, state = QuantumCircuit(n), QuantumState(n)
     flips = [gate.X(i) for i in range(n)]
     for g in _oracle_gates(mask, oracle) + a_dagger + flips + [_mcz(n)] + flips + a_gates:
         q.add_gate(g)
-    state = QuantumState(n)
-    a.update_quantum_state(state)
+    for g in a_gates:
+        g.update_quantum_state(state)
     for _ in range(iterations):
         q.update_quantum_state(state)
     return state, (-1.0) ** iterations * np.exp(1j * float(phase))
 
 
-def _circuit_cost(n: int, iterations: int, m: int, oracle: str) -> tuple[float, int]:
-    """Seconds and bytes of building and running ``iterations`` Grover operators on Aer."""
+def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
     size = 1 << n
     if _oracle_form(oracle, m) == "diagonal":
         seconds = 1e-3 + size * budget.CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE
         nbytes = 12_000 + 160 * size
     else:
-        per_gate = (
-            n * budget.CIRCUIT_SECONDS_PER_GATE_QUBIT + size * budget.CIRCUIT_SECONDS_PER_AMPLITUDE
-        )
-        seconds = 1e-3 + max(m, 4) * per_gate
+        amp = budget.CIRCUIT_SECONDS_PER_AMPLITUDE
+        seconds = 1e-3 + max(m, 4) * (n * budget.CIRCUIT_SECONDS_PER_GATE_QUBIT + size * amp)
         nbytes = 12_000 + (m + 2) * n * 512
-    return iterations * seconds, iterations * nbytes + 64 * size
-
-
-def _require_circuit(n: int, iterations: int, m: int, oracle: str) -> None:
-    seconds, nbytes = _circuit_cost(n, iterations, m, oracle)
     what = f"iterations={iterations} Grover operators on the circuit simulator ({n} qubits)"
-    require_memory(nbytes, what)
-    _price(seconds, what)
+    require_memory(iterations * nbytes + 64 * size, what)
+    _price(iterations * seconds, what)
 
 
 def grover_circuit(marked, iterations: int, state_preparation=None, measure=True, *, oracle="auto"):
-    """The Qiskit circuit ``Q^K A|0>`` (``A``, ``K`` copies of ``grover_operator``, measurements).
+    """The Qiskit circuit ``Q^K A|0>`` (``K`` copies of ``grover_operator``, measurements).
 
-    ``marked``: a boolean mask ``(2**N,)`` or a MarkedSet. ``measure`` appends
-    ``measure_all``; ``oracle``: the form of :func:`phase_oracle`. Building beyond
-    memory or the time budget is refused.
+    ``marked``: a boolean mask ``(2**N,)`` or a MarkedSet; ``oracle``: as :func:`phase_oracle`.
 
     Examples
     --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
-    >>> qc = grover_circuit(mask, 2)
+    >>> qc = grover_circuit(np.arange(8) == 5, 2)
     >>> qc.num_qubits, qc.count_ops()["measure"]
     (3, 3)
     """
@@ -460,15 +410,12 @@ def _grover_circuit(mask, iterations, prep, measure, oracle):
 def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
     """Run a measured circuit on ``AerSimulator`` (statevector): counts and exact probabilities.
 
-    Returns ``{bitstring: count}`` (Qiskit order) and the outcome probabilities
-    ``(2**N,)`` before measurement, from one run. Beyond 2**20 shots the counts are
-    drawn from the probabilities. ``threads``: Aer's ``max_parallel_threads``.
+    Returns ``{bitstring: count}`` (Qiskit order; beyond 2**20 shots drawn from the
+    probabilities) and the probabilities ``(2**N,)``, from one run.
 
     Examples
     --------
-    >>> mask = np.zeros(8, dtype=bool)
-    >>> mask[5] = True
-    >>> counts, p = run_circuit(grover_circuit(mask, 2), 200, seed=3)
+    >>> counts, p = run_circuit(grover_circuit(np.arange(8) == 5, 2), 200, seed=3)
     >>> max(counts, key=counts.get), sum(counts.values()), round(float(p[5]), 4)
     ('101', 200, 0.9453)
     """
@@ -493,62 +440,34 @@ def run_circuit(circuit, shots: int, seed: int | None, *, threads: int = 1):
 
 
 def peak_bytes(name: str, num_qubits: int, iterations: int, prep=None, *, form="diagonal") -> int:
-    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above).
-
-    Per state: the state, its probabilities, the sampler's cumulative sum and the
-    mask; Aer holds the ``2**N`` diagonal entries as Python numbers (about 40 bytes)
-    in every one of its ``K + 3`` copies, Lightning a sparse oracle.
-
-    Examples
-    --------
-    >>> peak_bytes("statevector", 20, 50) == 26 * 2**20
-    True
-    >>> round(peak_bytes("aer", 20, 50) / 2**30, 2)  # GiB: grows with K
-    2.1
-    """
-    name = choice(name, "name", ("qulacs", "lightning", "aer", "statevector", "exact"))
-    n = integer(num_qubits, "num_qubits", low=1, high=64)
-    k = integer(iterations, "iterations", low=0)
+    """Bytes one run of simulator ``name`` holds at its peak (an estimate from above)."""
     uniform = prep is None or prep.uniform_start
     sv = 9 + (8 if uniform else 3 * (8 if prep.is_real else 16))  # state(s), mask
     qulacs = 16 + (0 if form == "marked" else 32) + 16 + 8 + 1 + 8  # state, oracle, copy, p
-    per_state = dict(qulacs=qulacs, lightning=80, aer=40 * (k + 3) + 24, statevector=sv, exact=17)
-    return int((per_state[name] + 9) * (1 << n))  # + the probabilities and the mask
-
-
-def _require_run(method, n, k, m, prep, oracle, shots) -> None:
-    """Refuse a simulation or a measurement record beyond memory or the time budget."""
-    size = 1 << n
-    amp = budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
-    what = f"iterations={k} on the {method!r} simulator ({n} qubits)"
-    if method == "circuit":
-        _require_circuit(n, k, m, oracle)
-    elif method == "statevector":
-        _price(k * (5e-6 + size * amp), what)
-    elif method == "qulacs":  # about 2N + 2 passes over the state per iteration
-        _price(k * (5e-5 + (2 * n + 2) * size * amp), what)
-    distinct = min(shots, size)
-    record = f"the record of shots={shots} (up to {distinct} distinct outcomes, each verified)"
-    require_memory(distinct * _OUTCOME_BYTES, record)
-    draw = shots * 2e-7 if shots > SHOT_CHUNK and size > _LISTABLE else 0.0
-    _price(distinct * 2e-5 + draw, f"drawing and verifying shots={shots}")
+    aer = 40 * (iterations + 3) + 24
+    per_state = dict(qulacs=qulacs, lightning=80, aer=aer, statevector=sv, exact=17)
+    return int((per_state[name] + 9) * (1 << num_qubits))  # + the probabilities and the mask
 
 
 def grover(
-    cost, epsilon, *, method="exact", iterations=None, shots=1024, seed=None,
-    state_preparation=None, case=None, grid=None, oracle="auto",
-) -> GroverResult:  # fmt: skip
+    cost,
+    epsilon,
+    *,
+    method="exact",
+    iterations=None,
+    shots=1024,
+    seed=None,
+    state_preparation=None,
+    case=None,
+    grid=None,
+    oracle="auto",
+) -> GroverResult:
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
-    ``cost``: a vector ``(2**N,)`` (e.g. a surrogate's prediction, with the ``case``
-    that verifies or the ``grid`` that decodes), a Case (counted in closed form at any
-    size), a Cost, or a counted MarkedSet. ``epsilon``: cost units (m^2 for the cases;
-    ``case.epsilon`` is 5 mm squared). ``method``: one of :data:`METHODS`.
-    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))``
-    from ``A``). ``seed`` seeds every random choice. ``state_preparation``: ``A``
-    (default the Hadamard layer). ``oracle``: the ``S_f`` form of ``"circuit"`` and
-    ``"qulacs"``. Nothing (or everything) marked is a status, not an exception; runs
-    beyond memory or the time budget are refused before the marking.
+    ``cost``: a vector ``(2**N,)`` (with the ``case`` that verifies or the ``grid`` that
+    decodes), a Case, a Cost or a MarkedSet; ``epsilon`` in cost units (m^2 for the cases).
+    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))`` from
+    ``A``); ``oracle``: the ``S_f`` form. Runs beyond the budgets are refused before marking.
 
     Examples
     --------
@@ -570,8 +489,16 @@ def grover(
         _require_statevector(n, prep)
     elif method == "circuit" and n > 20:
         raise ValueError(f"method='circuit' supports up to 20 qubits, got {n}; use 'statevector'")
-    elif method == "qulacs":
-        _check_qulacs(n, prep, oracle)
+    elif method == "qulacs":  # what Qulacs cannot hold, or A synthesised beyond 2**14 CNOTs
+        width = n if prep.marginals is None else max(a.qubits for a in prep.grid.axes)
+        if not prep.uniform_start and prep.qc is None and width > 14:
+            raise ValueError(
+                f"method='qulacs' cannot build the state preparation {prep.name!r}: its synthesis "
+                f"needs about 2**{width} CNOTs (at most 2**14); use 'statevector', 'exact' or "
+                "'circuit'"
+            )
+        form = "marked" if oracle == "marked" else "diagonal"
+        require_memory(peak_bytes("qulacs", n, 0, form=form), f"a {n}-qubit Qulacs simulation")
 
     t = time.perf_counter()
     marked = given or _mark(space, eps)
@@ -580,7 +507,20 @@ def grover(
     uniform_k = optimal_iterations(marked.num_states, marked.count)
     if iterations is None:
         iterations = uniform_k if prep.uniform_start else iterations_for_probability(a)
-    _require_run(method, n, iterations, marked.count, prep, oracle, shots)
+    size = 1 << n
+    amp = budget.STATEVECTOR_SECONDS_PER_AMPLITUDE
+    what = f"iterations={iterations} on the {method!r} simulator ({n} qubits)"
+    if method == "circuit":
+        _require_circuit(n, iterations, marked.count, oracle)
+    elif method == "statevector":
+        _price(iterations * (5e-6 + size * amp), what)
+    elif method == "qulacs":  # about 2N + 2 passes over the state per iteration
+        _price(iterations * (5e-5 + (2 * n + 2) * size * amp), what)
+    distinct = min(shots, size)
+    record = f"the record of shots={shots} (up to {distinct} distinct outcomes, each verified)"
+    require_memory(distinct * _OUTCOME_BYTES, record)
+    draw = shots * 2e-7 if shots > SHOT_CHUNK and size > _LISTABLE else 0.0
+    _price(distinct * 2e-5 + draw, f"drawing and verifying shots={shots}")
     run = _SIMULATORS[method]
     p_k, counts, probabilities = run(marked, a, iterations, prep, shots, rng, oracle)
 
@@ -593,19 +533,28 @@ def grover(
     verified = sum(s.hits for s in solutions if s.feasible)
     status, message = _status(space, marked, solutions, verified, shots)
     return GroverResult(
-        method, n, eps, marked.count, float(a), int(iterations), int(uniform_k), float(p_k),
-        shots, counts, int(good), int(verified), tuple(solutions), int(iterations) * shots,
-        time.perf_counter() - start, marking_time, marked.method, status, message, prep.name,
+        method,
+        n,
+        eps,
+        marked.count,
+        float(a),
+        int(iterations),
+        int(uniform_k),
+        float(p_k),
+        shots,
+        counts,
+        int(good),
+        int(verified),
+        tuple(solutions),
+        int(iterations) * shots,
+        time.perf_counter() - start,
+        marking_time,
+        marked.method,
+        status,
+        message,
+        prep.name,
         probabilities,
-    )  # fmt: skip
-
-
-def _run_exact(marked, a, k, prep, shots, rng, oracle):
-    p, keys, hits = _exact_counts(marked, a, k, shots, rng, prep)
-    probabilities = None
-    if marked.space.num_qubits <= 20:
-        probabilities = outcome_probabilities(marked.mask(), k, prep)
-    return p, _counts_dict(marked.space.grid, keys, hits), probabilities
+    )
 
 
 def _run_statevector(marked, a, k, prep, shots, rng, oracle):
@@ -619,8 +568,7 @@ def _run_circuit(marked, a, k, prep, shots, rng, oracle):
     mask = marked.mask()
     qc = _grover_circuit(mask, k, prep, True, oracle)
     raw, p = run_circuit(qc, shots, int(rng.integers(0, 2**31 - 1)))
-    counts = dict(sorted(raw.items(), key=lambda kv: (-kv[1], kv[0])))
-    return float(np.sum(p[mask])), counts, p
+    return float(np.sum(p[mask])), dict(sorted(raw.items(), key=lambda kv: (-kv[1], kv[0]))), p
 
 
 def _run_qulacs(marked, a, k, prep, shots, rng, oracle):
@@ -629,12 +577,12 @@ def _run_qulacs(marked, a, k, prep, shots, rng, oracle):
     state, phase = _qulacs_run(mask, k, prep, oracle)
     p = np.abs(state.get_vector() * phase) ** 2
     if shots <= SHOT_CHUNK:  # Qulacs' own sampler, one index per shot
-        idx = np.asarray(state.sampling(shots, seed), dtype=np.int64)
-        keys, c = np.unique(idx, return_counts=True)
-        counts = _counts_dict(grid, keys, c)
+        drawn = np.unique(
+            np.asarray(state.sampling(shots, seed), dtype=np.int64), return_counts=True
+        )
     else:  # counts drawn from Qulacs' state, memory independent of shots
-        counts = _counts_dict(grid, *_from_probabilities(p, shots, rng))
-    return float(np.sum(p[mask])), counts, p
+        drawn = _from_probabilities(p, shots, rng)
+    return float(np.sum(p[mask])), _counts_dict(grid, *drawn), p
 
 
 _SIMULATORS = {
@@ -646,7 +594,6 @@ _SIMULATORS = {
 
 
 def _status(space, marked: MarkedSet, solutions, verified: int, shots: int) -> tuple[str, str]:
-    """Algorithm 1's outcomes, in words; the surrogate is named only when one marked."""
     m, size, eps = marked.count, marked.num_states, marked.epsilon
     surrogate = space.vector is not None and space.case is not None
     redo = "retrain the surrogate or adjust epsilon" if surrogate else "adjust epsilon"
@@ -655,8 +602,8 @@ def _status(space, marked: MarkedSet, solutions, verified: int, shots: int) -> t
             f"no configuration has cost <= epsilon = {eps:.6g} (0 of {size} marked): the "
             f"target is beyond reach at this tolerance; {redo} (Algorithm 1)"
         )
-    best = solutions[0] if solutions else None
-    if best is None or not best.feasible:
+    best = solutions[0]
+    if not best.feasible:
         return "not_verified", (
             f"{m} of {size} configurations are marked, but none of the {len(solutions)} "
             f"measured ones passed verification: {redo} (Algorithm 1)"
