@@ -1,9 +1,7 @@
-"""The one work budget: time and memory are estimated before a long call, and refused beyond it.
+"""The work budget: long calls estimate their time and memory, and are refused beyond it.
 
-A call whose run time grows with an argument estimates it and asks :func:`require_time`;
-an allocation asks :func:`require_memory`. The time budget is 300 s, or
-``$QKINLIB_TIME_BUDGET`` (s), or what ``with limit(seconds):`` / ``with unlimited():`` sets.
-Memory: half of what the kernel, ``RLIMIT_AS`` and the cgroup limits leave.
+Time: 300 s, or ``$QKINLIB_TIME_BUDGET``, or :func:`limit`; memory: half of what the kernel,
+``RLIMIT_AS`` and the cgroups leave.
 """
 
 from __future__ import annotations
@@ -24,8 +22,7 @@ __all__ = ["require_time", "limit", "unlimited", "require_memory"]
 
 DEFAULT_TIME_BUDGET = 300.0  # s
 TIME_BUDGET_ENV = "QKINLIB_TIME_BUDGET"
-# Reference-machine constants (s), from timing the circuit simulator at 4-18 qubits, the
-# state-vector loop and the BBHT loop; each errs on the slow side.
+# Reference-machine timings (s), each on the slow side.
 CIRCUIT_SECONDS_PER_GATE_QUBIT = 2.5e-4  # building + transpiling, per gate and qubit
 CIRCUIT_SECONDS_PER_AMPLITUDE = 2.5e-7  # Aer, per marked-state gate and amplitude
 CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE = 1e-5  # a DiagonalGate oracle, per amplitude
@@ -94,10 +91,7 @@ def duration(seconds: float) -> str:
 
 
 def require_time(seconds: float, what: str, *, hint: str = "") -> None:
-    """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget.
-
-    ``what`` names the argument that sets the size; ``hint`` says what else to do.
-    It goes ahead within :func:`limit` or :func:`unlimited`, or under ``QKINLIB_TIME_BUDGET``.
+    """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget (``hint``: else).
 
     Examples
     --------
@@ -118,29 +112,24 @@ def measured_rate(work: Callable[[], object], items: int, repeats: int = 3) -> f
     return items / max(best_of(work, repeats), 1e-9)
 
 
-def _read_number(path: Path) -> int | None:
+def _field(path: Path, key: str | None) -> int | None:
+    """The number after ``key`` in a ``key value`` file, or (``None``) the file's number."""
     try:
-        value = int(path.read_text().strip())
-    except (OSError, ValueError):  # unreadable, or "max"
-        return None
-    return None if value >= _UNLIMITED else value
-
-
-def _field(path: Path, key: str) -> int | None:
-    """The number after ``key`` in a ``key value`` file (``/proc/meminfo``, ``memory.stat``)."""
-    try:
+        if key is None:
+            value = int(path.read_text().strip())  # ValueError: "max"
+            return None if value >= _UNLIMITED else value
         for line in path.read_text().splitlines():
             parts = line.split()
             if len(parts) >= 2 and parts[0].rstrip(":") == key and parts[1].isdigit():
                 return int(parts[1])
-    except OSError:
+    except (OSError, ValueError):
         pass
     return None
 
 
 @functools.cache
 def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
-    """``(directory, version)`` of this process's memory cgroups, innermost first, then parents."""
+    """``(directory, version)`` of this process's memory cgroups, innermost first."""
     try:
         groups = (proc / "self" / "cgroup").read_text().splitlines()
         mounts = (proc / "self" / "mountinfo").read_text().splitlines()
@@ -174,11 +163,7 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
 
 
 def available_bytes(proc: str | os.PathLike = "/proc") -> int:
-    """Bytes this process can still allocate (the least of the limits below).
-
-    ``MemAvailable``, ``RLIMIT_AS`` minus the mapped size, and ``limit - usage`` of every
-    memory cgroup up to the root (reclaimable page cache counted as free).
-    """
+    """Bytes this process can still allocate: least of meminfo, ``RLIMIT_AS`` and cgroups."""
     proc = Path(proc)
     known = []
     kib = _field(proc / "meminfo", "MemAvailable")
@@ -191,7 +176,7 @@ def available_bytes(proc: str | os.PathLike = "/proc") -> int:
     for directory, version in _cgroup_directories(proc):
         v2 = version == "v2"
         names = ("memory.max", "memory.current") if v2 else _V1_FILES
-        limit_, usage = (_read_number(directory / name) for name in names)
+        limit_, usage = (_field(directory / name, None) for name in names)
         if limit_ is not None and usage is not None:
             stat = directory / "memory.stat"
             cache = _field(stat, "inactive_file") or _field(stat, "total_inactive_file") or 0

@@ -1,11 +1,7 @@
-"""Work done once per build: results on disk, keyed by everything they depend on.
+"""Results on disk (``np.savez``, never unpickled), keyed by ``kind``, ``params``, library.
 
-The key is a SHA-256 over the computation's ``kind``, its ``params`` (canonical JSON) and
-the library fingerprint (qkinlib's version, every file of the package, Python's and
-numpy's versions), so a result of other code is never read. Each entry stores its key
-material and is trusted only if it matches; entries are ``np.savez`` archives written
-atomically, nothing is unpickled. The directory is ``$QKINLIB_CACHE_DIR``, else
-``_build/qkinlib-cache`` beside an editable install, else ``~/.cache/qkinlib``.
+In ``$QKINLIB_CACHE_DIR``, else ``_build/qkinlib-cache`` beside an editable install, else
+``~/.cache/qkinlib``.
 """
 
 from __future__ import annotations
@@ -50,7 +46,7 @@ def library_fingerprint(root: str | os.PathLike | None = None) -> str:
 
 
 def case_params(case) -> dict:
-    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms."""
+    """A case's description for a key."""
     return {
         "name": case.name,
         "grid": repr(case.grid),
@@ -62,8 +58,7 @@ def case_params(case) -> dict:
     }
 
 
-def _plain(value):
-    """A numpy scalar as the Python number it holds (a seed of ``np.int64(7)`` is 7)."""
+def _plain(value):  # a seed of np.int64(7) is 7
     if isinstance(value, np.generic):
         return value.item()
     raise TypeError(f"{type(value).__name__} is not a number, string, list or dict")
@@ -83,15 +78,12 @@ def _material(kind: str, params: Mapping, fingerprint: str) -> str:
 
 def cache_key(kind: str, params: Mapping, *, fingerprint: str | None = None) -> str:
     """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library."""
-    return _digest(_material(kind, params, fingerprint or library_fingerprint()))
-
-
-def _digest(material: str) -> str:
+    material = _material(kind, params, fingerprint or library_fingerprint())
     return hashlib.sha256(material.encode()).hexdigest()
 
 
 def cache_dir() -> Path:
-    """Where entries live (see the module docstring)."""
+    """Where entries live."""
     if os.environ.get("QKINLIB_CACHE_DIR"):
         return Path(os.environ["QKINLIB_CACHE_DIR"])
     if (_PACKAGE.parent / "pyproject.toml").is_file():
@@ -128,11 +120,7 @@ def cached(
     *,
     directory: str | os.PathLike | None = None,
 ) -> dict:
-    """``compute()``'s value, from disk when this library has computed it for ``params``.
-
-    ``kind`` names the computation, ``params`` (JSON-serialisable) what it depends on
-    besides the library; ``compute()`` returns a mapping of names to numeric arrays or
-    numbers, which come back as arrays (numbers as 0-d arrays).
+    """``compute()``'s mapping of names to arrays, from disk if computed for ``params`` before.
 
     Examples
     --------
@@ -142,7 +130,7 @@ def cached(
     6
     """
     material = _material(kind, params, library_fingerprint())
-    path = Path(directory or cache_dir()) / f"{kind}-{_digest(material)[:32]}.npz"
+    path = Path(directory or cache_dir()) / f"{kind}-{cache_key(kind, params)[:32]}.npz"
     found = _read(path, material) if path.is_file() else None
     if found is not None:
         return found

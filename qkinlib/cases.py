@@ -1,9 +1,6 @@
-"""The paper's case studies as data, and a factory for any planar arm: each a :class:`Case`.
+"""The paper's case studies, and any planar arm, as a :class:`Case` each.
 
-Choices the paper leaves open, made here once: the tolerance is 5 mm (the paper allows
-1-5 mm) and a configuration is marked when ``cost <= tolerance**2`` (m^2, Eq. (7));
-targets and geometry are stated in each factory and reachable by construction; joint
-angles are periodic on ``[0, 2 pi)``, link lengths lie in ``[0.1, 2.0]`` m.
+Tolerance 5 mm (the paper allows 1-5 mm), angles on ``[0, 2 pi)``, lengths in ``[0.1, 2]`` m.
 """
 
 from __future__ import annotations
@@ -82,11 +79,9 @@ def _planar_terms(arm: PlanarArm, grid: Grid, heading: float, masses, weights) -
 def one_dof(
     qubits: int = 9, *, target=ONE_DOF_TARGET, tolerance: float = DEFAULT_TOLERANCE
 ) -> Case:
-    """1-DoF arm (Section IV.A): length ``l1`` and angle ``theta1``, ``p = l1 (cos, sin)``.
+    """1-DoF arm (Section IV.A): grid ``[l1, theta1]``, ``qubits`` each, ``p = l1 (cos, sin)``.
 
-    Grid ``[l1, theta1]``, ``qubits`` each; the default target lies on the unit circle at
-    pi/3 rad. At 9 qubits its nearest grid point is 4.1 mm away; the covering radius over
-    the unit circle is 6.1 mm, so 5 mm does not guarantee a solution for every target.
+    The default target is on the unit circle at pi/3 rad, 4.1 mm from the grid at 9 qubits.
 
     Examples
     --------
@@ -109,12 +104,10 @@ def two_dof(
     tolerance: float = DEFAULT_TOLERANCE,
     masses: tuple[float, float] = (1.0, 1.0),
 ) -> Case:
-    """Planar 2R arm (Section IV.B): link lengths and joint angles reaching ``target`` (m).
+    """Planar 2R arm (Section IV.B): grid ``[theta1, theta2, l1, l2]``, ``qubits`` each.
 
-    Grid ``[theta1, theta2, l1, l2]`` (the paper's ``z = [q, l]``), ``qubits`` each. Besides
-    the position term, the planar Table I terms come with weight 0 for notebooks to weight
-    in: tip heading against the target direction, manipulability, and gravity-torque
-    energy of point masses ``masses`` (kg) at the link midpoints.
+    Table I terms of weight 0 follow the position term: heading against the target
+    direction, manipulability, gravity-torque energy of ``masses`` (kg) at link midpoints.
 
     Examples
     --------
@@ -149,10 +142,8 @@ def dual_arm(
 ) -> Case:
     """Dual-arm grasp (Section IV.C): two 2R arms touch a circle at antipodal points.
 
-    Bases at ``(-+base_separation/2, 0)`` m, links of ``lengths`` m, a circle of
-    ``object_radius`` m at ``object_centre``; the ideal contacts are its leftmost and
-    rightmost points. Grid ``[theta11, theta12, theta21, theta22]``; a collision term
-    ``d_min^-2`` between the arms comes with weight 0.
+    Bases at ``(-+base_separation/2, 0)`` m; contacts at the leftmost and rightmost points
+    of the circle; grid ``[theta11, theta12, theta21, theta22]``; collision term weight 0.
 
     Examples
     --------
@@ -190,22 +181,13 @@ def dual_arm(
     def collision(values):
         return observables.collision_cost(arm_clearance(grid, *arms, values))
 
-    terms = (_position_term(arms, grid, targets), Term("collision", 0.0, collision))
-    return Case(
-        "dual_arm",
-        grid,
-        arms,
-        targets,
-        tolerance,
-        Cost(grid, terms),
-        "two 2R arms grasping a circle at antipodal contact points",
-        grasp_object=((float(c[0]), float(c[1])), float(object_radius)),
-        friction=friction,
-    )
+    cost = Cost(grid, (_position_term(arms, grid, targets), Term("collision", 0.0, collision)))
+    description = "two 2R arms grasping a circle at antipodal contact points"
+    grasp = ((float(c[0]), float(c[1])), float(object_radius))
+    return Case("dual_arm", grid, arms, targets, tolerance, cost, description, grasp, friction)
 
 
 def _fixed_arm(lengths, qubits, t, tolerance, base, name, description, extra=()) -> Case:
-    """A case of one arm of fixed ``lengths`` whose joint angles are the grid axes."""
     grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(len(lengths))])
     arm = PlanarArm(tuple(grid.names), tuple(float(x) for x in lengths), base)
     terms = (_position_term((arm,), grid, t[None, :]),) + tuple(f(arm, grid) for f in extra)
@@ -228,11 +210,9 @@ def planar_arm(
 ) -> Case:
     """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, ``qubits`` each.
 
-    The cost is the squared distance of the tip to ``target`` (m, a :class:`PositionTerm`);
-    Table I terms join with the weights given: ``orientation`` (tip heading against
-    ``heading`` rad, default the target's direction from the base), ``manipulability``,
-    ``energy`` (gravity torques of point ``masses`` kg at the link midpoints). ``tolerance``
-    (m) must be below the reach ``sum(lengths)``, and the target within it.
+    Table I terms join the position term with the weights given: ``orientation`` (against
+    ``heading`` rad, default the target's direction), ``manipulability``, ``energy``
+    (gravity torques of point ``masses`` kg at link midpoints).
 
     Examples
     --------
@@ -273,8 +253,8 @@ def planar_chain(
 ) -> Case:
     """A planar chain of ``links`` joints with lengths ``1/links`` m, for scaling studies.
 
-    Default target: the tip with every joint at ``1/links`` rad snapped to the grid (an
-    exact grid point); default tolerance: a quarter angular step (m at unit reach).
+    Default target: the tip with every joint at the level nearest ``1/links`` rad; default
+    tolerance: a quarter angular step (m).
 
     Examples
     --------

@@ -1,9 +1,6 @@
-r"""The diagonal cost Hamiltonian: Table I observables evaluated over a grid.
+r"""The diagonal cost Hamiltonian ``H = sum_k c_k |k><k|`` of the Table I observables.
 
-Every observable of Table I is diagonal, ``H = sum_k c_k |k><k|``, so the Hamiltonian is
-the vector ``c`` of length ``2**N``: :class:`Cost` is a weighted sum of :class:`Term`\ s
-over a :class:`~qkinlib.encoding.Grid`, evaluated on configurations, on flat indices, in
-full (:meth:`Cost.diagonal`) or block by block (:meth:`Cost.chunks`). A term declares its
+:class:`Cost` is a weighted sum of :class:`Term`\ s over a grid; a term declares its
 structure by its type (:class:`PositionTerm`, :class:`OrientationTerm`), never its name.
 """
 
@@ -52,17 +49,12 @@ def position_error(positions, target) -> np.ndarray:
 
 def orientation_error(rotations, target_rotation) -> np.ndarray:
     """``d_R(R_k, R_target)^2`` (rad^2) for rotations ``(..., 3, 3)``."""
-    return (
-        so3_geodesic(_named(rotations, "rotations"), _named(target_rotation, "target_rotation"))
-        ** 2
-    )
-
-
-def _named(rotation, name: str) -> np.ndarray:
-    r = array(rotation, name)
-    if r.shape[-2:] != (3, 3):
-        raise ValueError(f"{name} must have shape (..., 3, 3), got shape {r.shape}")
-    return r
+    checked = []
+    for value, name in ((rotations, "rotations"), (target_rotation, "target_rotation")):
+        checked.append(array(value, name))
+        if checked[-1].shape[-2:] != (3, 3):
+            raise ValueError(f"{name} must have shape (..., 3, 3), got shape {checked[-1].shape}")
+    return so3_geodesic(*checked) ** 2
 
 
 def manipulability_cost(manipulability) -> np.ndarray:
@@ -116,10 +108,7 @@ class Term:
 
 @dataclass(frozen=True)
 class PositionTerm(Term):
-    """A squared end-effector distance to ``targets`` (m, ``(n_arms, d)``), in m^2.
-
-    Code that exploits a position cost (closed-form counts, compiled oracles) recognises
-    it by this type and reads the targets from the term.
+    """A squared end-effector distance (m^2) to ``targets`` (m, ``(n_arms, d)``).
 
     Examples
     --------
@@ -148,10 +137,7 @@ class OrientationTerm(Term):
 
 @dataclass(frozen=True)
 class Cost:
-    """Weighted sum of terms over a grid: the diagonal of ``H_cost`` (float64).
-
-    ``cost(values)`` for configurations ``(..., num_axes)`` (NaN, infinite or complex
-    terms are a ``ValueError`` naming the term), :meth:`at` for flat indices.
+    """Weighted sum of terms over a grid: the diagonal of ``H_cost``; :meth:`at` flat indices.
 
     Examples
     --------
@@ -208,7 +194,7 @@ class Cost:
         )
 
     def diagonal(self) -> np.ndarray:
-        """The full cost vector, shape ``(2**N,)``; ``ValueError`` if it would not fit."""
+        """The full cost vector, shape ``(2**N,)``."""
         require_memory(
             self.grid.size * 8 * (len(self.grid.axes) + 2), f"the cost diagonal of {self.grid!r}"
         )

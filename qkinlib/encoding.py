@@ -1,9 +1,7 @@
 """Continuous parameters on qubit registers: an :class:`Axis` per parameter, a :class:`Grid`.
 
-A bounded axis follows the paper's Eq. (2), ``k = floor((z - low) / (high - low) * (2**n - 1))``,
-both bounds on the grid; a periodic axis (an angle on ``[0, 2 pi)``) uses the step
-``(high - low) / 2**n`` so that 0 and ``2 pi`` are not both levels. Axis 0 takes the least
-significant qubits; bitstrings are in Qiskit's order (qubit N-1 first).
+A bounded axis follows Eq. (2), both bounds on the grid; a periodic one has the step
+``(high - low) / 2**n``. Axis 0 takes the low qubits; bitstrings in Qiskit's order.
 """
 
 from __future__ import annotations
@@ -25,9 +23,7 @@ _SNAP = 1e-9  # a value this fraction of a step below a level is that level (exa
 
 @dataclass(frozen=True)
 class Axis:
-    """One discretized parameter on ``qubits`` qubits (``2**qubits`` levels).
-
-    Bounds ``[low, high]`` in its ``unit`` (rad, m); a ``periodic`` axis wraps at ``high``.
+    """One parameter on ``qubits`` qubits, in ``[low, high]`` (``unit``); ``periodic`` wraps.
 
     Examples
     --------
@@ -61,9 +57,10 @@ class Axis:
                 f"{where}: the span high - low = {span} must be a finite positive number "
                 f"whose step over {1 << qubits} levels is > 0; got low={low}, high={high}"
             )
-        for field_name, value in (("low", low), ("high", high), ("qubits", qubits)):
+        for field_name, value in zip(
+            ("low", "high", "qubits", "periodic"), (low, high, qubits, periodic)
+        ):
             object.__setattr__(self, field_name, value)
-        object.__setattr__(self, "periodic", periodic)
 
     @property
     def levels(self) -> int:
@@ -73,8 +70,7 @@ class Axis:
     @property
     def resolution(self) -> float:
         """Spacing between neighbouring levels, in the axis unit."""
-        span = self.high - self.low
-        return span / self.levels if self.periodic else span / (self.levels - 1)
+        return (self.high - self.low) / (self.levels - (0 if self.periodic else 1))
 
     @property
     def values(self) -> np.ndarray:
@@ -114,10 +110,6 @@ class Grid:
 
     Examples
     --------
-    A 2-qubit length axis and a 1-qubit periodic angle: 8 configurations. The first axis
-    takes the low bits of the flat index.
-
-    >>> import numpy as np
     >>> length = Axis("l", 0.0, 1.0, 2, unit="m")
     >>> grid = Grid([length, Axis("theta", 0.0, 2 * np.pi, 1, periodic=True)])
     >>> grid.size, grid.names
@@ -172,7 +164,7 @@ class Grid:
         return 1 << self.num_qubits
 
     def axis(self, name: str) -> Axis:
-        """The axis called ``name``; ``ValueError`` if the grid has none."""
+        """The axis called ``name``."""
         text(name, "name")
         for a in self.axes:
             if a.name == name:
@@ -253,6 +245,6 @@ class Grid:
         )
 
     def all_values(self) -> np.ndarray:
-        """Every configuration, shape ``(2**N, num_axes)``; refuses grids beyond memory."""
+        """Every configuration, shape ``(2**N, num_axes)``."""
         require_memory(3 * self.size * len(self.axes) * 8, f"all values of {self!r}")
         return self.decode(np.arange(self.size, dtype=np.int64))  # levels, values, stack

@@ -1,9 +1,7 @@
 """Analytic kinematics of planar serial chains, and the geometry of the dual-arm grasp.
 
-A chain of ``n`` revolute joints has *relative* joint angles ``q`` (rad, ``(..., n)``) and
-link lengths (m, broadcastable to ``q``); link ``i`` points at ``q_1 + ... + q_i``; the
-base is the origin unless ``base`` (m, ``(2,)``) is given. Everything is vectorized over
-the leading batch dimensions.
+Relative joint angles ``q`` (rad, ``(..., n)``), link lengths (m, broadcast to ``q``), ``base``
+(m); vectorized over the leading dimensions.
 """
 
 from __future__ import annotations
@@ -36,7 +34,6 @@ def _broadcast(value: np.ndarray, shape: tuple, name: str) -> np.ndarray:
 
 
 def _chain(q, lengths) -> tuple[np.ndarray, np.ndarray]:
-    """Checked joint angles ``(..., n)`` (rad, n >= 1) and lengths (m, >= 0) of their shape."""
     q = np.atleast_1d(array(q, "q", unit="rad"))
     if q.shape[-1] < 1:
         raise ValueError(f"q must hold at least one joint angle, got shape {q.shape}")
@@ -133,10 +130,7 @@ def _manipulability(J: np.ndarray) -> np.ndarray:
 
 
 def gravity_torques(q, lengths, masses, g: float = GRAVITY) -> np.ndarray:
-    """Static joint torques (N m) holding a planar chain in a vertical plane, ``(..., n)``.
-
-    Gravity ``g`` (m/s^2) along -y; link ``i`` is a point mass ``masses[i]`` (kg) at its
-    midpoint; joint ``i`` carries the moment of the weights of links ``i..n``.
+    """Joint torques (N m) holding point ``masses`` (kg) at link midpoints against ``g`` (-y).
 
     Examples
     --------
@@ -186,11 +180,7 @@ def so3_geodesic(R1, R2) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TwoLinkIK:
-    """Closed-form IK of a 2R arm for one target.
-
-    ``solutions`` ``(k, 2)`` rad (elbow down, up; k = 0-2); ``closest_point`` (m) is the
-    reachable point nearest the target, ``distance_to_workspace`` (m) away.
-    """
+    """2R IK: ``solutions`` ``(k, 2)`` rad, else the ``closest_point`` (m) and its distance."""
 
     reachable: bool
     solutions: np.ndarray
@@ -238,7 +228,6 @@ def point_segment_distance(p, a, b) -> np.ndarray:
 
 
 def _nearest_on_segment(p, a, b) -> np.ndarray:
-    """The point of each segment ``[a, b]`` nearest ``p`` (arrays ``(..., 2)``, unchecked)."""
     ab = b - a  # the guard below maps a zero-length segment to its point a
     s = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-300), 0.0, 1.0)
     return a + s[..., None] * ab
@@ -264,11 +253,7 @@ def _segment_distance(a0, a1, b0, b1) -> np.ndarray:
 
 
 def antipodal_force_closure(p1, p2, centre, friction: float) -> np.ndarray:
-    """Whether two contacts ``p1``, ``p2`` (m, ``(..., 2)``) on a circle grasp it.
-
-    Force closure with Coulomb ``friction``: the line between them lies inside both
-    friction cones, whose axes point to ``centre`` (Nguyen 1988).
-    """
+    """Whether contacts ``p1``, ``p2`` (m) on a circle are force closure (Nguyen 1988)."""
     friction = real(friction, "friction", low=0.0)
     p1, p2, c = _points(p1, "p1"), _points(p2, "p2"), _points(centre, "centre")
     return _force_closure(p1, p2, c, friction)

@@ -1,10 +1,7 @@
-"""The paper's reported numbers, each once, with where it prints them.
+"""The paper's reported numbers (Nigatu et al., arXiv:2509.07216), each once, with its place.
 
-:data:`CLAIMS` maps a short key to a :class:`Claim`: value, unit, place in the paper
-(Nigatu et al., arXiv:2509.07216) and ``kind``, which decides how :mod:`qkinlib.verdict`
-checks it: ``"value"`` (match within a tolerance), ``"count"`` (exact), ``"upper bound"``
-(one-sided), ``"wall time"`` and ``"time ratio"`` (the paper's hardware: not comparable),
-``"setting"`` (a parameter the paper chose: used, not checked).
+A claim's ``kind``: ``"value"``, ``"count"`` (exact), ``"upper bound"``, ``"wall time"`` and
+``"time ratio"`` (not comparable), ``"setting"`` (used, not checked).
 
 Examples
 --------
@@ -24,11 +21,7 @@ KINDS = ("value", "count", "upper bound", "wall time", "time ratio", "setting")
 
 @dataclass(frozen=True)
 class Claim:
-    """One number of the paper, printed at ``where``.
-
-    ``value`` (a tuple for a printed range) in ``unit``; ``text`` says what it is,
-    ``kind`` what sort of statement (see the module).
-    """
+    """One number of the paper (a tuple for a printed range), printed at ``where``."""
 
     key: str
     value: float | tuple[float, float]

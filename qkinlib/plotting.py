@@ -1,10 +1,4 @@
-"""The book's figures: one style, images legible at the page width, and the paper's panels.
-
-:func:`apply_style` and :func:`figure_image` (a finished figure as SVG or PNG to glue);
-convergence and trajectory panels against optimization iteration (Fig. 4-6, from a
-:class:`Trajectory`); the configuration torus of two joint angles (Fig. 2); the dual-arm
-grasp (Fig. 5c).
-"""
+"""Figures: one style, legible images, convergence panels, the torus, the dual-arm grasp."""
 
 from __future__ import annotations
 
@@ -42,22 +36,11 @@ SVG_HASH_SALT = "qkinlib"  # stable element ids: a rebuilt SVG differs only if t
 PNG_DPI = 150
 PAGE_WIDTH_PX = 660  # CSS px of a full-width figure in a 1280 px window
 MIN_TEXT_PX = 9.0  # the smallest text (CSS px) a figure may show at the page width
-#: The book's matplotlib settings: text of at least 10 pt, legible up to 9 in wide.
-STYLE = {
-    "figure.dpi": 110,
-    "savefig.dpi": PNG_DPI,
-    "font.size": 11,
-    "axes.titlesize": 11,
-    "axes.labelsize": 11,
-    "xtick.labelsize": 10,
-    "ytick.labelsize": 10,
-    "legend.fontsize": 10,
-    "figure.titlesize": 12,
-    "axes.grid": True,
-    "grid.alpha": 0.3,
-    "lines.linewidth": 1.5,
-    "svg.hashsalt": SVG_HASH_SALT,
-}
+#: The matplotlib settings: text of at least 10 pt, legible up to 9 in wide.
+STYLE = {"figure.dpi": 110, "savefig.dpi": PNG_DPI, "figure.titlesize": 12, "axes.grid": True}
+STYLE |= dict.fromkeys(("font.size", "axes.titlesize", "axes.labelsize"), 11)
+STYLE |= dict.fromkeys(("xtick.labelsize", "ytick.labelsize", "legend.fontsize"), 10)
+STYLE |= {"grid.alpha": 0.3, "lines.linewidth": 1.5, "svg.hashsalt": SVG_HASH_SALT}
 ITERATION_LABEL = "optimization iteration"
 TORUS_RADII = (2.0, 0.8)  # drawing radii of the torus (no unit)
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
@@ -68,10 +51,7 @@ def apply_style() -> None:
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> apply_style()
-    >>> plt.rcParams["font.size"] >= 10
-    True
     """
     shell = get_ipython()
     if getattr(shell, "kernel", None) and matplotlib.get_backend().lower() in _NON_INTERACTIVE:
@@ -94,17 +74,13 @@ def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
 
 
 def figure_image(fig, *, format: str = "svg", close: bool = True):
-    """The finished ``fig`` as an image to glue, the same on any backend, cropped.
+    """The finished ``fig``, cropped, as an SVG (or 150 dpi PNG) image to glue; ``close`` it.
 
-    ``format="png"`` (150 dpi) suits dense 3-D surfaces; ``close`` closes the figure.
     Warns when text would show below 9 px at the page width (:func:`smallest_text_px`).
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots(figsize=(3, 2))
-    >>> _ = ax.plot([0, 1], [0, 1])
-    >>> figure_image(fig).data.startswith("<svg")
+    >>> figure_image(plt.subplots(figsize=(3, 2))[0]).data.startswith("<svg")
     True
     """
     fig = instance(fig, "fig", Figure, "a matplotlib Figure")
@@ -131,9 +107,8 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
 class Trajectory:
     """The incumbent of an optimizer after each of its ``R`` iterations.
 
-    ``iterations`` (1..R), ``cost`` (the best cost so far, m^2 for the cases), ``values``
-    ``(R, d)`` (the incumbent in grid axis order and units), ``names`` (the axes),
-    ``queries`` (cumulative oracle queries or cost evaluations).
+    ``iterations`` (1..R), ``cost`` (best so far, m^2), ``values`` ``(R, d)`` (grid axis
+    order and units), ``names`` (the axes), ``queries`` (cumulative queries or evaluations).
 
     Examples
     --------
@@ -214,19 +189,17 @@ def plot_convergence(
     log: bool = True,
     **line,
 ):
-    """Draw a cost curve (``(R,)``, m^2 for the cases) against iteration on ``ax``.
+    """Draw a cost curve ``(R,)`` (m^2) against iteration on ``ax``; returns the line.
 
-    ``epsilon`` draws the threshold dashed; ``log`` (default) needs every cost > 0;
-    ``**line`` goes to ``ax.plot``. Returns the line.
+    ``epsilon`` draws the threshold dashed; ``log`` needs every cost > 0; ``**line`` goes to
+    ``ax.plot``.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
     >>> line = plot_convergence(ax, [0.5, 0.1, 0.01], epsilon=0.02)
     >>> line.get_xdata().tolist(), ax.get_yscale()
     ([1, 2, 3], 'log')
-    >>> plt.close(fig)
     """
     c = np.asarray(cost, dtype=float)
     if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
@@ -260,19 +233,16 @@ def plot_trajectories(
 ):
     """Draw one line per ``series`` (label -> values ``(R_i,)``) against iteration.
 
-    ``ylabel`` (quantity and unit) is required; without shared ``iterations`` each series
-    runs 1..its length; ``references`` (label -> value) draws a dashed line in that series'
-    colour. Returns the lines in the order of ``series``.
+    Without shared ``iterations`` each series runs 1..its length; ``references`` (label ->
+    value) draws a dashed line in that series' colour. Returns the lines.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
     >>> a, b = plot_trajectories(ax, {"$l_1$": [1.0, 1.2], "$l_2$": [0.5, 0.4, 0.45]},
     ...                          ylabel="link length [m]", references={"$l_1$": 1.2})
     >>> a.get_xdata().tolist(), b.get_xdata().tolist()
     ([1, 2], [1, 2, 3])
-    >>> plt.close(fig)
     """
     if not series:
         raise ValueError("series must hold at least one label -> values entry")
@@ -299,8 +269,7 @@ def plot_trajectories(
 def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> np.ndarray:
     """Flat indices ``(k0, k1)`` of the slice of ``grid`` spanned by ``axes``.
 
-    Every other axis is held at its level nearest ``fixed[name]`` (axis units); index a
-    tabulated diagonal with the result, or decode it.
+    Every other axis is held at its level nearest ``fixed[name]`` (axis units).
 
     Examples
     --------
@@ -326,19 +295,14 @@ def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> 
 
 
 def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), **image):
-    """Draw a map ``(k0, k1)`` over two joint angles as the torus cut open (degrees).
-
-    The first angle runs along x, each cell centred on its level; a colour bar with
-    ``label`` is added; ``**image`` goes to ``ax.imshow``.
+    """Draw a map ``(k0, k1)`` over two joint angles as the torus cut open (deg), with a bar.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
     >>> im = plot_torus_map(ax, np.arange(12.0).reshape(3, 4), label="cost [m$^2$]")
     >>> im.get_array().shape, ax.get_xlim()
     ((4, 3), (np.float64(-60.0), np.float64(300.0)))
-    >>> plt.close(fig)
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
@@ -364,9 +328,7 @@ def torus_xyz(theta1, theta2, lift: float = 0.0, radii=TORUS_RADII) -> np.ndarra
 
 
 def torus_view(theta1: float, theta2: float) -> tuple[float, float]:
-    """The camera ``(elev, azim)`` (deg) looking straight at the point ``(theta1, theta2)``.
-
-    Points inside the ring are seen from above or below, through the hole.
+    """The camera ``(elev, azim)`` (deg) looking at ``(theta1, theta2)`` (inside: via the hole).
 
     Examples
     --------
@@ -389,20 +351,16 @@ def _facing(theta1, theta2, view) -> np.ndarray:
 
 
 def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int = 1):
-    """Draw the torus on 3-D ``ax``, coloured by a map ``(k0, k1)`` over its two angles.
+    """Draw the torus on 3-D ``ax`` seen from ``view``, coloured by a map ``(k0, k1)``.
 
-    The camera is set to ``view`` (see :func:`torus_view`); ``step`` draws every
-    ``step``-th level; the surface is rasterized. Returns a mappable for a colour bar.
+    ``step`` draws every ``step``-th level (rasterized). Returns a mappable for a colour bar.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig = plt.figure()
-    >>> ax = fig.add_subplot(projection="3d")
+    >>> ax = plt.figure().add_subplot(projection="3d")
     >>> bar = plot_torus_surface(ax, np.ones((8, 8)), view=(30.0, 0.0), step=2)
     >>> ax.elev, ax.azim
     (30.0, 0.0)
-    >>> plt.close(fig)
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
@@ -432,13 +390,10 @@ def plot_torus_points(ax, theta1, theta2, *, view, lift: float = 0.05, **scatter
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig = plt.figure()
-    >>> ax = fig.add_subplot(projection="3d")
+    >>> ax = plt.figure().add_subplot(projection="3d")
     >>> dots = plot_torus_points(ax, [0.0, np.pi], [0.0, 0.0], view=(0.0, 0.0))
     >>> len(dots.get_offsets())  # the point at theta1 = pi is behind the hole
     1
-    >>> plt.close(fig)
     """
     t1, t2 = np.atleast_1d(np.asarray(theta1, float)), np.atleast_1d(np.asarray(theta2, float))
     if t1.shape != t2.shape or t1.ndim != 1:
@@ -462,11 +417,10 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
 
 
 def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
-    """Draw a dual-arm grasp at configuration ``values`` (rad): object, arms, contacts.
+    """Draw a dual-arm grasp at ``values`` (rad); returns its ``case.object_contact``.
 
-    Crosses mark the ideal contacts, thin lines the friction cones (``cones``); a link
-    point inside the object beyond rounding is circled in red. Axes in m. Returns the
-    case's ``object_contact`` of the configuration.
+    Crosses mark the ideal contacts, thin lines the friction ``cones``; a link point inside
+    the object beyond rounding is circled in red. Axes in m.
 
     Examples
     --------

@@ -1,11 +1,6 @@
-"""A kinematic problem on a grid: arms, targets, cost, and the analytic check of a solution.
+"""A kinematic problem on a grid (:class:`Case`) and the analytic check of its solutions.
 
-:class:`PlanarArm` takes its joint angles (and possibly lengths) from grid axes;
-:class:`Case` holds grid, arms, targets, tolerance and cost, and ``verify`` checks decoded
-configurations with analytic kinematics (:class:`Verification`). The dual-arm grasp adds
-hard constraints: the arms may not touch, the contacts must be force closure, and no link
-point, fingertip included, may lie inside the object by more than
-:data:`CONTACT_ROUNDING` (1 nm): a finger touches the surface, it does not enter it.
+A grasp also needs the arms apart, force closure, and no link point in the object.
 """
 
 from __future__ import annotations
@@ -26,7 +21,6 @@ CONTACT_ROUNDING = 1e-9
 
 
 def _configurations(grid: Grid, values) -> np.ndarray:
-    """Checked configurations ``(..., num_axes)`` of ``grid`` (rad and m)."""
     z = array(values, "values")
     if z.shape[-1:] != (len(grid.axes),):
         raise ValueError(
@@ -37,10 +31,7 @@ def _configurations(grid: Grid, values) -> np.ndarray:
 
 @dataclass(frozen=True)
 class PlanarArm:
-    """A planar serial arm whose joint angles and lengths come from grid axes.
-
-    ``angles`` names the axes of the relative joint angles; each of ``lengths`` is an axis
-    name or a fixed length (m); ``base`` (m).
+    """A planar arm: grid axes of its joint ``angles``, ``lengths`` (axes or m), ``base`` (m).
 
     Examples
     --------
@@ -104,13 +95,7 @@ class PlanarArm:
 
 @dataclass(frozen=True)
 class Verification:
-    """Analytic check of configurations (arrays ``(n,)``).
-
-    ``cost`` (m^2), ``error`` (m), ``within_tolerance`` (``cost <= epsilon``); for the dual
-    arm also ``clearance`` (m, between the arms), ``force_closure`` and ``object_clearance``
-    (m, of any link point to the object's surface, negative inside; at least
-    ``-allowed_penetration``).
-    """
+    """Analytic check of configurations (arrays ``(n,)``, m^2 and m; negative inside)."""
 
     cost: np.ndarray
     error: np.ndarray
@@ -122,13 +107,13 @@ class Verification:
 
     @property
     def enters_object(self) -> np.ndarray | None:
-        """Where a link point lies inside the object beyond rounding (``None`` if unchecked)."""
+        """Where a link point lies inside the object beyond rounding (``None``: unchecked)."""
         c = self.object_clearance
         return None if c is None else c < -self.allowed_penetration
 
     @property
     def constraints_hold(self) -> np.ndarray:
-        """The hard constraints, where checked (arms apart, force closure, object not entered)."""
+        """The hard constraints, where checked."""
         ok = np.ones(self.cost.shape, dtype=bool)
         if self.clearance is not None:
             ok &= self.clearance > CONTACT_ROUNDING
@@ -146,11 +131,7 @@ class Verification:
 
 @dataclass(frozen=True)
 class ObjectContact:
-    """Per configuration (``(n,)``), the link point nearest the object's centre.
-
-    ``depth`` (m) inside the surface (negative: outside), its ``arm`` and ``link`` (from
-    0), ``from_tip`` (m) from that arm's fingertip, ``point`` ``(n, 2)`` (m).
-    """
+    """Per configuration, the link point nearest the object's centre (``depth`` m, inside)."""
 
     depth: np.ndarray
     arm: np.ndarray
@@ -161,12 +142,9 @@ class ObjectContact:
 
 @dataclass(frozen=True)
 class Case:
-    """A kinematic optimization problem on a grid.
+    """A kinematic problem on a grid: the tip of ``arms[i]`` must reach ``targets[i]`` (m).
 
-    ``targets[i]`` (m) is where the tip of ``arms[i]`` must go; the analytic cost is
-    ``sum_i ||p_i - targets[i]||^2`` (m^2) plus further weighted terms of ``cost``; a
-    configuration is a solution when its cost is at most ``epsilon = tolerance**2``. A
-    ``tolerance`` (m) beyond the arms' :attr:`reach` is refused (a unit slip).
+    Solutions: position cost ``sum_i ||p_i - targets[i]||^2 <= epsilon = tolerance**2``.
 
     Examples
     --------
@@ -210,7 +188,7 @@ class Case:
 
     @property
     def reach(self) -> float:
-        """The longest reach of the case's arms from their bases (m); ``inf`` without arms."""
+        """The longest reach of the arms from their bases (m); ``inf`` without arms."""
         return max((arm.reach(self.grid) for arm in self.arms), default=float("inf"))
 
     @property
@@ -225,9 +203,7 @@ class Case:
 
     def end_effectors(self, values) -> np.ndarray:
         """Analytic end-effector positions of every arm, shape ``(n, arms, 2)`` in m."""
-        return self._tips(_configurations(self.grid, values))
-
-    def _tips(self, z: np.ndarray) -> np.ndarray:
+        z = _configurations(self.grid, values)
         return np.stack([_fk(*arm._joint_values(self.grid, z), arm.base) for arm in self.arms], -2)
 
     def cost_from_positions(self, positions) -> np.ndarray:
@@ -238,14 +214,11 @@ class Case:
                 f"positions must have shape (n, {len(self.arms)}, 2) (one point per arm), "
                 f"got {p.shape}"
             )
-        return self._position_cost(p)
-
-    def _position_cost(self, p: np.ndarray) -> np.ndarray:
         return np.sum(np.sum((p - self.targets) ** 2, axis=-1), axis=-1)
 
     def position_cost(self, values) -> np.ndarray:
         """Analytic position cost (m^2) of configurations ``(n, num_axes)``."""
-        return self._position_cost(self.end_effectors(values))
+        return Case.cost_from_positions(self, self.end_effectors(values))
 
     def arm_clearance(self, values) -> np.ndarray:
         """Closest approach (m) between links of different arms; 0 when they touch."""
@@ -254,7 +227,7 @@ class Case:
         return arm_clearance(self.grid, self.arms[0], self.arms[1], values)
 
     def object_contact(self, values) -> ObjectContact:
-        """The link point of each configuration nearest the object's centre (see the class)."""
+        """The link point of each configuration nearest the object's centre."""
         if self.grasp_object is None:
             raise ValueError(f"case {self.name!r} has no grasped object")
         z = np.atleast_2d(_configurations(self.grid, values))
@@ -281,8 +254,8 @@ class Case:
     def verify(self, values) -> Verification:
         """Check decoded configurations ``(n, num_axes)`` against analytic kinematics."""
         z = np.atleast_2d(_configurations(self.grid, values))
-        p = self._tips(z)
-        c = self._position_cost(p)
+        p = self.end_effectors(z)
+        c = Case.cost_from_positions(self, p)
         extra = {}
         if self.grasp_object is not None:
             centre = np.asarray(self.grasp_object[0], dtype=float)

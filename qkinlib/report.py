@@ -14,11 +14,7 @@ __all__ = ["markdown_table", "timed"]
 
 
 def format_value(value, digits: int = 3) -> str:
-    """A table cell: ``value`` rounded to ``digits`` significant digits.
-
-    Integers in full with separators, floats scientific outside [1e-3, 1e6), NaN as
-    ``"n/a"``, booleans as yes/no.
-    """
+    """A table cell: ``value`` to ``digits`` significant digits, NaN ``"n/a"``, bools yes/no."""
     digits = integer(digits, "digits", low=1, high=15)
     if isinstance(value, bool):
         text = "yes" if value else "no"
@@ -46,10 +42,7 @@ def markdown_table(
     digits: int = 3,
     scientific_from: float | None = None,
 ):
-    """A Markdown table (``IPython.display.Markdown``) of ``rows``, numeric columns right-aligned.
-
-    ``columns`` defaults to the first row's keys; ``digits`` rounds floats; integers of at
-    least ``scientific_from`` are shown in scientific notation.
+    """A Markdown table of ``rows``; integers from ``scientific_from`` up in scientific form.
 
     Examples
     --------

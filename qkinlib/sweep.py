@@ -1,11 +1,6 @@
-"""Map a function over consecutive index blocks, on any :class:`concurrent.futures.Executor`.
+"""Map ``function(start, stop)`` over the blocks of ``[0, size)`` on any executor.
 
-Every chunked sweep over a grid is one call of :func:`map_blocks`: ``[0, size)`` is cut
-into blocks ``[start, stop)`` and ``function(start, stop)`` runs on each, results in block
-order. ``executor=None`` runs here; a ``ProcessPoolExecutor`` or
-``distributed.Client(...).get_executor()`` runs elsewhere, with the same results bit for
-bit (the function travels once, by ``cloudpickle``, and each worker keeps it). Progress
-bars come from here only: on with ``with progress():`` or ``QKINLIB_PROGRESS=1``.
+Results in block order, bit for bit the same anywhere; progress bars within ``progress()``.
 """
 
 from __future__ import annotations
@@ -30,8 +25,7 @@ __all__ = ["map_blocks", "imap_blocks", "progress", "local_dask_cluster"]
 
 PROGRESS_ENV = "QKINLIB_PROGRESS"
 DEFAULT_PENDING = 32  # blocks in flight: bounds the memory held by results
-# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536, which makes every numpy temporary above
-# 128 KiB an mmap of its own (sweeps 3-7x slower); this keeps glibc's default.
+# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 (sweeps 3-7x slower); keep glibc's default.
 DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 _WORKER_CACHE_SIZE = 4
 _worker_cache: dict[str, Callable] = {}
@@ -40,7 +34,7 @@ _progress: ContextVar[bool | None] = ContextVar("qkinlib_progress", default=None
 
 @contextlib.contextmanager
 def progress(on: bool = True) -> Iterator[None]:
-    """Within the block, sweeps of more than one block show a progress bar (or none).
+    """Within the block, sweeps of more than one block show a progress bar (or, off, none).
 
     Examples
     --------
@@ -86,7 +80,6 @@ def check_executor(executor) -> Executor:
 
 
 def _run_serialized(digest: str, payload: bytes, start: int, stop: int) -> Any:
-    """Worker side: deserialize the function once per process, then call it on a block."""
     fn = _worker_cache.get(digest)
     if fn is None:
         fn = _worker_cache[digest] = cloudpickle.loads(payload)
@@ -106,8 +99,8 @@ def map_blocks(
 ) -> list:
     """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
 
-    ``function`` must be deterministic (and picklable for executors elsewhere); ``desc``
-    labels the progress bar; a bar shows within :func:`progress`.
+    ``function`` must be deterministic (and picklable for other processes); ``desc`` labels
+    the progress bar, ``max_pending`` bounds the blocks in flight.
 
     Examples
     --------
@@ -129,8 +122,6 @@ def imap_blocks(
     max_pending: int = DEFAULT_PENDING,
 ) -> Iterator:
     """:func:`map_blocks` as an iterator; the arguments are checked at the call.
-
-    Results come in block order as they complete, ``max_pending`` blocks in flight.
 
     Examples
     --------

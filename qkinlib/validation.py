@@ -1,18 +1,7 @@
-"""Checks of public arguments, once, at the boundary of every public function.
+"""Checks of public arguments: the value as the caller uses it, or an error naming it.
 
-Each check returns the value in the form the caller works with and raises
-:class:`TypeError` for a wrong type, :class:`ValueError` for a wrong value, naming the
-parameter, what it got and what is allowed: ``shots = integer(shots, "shots", low=1)``.
-
-Examples
---------
->>> from qkinlib.validation import integer, real
 >>> integer(3, "shots", low=1), real(0.005, "tolerance", low=0.0, low_open=True)
 (3, 0.005)
->>> integer(True, "shots", low=1)
-Traceback (most recent call last):
-    ...
-TypeError: shots must be an integer, got bool True
 """
 
 from __future__ import annotations
@@ -157,18 +146,13 @@ def array(
     shape: Sequence[int | None] | None = None,
     ndim: int | None = None,
     dtype=float,
-    finite: bool = True,
     min_size: int = 0,
     low: float | None = None,
     high: float | None = None,
     low_open: bool = False,
     unit: str = "",
 ) -> np.ndarray:
-    """A numeric array of ``dtype`` (an integer dtype accepts integers only, no truncation).
-
-    ``shape`` entries of ``None`` match any length; ``finite`` refuses NaN and infinities;
-    ``low``/``high`` bound every entry (``low`` strict if ``low_open``); ``unit`` is shown.
-    """
+    """A finite array of ``dtype`` (no truncation); ``None`` in ``shape`` matches any length."""
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nesting
@@ -193,7 +177,7 @@ def array(
             raise ValueError(f"{name} must have shape {want}, got shape {out.shape}")
     if out.size < min_size:
         raise ValueError(f"{name} must have at least {min_size} element(s), got {out.size}")
-    if finite and not want_int and out.size and not np.all(np.isfinite(out)):
+    if not want_int and out.size and not np.all(np.isfinite(out)):
         bad = int(np.sum(~np.isfinite(out)))
         suffix = f" (in {unit})" if unit else ""
         raise ValueError(f"{name} must be finite{suffix}; it has {bad} NaN or infinite entries")
@@ -219,7 +203,7 @@ def indices(value, name: str, *, size: int, min_size: int = 0, ndim: int | None 
 
 
 def finite_result(values, what: str) -> np.ndarray:
-    """Refuse complex, NaN or infinite values that a function computed, naming ``what``."""
+    """Refuse complex, NaN or infinite values that ``what`` computed."""
     raw = np.asarray(values)
     if raw.dtype.kind == "c":
         raise ValueError(f"{what} returned complex values; a cost must be real")
