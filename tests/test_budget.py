@@ -28,12 +28,8 @@ def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
     mount = f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n"
     proc = _proc(tmp_path, "0::/user.slice/job\n", mount)
     _files(root / "user.slice", memory_max="max", memory_current="100")
-    _files(
-        root / "user.slice" / "job",
-        memory_max=str(GiB),
-        memory_current=str(GiB // 2),
-        memory_stat=f"anon 1\ninactive_file {GiB // 4}\n",
-    )
+    stat, half = f"anon 1\ninactive_file {GiB // 4}\n", str(GiB // 2)
+    _files(root / "user.slice/job", memory_max=str(GiB), memory_current=half, memory_stat=stat)
     # limit 1 GiB, usage 0.5 GiB of which 0.25 GiB reclaimable cache: 0.75 GiB left.
     assert budget.available_bytes(proc) == GiB - GiB // 4
     _files(root / "user.slice", memory_max=str(GiB // 2), memory_current=str(GiB // 4))
@@ -44,20 +40,13 @@ def test_cgroup_v1_memory_controller(tmp_path):
     mount_point = tmp_path / "memory"
     mount = f"36 32 0:33 /docker/abc {mount_point} rw,relatime - cgroup cgroup rw,memory\n"
     proc = _proc(tmp_path, "5:cpu:/docker/abc\n4:memory:/docker/abc\n", mount)
-    _files(
-        mount_point,
-        memory_limit_in_bytes=str(2 * GiB),
-        memory_usage_in_bytes=str(3 * GiB // 2),
-        memory_stat=f"cache 1\ntotal_inactive_file {GiB // 2}\n",
-    )
+    stat, limit, usage = f"total_inactive_file {GiB // 2}\n", str(2 * GiB), str(3 * GiB // 2)
+    _files(mount_point, memory_limit_in_bytes=limit, memory_usage_in_bytes=usage, memory_stat=stat)
     assert budget.available_bytes(proc) == GiB
     _files(mount_point, memory_limit_in_bytes=str(2**63 - 4096))  # "no limit"
     assert budget.available_bytes(proc) == 16 * GiB  # back to MemAvailable
-
-
-def test_without_cgroup_files_the_available_memory_counts(tmp_path):
-    proc = _proc(tmp_path, "0::/\n", "", meminfo_gib=3.0)
-    assert budget.available_bytes(proc) == 3 * GiB
+    # without cgroup files the available memory counts
+    assert budget.available_bytes(_proc(tmp_path / "no", "0::/\n", "", meminfo_gib=3.0)) == 3 * GiB
     assert budget.memory_budget_bytes() > 0
 
 

@@ -6,15 +6,13 @@ from hypothesis import strategies as st
 from qkinlib.encoding import Axis, Grid
 
 
-def test_paper_resolutions_at_nine_qubits():
+def test_paper_resolutions_eq_2_and_periodic_axes_wrap():
     angle, length = Axis("theta", 0.0, 2 * np.pi, 9, periodic=True), Axis("l", 0.1, 2.0, 9)
     assert angle.levels == 512 and angle.resolution == pytest.approx(2 * np.pi / 512)
     assert np.degrees(angle.resolution) == pytest.approx(0.703125)
     assert round(angle.resolution, 5) == 0.01227 and round(length.resolution, 5) == 0.00372
     assert length.resolution == pytest.approx(1.9 / 511)
-
-
-def test_bounded_axis_follows_eq_2_and_periodic_axes_wrap():
+    # a bounded axis follows Eq. (2), a periodic one wraps
     a = Axis("l", 0.1, 2.0, 3)
     assert a.values[0] == 0.1 and a.values[-1] == pytest.approx(2.0)  # both bounds are levels
     z = np.array([0.1, 0.3, 0.37, 1.0, 2.0])
@@ -27,15 +25,11 @@ def test_bounded_axis_follows_eq_2_and_periodic_axes_wrap():
     assert p.index(2 * np.pi + 3 * p.resolution) == 3
 
 
+AXIS_SPEC = st.tuples(st.floats(-10, 10), st.floats(0.01, 10), st.integers(1, 6), st.booleans())
+
+
 @settings(max_examples=60, deadline=None)
-@given(
-    st.lists(
-        st.tuples(st.floats(-10, 10), st.floats(0.01, 10), st.integers(1, 6), st.booleans()),
-        min_size=1,
-        max_size=4,
-    ),
-    st.data(),
-)
+@given(st.lists(AXIS_SPEC, min_size=1, max_size=4), st.data())
 def test_round_trip_index_value_index(specs, data):
     axes = [Axis(f"a{i}", lo, lo + span, n, periodic=p) for i, (lo, span, n, p) in enumerate(specs)]
     grid = Grid(axes)
@@ -63,32 +57,27 @@ def test_bit_order_is_qiskit_little_endian_and_decode_keeps_shapes():
     assert max(len(r) for r in ranges) <= 7
 
 
-@pytest.mark.parametrize(
-    "kwargs, error, match",
-    [
-        (dict(low=1.0, high=1.0), ValueError, "low must be < high"),
-        (dict(low=2.0, high=1.0), ValueError, "low must be < high"),
-        (dict(qubits=0), ValueError, r"qubits must be an integer in \[1, 30\]"),
-        (dict(low=float("nan")), ValueError, "low must be finite"),
-        (dict(low=-1e308, high=1e308), ValueError, "span high - low = inf"),
-        (dict(qubits=2.5), TypeError, "qubits must be an integer"),
-        (dict(low="0"), TypeError, "low must be a real"),
-        (dict(unit=3), TypeError, "unit must be a string"),
-        (dict(unit=np.array("")), TypeError, "unit must be a string"),
-    ],
-)
-def test_bad_axis(kwargs, error, match):
-    with pytest.raises(error, match=match):
-        Axis(**(dict(name="x", low=0.0, high=1.0, qubits=2) | kwargs))
-    assert Axis("x", 0.0, 1.0, 2, unit="").unit == "" and Axis("x", 0, 1, 2, unit="m").unit == "m"
-
-
 GRID = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 2)])
+AXIS = dict(name="x", low=0.0, high=1.0, qubits=2)
 
 
 @pytest.mark.parametrize(
     "call, error, match",
     [
+        *[
+            (lambda kw=kw: Axis(**(AXIS | kw)), error, match)
+            for kw, error, match in [
+                (dict(low=1.0, high=1.0), ValueError, "low must be < high"),
+                (dict(low=2.0, high=1.0), ValueError, "low must be < high"),
+                (dict(qubits=0), ValueError, r"qubits must be an integer in \[1, 30\]"),
+                (dict(low=float("nan")), ValueError, "low must be finite"),
+                (dict(low=-1e308, high=1e308), ValueError, "span high - low = inf"),
+                (dict(qubits=2.5), TypeError, "qubits must be an integer"),
+                (dict(low="0"), TypeError, "low must be a real"),
+                (dict(unit=3), TypeError, "unit must be a string"),
+                (dict(unit=np.array("")), TypeError, "unit must be a string"),
+            ]
+        ],
         (lambda: GRID.decode(16), ValueError, r"index must hold indices in \[0, 15\]"),
         (lambda: GRID.decode(np.array([-1])), ValueError, "index"),
         (lambda: GRID.decode([1.5, 2.7]), TypeError, "index must be an array of integers"),
@@ -101,6 +90,7 @@ GRID = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 2)])
         (lambda: Grid([Axis(f"a{i}", 0, 1, 9) for i in range(4)]).all_values(), ValueError, "GiB"),
     ],
 )
-def test_bad_indices_and_values_and_grids_beyond_memory(call, error, match):
+def test_bad_axes_indices_values_and_grids_beyond_memory(call, error, match):
     with pytest.raises(error, match=match):
         call()
+    assert Axis("x", 0.0, 1.0, 2, unit="").unit == "" and Axis("x", 0, 1, 2, unit="m").unit == "m"

@@ -13,6 +13,15 @@ def test_planar_fk_hand_computed_poses():
     np.testing.assert_allclose(
         K.planar_fk([0.3], [2.0], base=(1.0, -1.0)), [1 + 2 * np.cos(0.3), -1 + 2 * np.sin(0.3)]
     )
+    rng = np.random.default_rng(0)  # vectorized FK against a loop
+    q, l = rng.uniform(-np.pi, np.pi, (50, 4)), rng.uniform(0.1, 2.0, (50, 4))
+    p, phi = K.planar_fk(q, l), np.cumsum(q, axis=1)
+    loop = [[np.sum(li * np.cos(f)), np.sum(li * np.sin(f))] for li, f in zip(l, phi)]
+    np.testing.assert_allclose(p, loop, atol=1e-12)
+    joints = K.planar_joint_positions(q, l)
+    assert joints.shape == (50, 5, 2)
+    np.testing.assert_allclose(joints[:, -1], p, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(joints, axis=1), axis=-1), l, atol=1e-12)
 
 
 def test_fk_jacobian_and_joints_match_the_robotics_toolbox():
@@ -20,8 +29,7 @@ def test_fk_jacobian_and_joints_match_the_robotics_toolbox():
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     rng = np.random.default_rng(0)
     for _ in range(20):
-        lengths = rng.uniform(0.1, 2.0, 3)
-        q = rng.uniform(-np.pi, np.pi, 3)
+        lengths, q = rng.uniform(0.1, 2.0, 3), rng.uniform(-np.pi, np.pi, 3)
         robot = rtb.DHRobot([rtb.RevoluteDH(a=x) for x in lengths])
         np.testing.assert_allclose(K.planar_fk(q, lengths), robot.fkine(q).t[:2], atol=1e-12)
         J = robot.jacob0(q)[:2]
@@ -32,30 +40,14 @@ def test_fk_jacobian_and_joints_match_the_robotics_toolbox():
         np.testing.assert_allclose(K.planar_joint_positions(q, lengths), frames, atol=1e-12)
 
 
-def test_fk_vectorized_matches_loop_and_joint_positions():
-    rng = np.random.default_rng(0)
-    q, l = rng.uniform(-np.pi, np.pi, (50, 4)), rng.uniform(0.1, 2.0, (50, 4))
-    p = K.planar_fk(q, l)
-    phi = np.cumsum(q, axis=1)
-    loop = [[np.sum(li * np.cos(f)), np.sum(li * np.sin(f))] for li, f in zip(l, phi)]
-    np.testing.assert_allclose(p, loop, atol=1e-12)
-    joints = K.planar_joint_positions(q, l)
-    assert joints.shape == (50, 5, 2)
-    np.testing.assert_allclose(joints[:, -1], p, atol=1e-12)
-    np.testing.assert_allclose(np.linalg.norm(np.diff(joints, axis=1), axis=-1), l, atol=1e-12)
-
-
-def test_jacobian_matches_finite_differences_and_manipulability_of_2r():
+def test_jacobian_manipulability_and_gravity_torques_by_hand():
     q, l, h = np.random.default_rng(1).uniform(-np.pi, np.pi, 3), np.array([0.7, 0.5, 0.3]), 1e-6
     fd = [(K.planar_fk(q + h * e, l) - K.planar_fk(q - h * e, l)) / (2 * h) for e in np.eye(3)]
     np.testing.assert_allclose(K.planar_jacobian(q, l), np.stack(fd, -1), atol=1e-8)
     q = np.array([[0.4, 0.0], [0.1, np.pi / 2], [2.0, -1.0]])
     w = K.manipulability(K.planar_jacobian(q, [0.8, 0.5]))
     np.testing.assert_allclose(w, 0.8 * 0.5 * np.abs(np.sin(q[:, 1])), atol=1e-12)
-
-
-def test_gravity_torques_horizontal_and_vertical():
-    # Horizontal 2R arm, unit masses at link midpoints: tau1 = g(m1 l1/2 + m2 (l1 + l2/2)).
+    # gravity: horizontal 2R arm, unit masses at link midpoints: tau1 = g(l1/2 + l1 + l2/2)
     tau = K.gravity_torques([0.0, 0.0], [1.0, 2.0], [1.0, 1.0], g=10.0)
     np.testing.assert_allclose(tau, [10 * (0.5 + 2.0), 10 * 1.0])
     up = K.gravity_torques([np.pi / 2, 0.0], [1.0, 1.0], [1.0, 1.0])
@@ -63,8 +55,7 @@ def test_gravity_torques_horizontal_and_vertical():
 
 
 def test_rotations_and_geodesic():
-    R = K.rot_z(0.3)
-    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-15)
+    np.testing.assert_allclose(K.rot_z(0.3) @ K.rot_z(0.3).T, np.eye(3), atol=1e-15)
     assert K.so3_geodesic(np.eye(3), np.eye(3)) == pytest.approx(0.0, abs=1e-7)
     assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(0.9)) == pytest.approx(0.9)
     assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(np.pi)) == pytest.approx(np.pi)
@@ -74,7 +65,7 @@ def test_rotations_and_geodesic():
     assert np.isfinite(K.so3_geodesic(np.eye(3) * (1 + 1e-12), np.eye(3)))
 
 
-def test_two_link_ik_reproduces_targets_with_both_elbows():
+def test_two_link_ik_reproduces_targets_with_both_elbows_or_gives_the_closest_point():
     rng = np.random.default_rng(2)
     for _ in range(50):
         l1, l2 = rng.uniform(0.2, 1.5, 2)
@@ -84,9 +75,6 @@ def test_two_link_ik_reproduces_targets_with_both_elbows():
         assert ik.reachable and ik.solutions.shape == (2, 2)
         np.testing.assert_allclose(K.planar_fk(ik.solutions, [l1, l2]), [target] * 2, atol=1e-9)
         assert not np.allclose(ik.solutions[0], ik.solutions[1])
-
-
-def test_two_link_ik_unreachable_gives_closest_point():
     ik = K.two_link_ik([3.0, 0.0], 1.0, 1.0)
     assert not ik.reachable and ik.solutions.shape == (0, 2)
     np.testing.assert_allclose(ik.closest_point, [2.0, 0.0])

@@ -52,9 +52,7 @@ def test_convergence_and_trajectory_panels_hold_the_data(ax):
     np.testing.assert_array_equal(short.get_xdata(), [1, 2])  # different lengths share an axis
     np.testing.assert_array_equal(long.get_xdata(), [1, 2, 3, 4])
     series, ticks = {"a": [1.0, 2.0, 3.0], "b": [3.0, 2.0, 1.0]}, [10, 20, 30]
-    lines = P.plot_trajectories(
-        ax, series, ylabel="length [m]", iterations=ticks, references={"b": 1}
-    )
+    lines = _lines(ax, series, ylabel="length [m]", iterations=ticks, references={"b": 1})
     assert [line.get_label() for line in lines] == ["a", "b"] and ax.get_ylabel() == "length [m]"
     np.testing.assert_array_equal(lines[0].get_xdata(), [10, 20, 30])
     ref = [line for line in ax.get_lines() if line.get_linestyle() == "--"][1:]
@@ -66,21 +64,19 @@ def test_convergence_and_trajectory_panels_hold_the_data(ax):
     [
         (lambda ax: P.plot_convergence(ax, [1.0, 0.0]), "logarithmic"),
         (lambda ax: P.plot_convergence(ax, [1.0, 0.5], iterations=[1, 2, 3]), "iterations"),
-        (
-            lambda ax: P.plot_trajectories(ax, {"a": [1], "b": [1, 2]}, ylabel="q", iterations=[1]),
-            "iterations",
-        ),
-        (lambda ax: P.plot_trajectories(ax, {"a": []}, ylabel="angle [deg]"), "1-D"),
-        (lambda ax: P.plot_trajectories(ax, {"a": [1, 2]}, ylabel=""), "ylabel"),
-        (
-            lambda ax: P.plot_trajectories(ax, {"a": [1, 2]}, ylabel="q", references={"c": 0.0}),
-            "no matching series",
-        ),
+        (lambda ax: _lines(ax, {"a": [1], "b": [1, 2]}, iterations=[1]), "iterations"),
+        (lambda ax: _lines(ax, {"a": []}), "1-D"),
+        (lambda ax: _lines(ax, {"a": [1, 2]}, ylabel=""), "ylabel"),
+        (lambda ax: _lines(ax, {"a": [1, 2]}, references={"c": 0.0}), "no matching series"),
     ],
 )
 def test_bad_input_is_a_clear_value_error(ax, call, match):
     with pytest.raises(ValueError, match=match):
         call(ax)
+
+
+def _lines(ax, series, ylabel="q", **kwargs):
+    return P.plot_trajectories(ax, series, ylabel=ylabel, **kwargs)
 
 
 def test_apply_style_sets_the_shared_rc_parameters():
@@ -99,14 +95,11 @@ def _figure(width=4.0, fontsize=11):
 
 
 def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
-    fig = _figure()
-    svg = P.figure_image(fig)
+    svg = P.figure_image(fig := _figure())
     assert svg.data.startswith("<svg") and "</svg>" in svg.data
     assert not plt.fignum_exists(fig.number)
-    png = P.figure_image(_figure(), format="png")
-    assert png.data[:8] == b"\x89PNG\r\n\x1a\n"
-    kept = _figure()
-    P.figure_image(kept, close=False)
+    assert P.figure_image(_figure(), format="png").data[:8] == b"\x89PNG\r\n\x1a\n"
+    P.figure_image(kept := _figure(), close=False)
     assert plt.fignum_exists(kept.number)
     plt.close(kept)
     assert P.figure_image(_figure()).data == P.figure_image(_figure()).data  # the same SVG
@@ -115,8 +108,7 @@ def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
 def test_text_shrinks_with_a_figure_wider_than_the_page():
     narrow, wide = _figure(width=4.0), _figure(width=20.0)
     assert P.smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
-    cropped_px = wide.get_tightbbox().width * 96
-    assert cropped_px > 2 * P.PAGE_WIDTH_PX
+    assert (cropped_px := wide.get_tightbbox().width * 96) > 2 * P.PAGE_WIDTH_PX
     assert P.smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * P.PAGE_WIDTH_PX / cropped_px)
     plt.close(narrow)
     with pytest.warns(UserWarning, match="below"):
@@ -146,14 +138,12 @@ def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
         P.slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
 
 
-def test_torus_map_puts_the_first_angle_on_x():
-    fig, ax = plt.subplots()
+def test_torus_map_puts_the_first_angle_on_x(ax):
     values = np.zeros((4, 8))
     values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
     shown = P.plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
     assert tuple(np.argwhere(shown == 1.0)[0]) == (6, 1)  # imshow: row = y, column = x
     assert ax.get_xlim() == (-45.0, 315.0) and ax.get_ylim() == (-22.5, 337.5)
-    plt.close(fig)
 
 
 def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
@@ -170,8 +160,7 @@ def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
 
 def test_torus_surface_colours_follow_the_values():
     fig = plt.figure()
-    ax = fig.add_subplot(projection="3d")
-    values = np.arange(64.0).reshape(8, 8)
+    ax, values = fig.add_subplot(projection="3d"), np.arange(64.0).reshape(8, 8)
     mappable = P.plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
     assert mappable.norm.vmin == 0.0 and mappable.norm.vmax == 63.0
     assert (ax.elev, ax.azim) == (20.0, 30.0)

@@ -1,8 +1,4 @@
-"""One sweep function, any executor: the same counts in process, in local processes, on Dask.
-
-Progress bars come from the sweep layer only, off unless a setting turns them on: a text
-bar would leave a stderr box in every rendered page that runs it.
-"""
+"""One sweep function, any executor, the same counts; progress bars off unless turned on."""
 
 import importlib
 import inspect
@@ -40,12 +36,6 @@ def pose_case():
     return spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
 
 
-def _reference(case, eps):
-    """In-process results of every sweep kind, to compare other executors against."""
-    ms = search.marked_set(case, eps, structured=False, chunk_size=1 << 14)
-    return ms.indices(), classical.exhaustive(case, chunk_size=1 << 14)
-
-
 def test_blocks_come_back_in_order_on_every_local_executor():
     expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
@@ -59,10 +49,10 @@ def test_blocks_come_back_in_order_on_every_local_executor():
 
 
 def test_worker_errors_reach_the_caller():
-    with pytest.raises(RuntimeError, match="block at 6"):
-        map_blocks(_fail, 10, block_size=2)
-    with ProcessPoolExecutor(1) as pool, pytest.raises(RuntimeError, match="block at 6"):
-        map_blocks(_fail, 10, block_size=2, executor=pool)
+    with ProcessPoolExecutor(1) as pool:
+        for executor in (None, pool):
+            with pytest.raises(RuntimeError, match="block at 6"):
+                map_blocks(_fail, 10, block_size=2, executor=executor)
 
 
 @pytest.mark.parametrize("bad", ["processes", 2, ProcessPoolExecutor, object()])
@@ -80,7 +70,8 @@ def test_an_executor_that_is_not_an_executor_is_refused(bad):
 def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
     planar = cases.two_dof(3)
     eps = float(np.sort(pose_case.cost.diagonal())[50])
-    indices, best = _reference(pose_case, eps)
+    indices = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14).indices()
+    best = classical.exhaustive(pose_case, chunk_size=1 << 14)
     planar_ref = search.marked_set(planar, 0.05, structured=False, chunk_size=500).indices()
     if kind == "dask":
         pytest.importorskip("distributed")
