@@ -46,16 +46,13 @@ def test_weighted_sum_of_terms():
     np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
 
 
-@pytest.mark.parametrize(
-    "factory",
-    [
-        cases.one_dof,
-        cases.two_dof,
-        cases.dual_arm,
-        lambda q: cases.planar_chain(3, q),
-        lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, (0.6, 0.4), base=(0.1, -0.2)),
-    ],
+CHAIN, ARM_AT = (
+    (lambda q: cases.planar_chain(3, q)),
+    (lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, base=(0.1, -0.2))),
 )
+
+
+@pytest.mark.parametrize("factory", [cases.one_dof, cases.two_dof, cases.dual_arm, CHAIN, ARM_AT])
 def test_case_cost_is_the_analytic_position_error(factory):
     case = factory(3)
     k = np.arange(0, case.grid.size, max(1, case.grid.size // 300))
@@ -70,20 +67,24 @@ def test_case_cost_is_the_analytic_position_error(factory):
     np.testing.assert_array_equal(v.within_tolerance, expected <= case.tolerance**2)
 
 
-def test_one_dof_default_target_has_a_solution_at_nine_qubits():
-    case = cases.one_dof()
+def test_one_dof_and_planar_chain_default_targets_have_solutions():
+    case = cases.one_dof()  # at nine qubits
     diag = case.cost.diagonal()
     best = case.grid.decode(int(np.argmin(diag)))
     assert best[0] == pytest.approx(1.0, abs=case.grid.axis("l1").resolution)
     assert (diag <= case.epsilon).sum() >= 1
+    case = cases.planar_chain(4, 3)  # its default target is on the grid
+    assert case.num_qubits == 12
+    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
+    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
+    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
 
 
 def test_dual_arm_verification_checks_collision_and_force_closure():
     case = cases.dual_arm(5)
-    centre, radius = case.grasp_object
-    np.testing.assert_allclose(
-        case.targets, [[centre[0] - radius, centre[1]], [centre[0] + radius, centre[1]]]
-    )
+    (x, y), radius = case.grasp_object
+    np.testing.assert_allclose(case.targets, [[x - radius, y], [x + radius, y]])
+    centre = (x, y)
     # exact IK for each arm to its ideal contact: four elbow combinations, all with zero cost
     elbows = [
         K.two_link_ik(contact - np.array(arm.base), *arm.lengths).solutions
@@ -108,14 +109,6 @@ def test_dual_arm_verification_checks_collision_and_force_closure():
     crash = np.array([[0.0, 0.0, np.pi, 0.0]])
     assert case.arm_clearance(crash)[0] == pytest.approx(0.0, abs=1e-12)
     assert not case.verify(crash).feasible[0]
-
-
-def test_planar_chain_default_target_is_on_the_grid():
-    case = cases.planar_chain(4, 3)
-    assert case.num_qubits == 12
-    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
-    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
-    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
 
 
 def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
