@@ -31,7 +31,6 @@ LOOP_SECONDS = 1e-4  # one round of a Python loop that samples and checks one st
 BUDGET_FRACTION = 0.5  # of the available memory, for one request
 SMALL_REQUEST_BYTES = 1 << 20  # granted without reading the limits (~0.2 ms a read)
 _UNLIMITED = 1 << 62  # cgroup v1 writes "no limit" as a number near 2**63
-_V1_FILES = ("memory.limit_in_bytes", "memory.usage_in_bytes")
 _limit: ContextVar[float | None] = ContextVar("qkinlib_time_budget", default=None)
 
 
@@ -129,7 +128,7 @@ def _field(path: Path, key: str | None) -> int | None:
 
 @functools.cache
 def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
-    """``(directory, version)`` of this process's memory cgroups, innermost first."""
+    """``(directory, (limit file, usage file))`` of each memory cgroup, innermost first."""
     try:
         groups = (proc / "self" / "cgroup").read_text().splitlines()
         mounts = (proc / "self" / "mountinfo").read_text().splitlines()
@@ -144,10 +143,11 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
         root, point, fstype = fields[3], fields[4], fields[sep + 1]
         options = fields[sep + 3].split(",") if len(fields) > sep + 3 else []
         if fstype == "cgroup2":
-            wanted, version = [g for g in groups if g.startswith("0::")], "v2"
+            wanted = [g for g in groups if g.startswith("0::")]
+            files = ("memory.max", "memory.current")
         elif fstype == "cgroup" and "memory" in options:
             wanted = [g for g in groups if "memory" in g.split(":")[1].split(",")]
-            version = "v1"
+            files = ("memory.limit_in_bytes", "memory.usage_in_bytes")
         else:
             continue
         for group in wanted:
@@ -155,7 +155,7 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
             inner = relative[len(root) :] if relative.startswith(root) else ""
             directory = Path(point) / inner.lstrip("/")
             while True:
-                found.append((directory, version))
+                found.append((directory, files))
                 if directory == Path(point) or directory.parent == directory:
                     break
                 directory = directory.parent
@@ -165,25 +165,19 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
 def available_bytes(proc: str | os.PathLike = "/proc") -> int:
     """Bytes this process can still allocate: least of meminfo, ``RLIMIT_AS`` and cgroups."""
     proc = Path(proc)
-    known = []
     kib = _field(proc / "meminfo", "MemAvailable")
-    if kib is not None:
-        known.append(kib * 1024)
+    known = [] if kib is None else [kib * 1024]
     soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     if soft != resource.RLIM_INFINITY:
         mapped = _field(proc / "self" / "status", "VmSize") or 0
         known.append(max(0, soft - mapped * 1024))
-    for directory, version in _cgroup_directories(proc):
-        v2 = version == "v2"
-        names = ("memory.max", "memory.current") if v2 else _V1_FILES
-        limit_, usage = (_field(directory / name, None) for name in names)
+    for directory, files in _cgroup_directories(proc):
+        limit_, usage = (_field(directory / name, None) for name in files)
         if limit_ is not None and usage is not None:
             stat = directory / "memory.stat"
             cache = _field(stat, "inactive_file") or _field(stat, "total_inactive_file") or 0
             known.append(max(0, limit_ - max(0, usage - cache)))
-    if not known:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    return min(known)
+    return min(known, default=os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
 
 
 def memory_budget_bytes() -> int:

@@ -49,11 +49,6 @@ def progress(on: bool = True) -> Iterator[None]:
         _progress.reset(token)
 
 
-def _show_progress() -> bool:
-    on = _progress.get()
-    return os.environ.get(PROGRESS_ENV, "0") not in ("", "0") if on is None else on
-
-
 class InProcessExecutor(Executor):
     """The default executor: runs each submitted call at once, in this process."""
 
@@ -70,13 +65,9 @@ def check_executor(executor) -> Executor:
     """``executor``, or an :class:`InProcessExecutor` for ``None``."""
     if executor is None:
         return InProcessExecutor()
-    return instance(
-        executor,
-        "executor",
-        Executor,
-        "concurrent.futures.Executor (e.g. ProcessPoolExecutor, or "
-        "distributed.Client(...).get_executor() for a Dask cluster) or None",
-    )
+    what = "concurrent.futures.Executor (e.g. ProcessPoolExecutor, or "
+    what += "distributed.Client(...).get_executor() for a Dask cluster) or None"
+    return instance(executor, "executor", Executor, what)
 
 
 def _run_serialized(digest: str, payload: bytes, start: int, stop: int) -> Any:
@@ -109,7 +100,8 @@ def map_blocks(
     ...     map_blocks(lambda a, b: b - a, 7, block_size=3, executor=pool)
     [3, 3, 1]
     """
-    return list(_imap(function, size, block_size, executor, desc, max_pending))
+    options = dict(block_size=block_size, executor=executor, desc=desc, max_pending=max_pending)
+    return list(imap_blocks(function, size, **options))
 
 
 def imap_blocks(
@@ -128,10 +120,6 @@ def imap_blocks(
     >>> list(imap_blocks(lambda a, b: (a, b), 5, block_size=2))
     [(0, 2), (2, 4), (4, 5)]
     """
-    return _imap(function, size, block_size, executor, desc, max_pending)
-
-
-def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
     _callable(function, "function", "callable (start, stop) -> result")
     size, block_size = integer(size, "size", low=0), integer(block_size, "block_size", low=1)
     blocks = [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
@@ -144,7 +132,9 @@ def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
         submit = lambda start, stop: pool.submit(  # noqa: E731
             _run_serialized, digest, payload, start, stop
         )
-    shown = _show_progress() and len(blocks) > 1
+    on = _progress.get()
+    on = os.environ.get(PROGRESS_ENV, "0") not in ("", "0") if on is None else on
+    shown = on and len(blocks) > 1
     bar = tqdm(total=len(blocks), desc=desc, unit="block", disable=not shown)
     return _collect(blocks, submit, max_pending, bar)
 
@@ -152,14 +142,11 @@ def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
 def _collect(blocks, submit, max_pending: int, bar) -> Iterator:
     pending: deque[Future] = deque()
     try:
-        for start, stop in blocks:
+        for i, (start, stop) in enumerate(blocks):
             pending.append(submit(start, stop))
-            while len(pending) >= max_pending:
+            while pending and (len(pending) >= max_pending or i == len(blocks) - 1):
                 yield pending.popleft().result()
                 bar.update()
-        while pending:
-            yield pending.popleft().result()
-            bar.update()
     finally:
         for future in pending:
             future.cancel()
@@ -181,14 +168,11 @@ def local_dask_cluster(workers: int = 2, *, threads_per_worker: int = 1):
 
     workers = integer(workers, "workers", low=1)
     threads_per_worker = integer(threads_per_worker, "threads_per_worker", low=1)
+    options = dict(processes=True, dashboard_address=None, silence_logs=logging.ERROR)
     with (
         dask.config.set(DASK_WORKER_CONFIG),
         LocalCluster(
-            n_workers=workers,
-            threads_per_worker=threads_per_worker,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
+            n_workers=workers, threads_per_worker=threads_per_worker, **options
         ) as cluster,
         Client(cluster) as client,
     ):
