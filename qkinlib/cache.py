@@ -71,7 +71,7 @@ def _material(kind: str, params: Mapping, fingerprint: str) -> str:
         text = json.dumps(dict(params), sort_keys=True, allow_nan=False, default=_plain)
     except (TypeError, ValueError) as err:
         raise ValueError(
-            f"params must be JSON-serialisable (numbers, strings, lists, dicts): {err}"
+            f"params must be JSON-serialisable (numbers, strings, ...): {err}"
         ) from None
     return json.dumps({"kind": kind, "params": json.loads(text), "library": fingerprint})
 
@@ -89,28 +89,6 @@ def cache_dir() -> Path:
     if (_PACKAGE.parent / "pyproject.toml").is_file():
         return _PACKAGE.parent / "_build" / "qkinlib-cache"
     return Path.home() / ".cache" / "qkinlib"
-
-
-def _read(path: Path, material: str) -> dict | None:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if str(data[_META]) != material:
-                return None
-            return {k: data[k] for k in data.files if k != _META}
-    except (OSError, ValueError, KeyError, EOFError):
-        return None
-
-
-def _write(path: Path, material: str, value: Mapping) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **{_META: np.array(material)}, **value)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def cached(
@@ -131,14 +109,25 @@ def cached(
     """
     material = _material(kind, params, library_fingerprint())
     path = Path(directory or cache_dir()) / f"{kind}-{cache_key(kind, params)[:32]}.npz"
-    found = _read(path, material) if path.is_file() else None
-    if found is not None:
-        return found
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if str(data[_META]) == material:
+                return {k: data[k] for k in data.files if k != _META}
+    except (OSError, ValueError, KeyError, EOFError):  # missing, damaged or foreign: recompute
+        pass
     value = compute()
     if not isinstance(value, Mapping) or _META in value:
         raise ValueError(f"compute must return a mapping of arrays without {_META!r}")
     arrays = {str(k): np.asarray(v) for k, v in value.items()}
     if any(a.dtype == object for a in arrays.values()):
         raise ValueError("compute must return numeric or string arrays (no Python objects)")
-    _write(path, material, arrays)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **{_META: np.array(material)}, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return arrays
