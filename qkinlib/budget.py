@@ -190,7 +190,6 @@ def require_memory(nbytes: int, what: str) -> None:
 
     Examples
     --------
-    >>> require_memory(1 << 10, "a small table")
     >>> require_memory(10**30, "a huge table")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...

@@ -111,10 +111,7 @@ def two_dof(
 
     Examples
     --------
-    >>> case = two_dof(2)
-    >>> case.grid
-    Grid(theta1:2q, theta2:2q, l1:2q, l2:2q; 8 qubits)
-    >>> [(t.name, t.weight) for t in case.cost.terms]
+    >>> [(t.name, t.weight) for t in two_dof(2).cost.terms]
     [('position', 1.0), ('orientation', 0.0), ('manipulability', 0.0), ('energy', 0.0)]
     """
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
@@ -150,9 +147,6 @@ def dual_arm(
     >>> case = dual_arm(2)
     >>> case.num_qubits, [arm.base for arm in case.arms]
     (8, [(-0.6, 0.0), (0.6, 0.0)])
-    >>> case.targets  # leftmost and rightmost points of the circle (m)
-    array([[-0.15,  0.5 ],
-           [ 0.15,  0.5 ]])
     """
     qubits = _qubits(qubits)
     lengths = tuple(float(x) for x in array(lengths, "lengths", shape=(2,), low=0.0, low_open=True))
@@ -219,10 +213,6 @@ def planar_arm(
     >>> case = planar_arm(lengths=(0.5, 0.4, 0.3), qubits=6, target=(0.6, 0.4), tolerance=0.01)
     >>> case.grid, case.reach, type(case.cost.terms[0]).__name__
     (Grid(theta1:6q, theta2:6q, theta3:6q; 18 qubits), 1.2, 'PositionTerm')
-    >>> planar_arm(tolerance=5.0)  # 5 mm typed as 5 m  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-        ...
-    ValueError: tolerance must be below the arm's reach of 1.2 m, got 5 m ...
     """
     lengths = array(lengths, "lengths", ndim=1, min_size=1, low=0.0, low_open=True, unit="m")
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)

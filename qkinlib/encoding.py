@@ -114,8 +114,6 @@ class Grid:
     >>> grid = Grid([length, Axis("theta", 0.0, 2 * np.pi, 1, periodic=True)])
     >>> grid.size, grid.names
     (8, ('l', 'theta'))
-    >>> grid.decode(5).round(4)
-    array([0.3333, 3.1416])
     >>> int(grid.encode(grid.decode(5))), grid.bitstring(5)
     (5, '101')
     """

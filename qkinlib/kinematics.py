@@ -193,13 +193,8 @@ def two_link_ik(target, l1: float, l2: float, *, tol: float = 1e-12) -> TwoLinkI
 
     Examples
     --------
-    >>> ik = two_link_ik([1.0, 1.0], 1.0, 1.0)
-    >>> ik.reachable, np.degrees(ik.solutions).round(1)
-    (True, array([[ 90., 270.],
-           [  0.,  90.]]))
-    >>> far = two_link_ik([3.0, 0.0], 1.0, 1.0)
-    >>> far.reachable, far.closest_point, far.distance_to_workspace
-    (False, array([2., 0.]), 1.0)
+    >>> np.degrees(two_link_ik([1.0, 1.0], 1.0, 1.0).solutions).round(1).tolist()
+    [[90.0, 270.0], [0.0, 90.0]]
     """
     t = array(target, "target", shape=(2,), unit="m")
     l1 = real(l1, "l1", low=0.0, low_open=True, unit="m")

@@ -239,8 +239,7 @@ def plot_trajectories(
     Examples
     --------
     >>> fig, ax = plt.subplots()
-    >>> a, b = plot_trajectories(ax, {"$l_1$": [1.0, 1.2], "$l_2$": [0.5, 0.4, 0.45]},
-    ...                          ylabel="link length [m]", references={"$l_1$": 1.2})
+    >>> a, b = plot_trajectories(ax, {"a": [1.0, 1.2], "b": [0.5, 0.4, 0.45]}, ylabel="l [m]")
     >>> a.get_xdata().tolist(), b.get_xdata().tolist()
     ([1, 2], [1, 2, 3])
     """
@@ -424,7 +423,6 @@ def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
 
     Examples
     --------
-    >>> from matplotlib.figure import Figure
     >>> from qkinlib import cases
     >>> ax = Figure().subplots()
     >>> contact = plot_grasp(ax, cases.dual_arm(2), [np.pi / 2, 0.0, np.pi / 2, 0.0])

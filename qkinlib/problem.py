@@ -12,7 +12,7 @@ import numpy as np
 from .cost import Cost
 from .encoding import Grid
 from .kinematics import _fk, _force_closure, _joints, _nearest_on_segment, _segment_distance
-from .validation import array, instance, real
+from .validation import array, frozen, instance, real
 
 __all__ = ["PlanarArm", "Case"]
 
@@ -74,15 +74,12 @@ class PlanarArm:
         return self._joint_values(grid, _configurations(grid, values))
 
     def _joint_values(self, grid: Grid, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = np.stack([z[..., grid.column(a)] for a in self.angles], axis=-1)
-        l = np.stack(
-            [
-                z[..., grid.column(x)] if isinstance(x, str) else np.full(z.shape[:-1], float(x))
-                for x in self.lengths
-            ],
-            axis=-1,
-        )
-        return q, l
+        shape, col = z.shape[:-1], grid.column
+        q = np.stack([z[..., col(a)] for a in self.angles], axis=-1)
+        l = [
+            z[..., col(x)] if isinstance(x, str) else np.full(shape, float(x)) for x in self.lengths
+        ]
+        return q, np.stack(l, axis=-1)
 
     def end_effector(self, grid: Grid, values) -> np.ndarray:
         """End-effector positions, shape ``(n, 2)`` in m."""
@@ -172,8 +169,7 @@ class Case:
                 f"cost is defined on {self.cost.grid!r}, not on the grid {self.grid!r}"
             )
         targets = array(self.targets, "targets", shape=self._targets_shape(), unit="m")
-        targets.flags.writeable = False
-        object.__setattr__(self, "targets", targets)
+        object.__setattr__(self, "targets", frozen(targets))
         tolerance = real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
         if tolerance > self.reach:
             raise ValueError(
