@@ -34,6 +34,9 @@ def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
     assert budget.available_bytes(proc) == GiB - GiB // 4
     _files(root / "user.slice", memory_max=str(GiB // 2), memory_current=str(GiB // 4))
     assert budget.available_bytes(proc) == GiB // 4  # the parent's limit is tighter
+    (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
+    _files(root / "user.slice", memory_max=str(GiB // 8), memory_current="0")  # read anew
+    assert budget.available_bytes(proc) == GiB // 8
 
 
 def test_cgroup_v1_memory_controller(tmp_path):
@@ -50,16 +53,13 @@ def test_cgroup_v1_memory_controller(tmp_path):
     assert budget.memory_budget_bytes() > 0
 
 
-def test_an_address_space_limit_turns_an_allocation_into_a_clear_error():
+def test_memory_requests_small_skipped_large_refused_address_space_seen(monkeypatch):
     big = cases.planar_chain(2, 13).grid  # all_values: 3 GiB with its temporaries
     outcome = run_limited(lambda: budget.available_bytes(), memory=GiB)
     assert outcome.kind == "returned" and int(outcome.message) <= GiB
     outcome = run_limited(big.all_values, memory=GiB)
     assert outcome.kind == "raised" and outcome.error == "ValueError", outcome.describe()
     assert "all values of Grid" in outcome.message and "address-space" in outcome.message
-
-
-def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypatch):
     with pytest.raises(ValueError, match=r"the table needs [0-9.e+]+ GiB"):
         budget.require_memory(1 << 62, "the table")  # names what and the bytes
     reads = []
@@ -70,16 +70,6 @@ def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypa
     assert reads == [1]
     with pytest.raises(ValueError, match="a 3 MiB table needs"):
         budget.require_memory(3 << 20, "a 3 MiB table")  # above the 2 MiB budget
-
-
-def test_the_cgroup_directories_are_read_once_per_proc(tmp_path):
-    root = tmp_path / "cg2"
-    proc = _proc(tmp_path, "0::/job\n", f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n")
-    _files(root / "job", memory_max=str(GiB), memory_current="0")
-    assert budget.available_bytes(proc) == GiB
-    (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
-    _files(root / "job", memory_max=str(GiB // 2))  # but limits and usage are read anew
-    assert budget.available_bytes(proc) == GiB // 2
 
 
 def test_the_time_budget_is_lifted_by_a_context_manager_or_the_variable(monkeypatch):

@@ -18,16 +18,13 @@ class Counter:
         return {"m": self.value, "levels": np.arange(self.value)}
 
 
-def test_computed_once_then_read_back(tmp_path):
+def test_computed_once_keyed_by_every_file_of_the_library(tmp_path, monkeypatch):
     f = Counter(5)
     a, b = (cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path) for _ in range(2))
     assert f.calls == 1 and int(b["m"]) == 5
     np.testing.assert_array_equal(a["levels"], b["levels"])
     cache.cached("count", {"eps": 2e-3}, f, directory=tmp_path)  # other params, other entry
     assert f.calls == 2
-
-
-def test_a_changed_library_never_reads_the_old_entry(tmp_path, monkeypatch):
     monkeypatch.setattr(cache, "library_fingerprint", lambda root=None: "a" * 64)
     cache.cached("count", {"eps": 1e-3}, Counter(5), directory=tmp_path)
     monkeypatch.setattr(cache, "library_fingerprint", lambda root=None: "b" * 64)
@@ -39,23 +36,7 @@ def test_a_changed_library_never_reads_the_old_entry(tmp_path, monkeypatch):
     old = Counter(9)
     assert int(cache.cached("count", {"eps": 1e-3}, old, directory=tmp_path)["m"]) == 5
     assert old.calls == 0
-
-
-def test_an_entry_under_the_right_name_but_another_key_is_not_trusted(tmp_path):
-    cache.cached("count", {"eps": 1e-3}, Counter(5), directory=tmp_path)
-    cache.cached("count", {"eps": 2e-3}, Counter(6), directory=tmp_path)
-    first, second = (
-        tmp_path / f"count-{cache.cache_key('count', {'eps': e})[:32]}.npz" for e in (1e-3, 2e-3)
-    )
-    shutil.copy(second, first)  # a foreign entry where eps=1e-3 is looked up
-    for _ in range(2):  # a foreign, then a damaged entry: recomputed
-        f = Counter(5)
-        assert int(cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)["m"]) == 5
-        assert f.calls == 1
-        first.write_bytes(b"not a numpy archive")
-
-
-def test_the_fingerprint_follows_every_file_of_the_package(tmp_path):
+    monkeypatch.undo()  # the real fingerprint follows every file of the package
     root = Path(cache.__file__).parent
     copy = tmp_path / "qkinlib"
     shutil.copytree(root, copy, ignore=shutil.ignore_patterns("__pycache__"))
@@ -74,7 +55,18 @@ def test_the_fingerprint_follows_every_file_of_the_package(tmp_path):
         base = changed
 
 
-def test_keys_describe_the_case_and_refuse_what_cannot_be_a_key(tmp_path):
+def test_an_entry_under_the_right_name_but_another_key_is_not_trusted(tmp_path):
+    cache.cached("count", {"eps": 1e-3}, Counter(5), directory=tmp_path)
+    cache.cached("count", {"eps": 2e-3}, Counter(6), directory=tmp_path)
+    first, second = (
+        tmp_path / f"count-{cache.cache_key('count', {'eps': e})[:32]}.npz" for e in (1e-3, 2e-3)
+    )
+    shutil.copy(second, first)  # a foreign entry where eps=1e-3 is looked up
+    for _ in range(2):  # a foreign, then a damaged entry: recomputed
+        f = Counter(5)
+        assert int(cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)["m"]) == 5
+        assert f.calls == 1
+        first.write_bytes(b"not a numpy archive")
     a = cache.case_params(cases.two_dof(3))
     b = cache.case_params(cases.two_dof(3, target=(1.0, 0.5)))
     assert cache.cache_key("m", a) != cache.cache_key("m", b)

@@ -6,7 +6,7 @@ from qkinlib import kinematics as K
 from qkinlib.encoding import Axis, Grid
 
 
-def test_observables_against_direct_computation():
+def test_observables_weighted_sums_and_the_diagonal_by_a_loop_and_chunks():
     p = np.array([[1.0, 2.0], [0.0, 0.0]])
     np.testing.assert_allclose(cost.position_error(p, [1.0, 0.0]), [4.0, 1.0])
     np.testing.assert_allclose(
@@ -16,9 +16,15 @@ def test_observables_against_direct_computation():
     assert cost.manipulability_cost(K.manipulability(J))[0] == pytest.approx(-abs(np.sin(0.7)))
     np.testing.assert_allclose(cost.energy_cost([[3.0, 4.0]]), [25.0])
     np.testing.assert_allclose(cost.collision_cost([0.5, 0.0], floor=0.1), [4.0, 100.0])
-
-
-def test_cost_diagonal_equals_direct_loop_and_chunks():
+    case = cases.two_dof(2)
+    values = case.grid.decode(np.arange(case.grid.size))
+    parts, w = case.cost.terms_at(values), (1.0, 0.5, 0.1, 0.01)
+    assert list(parts) == ["position", "orientation", "manipulability", "energy"]
+    terms = tuple(cost.Term(t.name, x, t.function) for t, x in zip(case.cost.terms, w))
+    expected = sum(x * part for x, part in zip(w, parts.values()))
+    np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
+    dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
+    np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
     case = cases.two_dof(2)
     diag = case.cost.diagonal()
     for k in range(0, case.grid.size, 17):
@@ -32,18 +38,6 @@ def test_cost_diagonal_equals_direct_loop_and_chunks():
         cases.two_dof(9).cost.diagonal()  # beyond memory
     assert (cases.two_dof().num_qubits, cases.dual_arm().num_qubits) == (36, 36)  # paper scale
     assert cases.one_dof().num_qubits == 18
-
-
-def test_weighted_sum_of_terms():
-    case = cases.two_dof(2)
-    values = case.grid.decode(np.arange(case.grid.size))
-    parts, w = case.cost.terms_at(values), (1.0, 0.5, 0.1, 0.01)
-    assert list(parts) == ["position", "orientation", "manipulability", "energy"]
-    terms = tuple(cost.Term(t.name, x, t.function) for t, x in zip(case.cost.terms, w))
-    expected = sum(x * part for x, part in zip(w, parts.values()))
-    np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
-    dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
-    np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
 
 
 CHAIN, ARM_AT = (
@@ -65,19 +59,6 @@ def test_case_cost_is_the_analytic_position_error(factory):
     v = case.verify(values)
     np.testing.assert_allclose(v.error, np.sqrt(expected), atol=1e-12)
     np.testing.assert_array_equal(v.within_tolerance, expected <= case.tolerance**2)
-
-
-def test_one_dof_and_planar_chain_default_targets_have_solutions():
-    case = cases.one_dof()  # at nine qubits
-    diag = case.cost.diagonal()
-    best = case.grid.decode(int(np.argmin(diag)))
-    assert best[0] == pytest.approx(1.0, abs=case.grid.axis("l1").resolution)
-    assert (diag <= case.epsilon).sum() >= 1
-    case = cases.planar_chain(4, 3)  # its default target is on the grid
-    assert case.num_qubits == 12
-    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
-    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
-    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
 
 
 def test_dual_arm_verification_checks_collision_and_force_closure():
@@ -111,7 +92,7 @@ def test_dual_arm_verification_checks_collision_and_force_closure():
     assert not case.verify(crash).feasible[0]
 
 
-def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
+def test_typed_terms_table_i_weights_and_default_targets():
     two = cases.two_dof(2)
     assert isinstance(two.cost.terms[0], cost.PositionTerm)
     assert isinstance(two.cost.terms[1], cost.OrientationTerm)
@@ -125,6 +106,16 @@ def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
     q, l = arm.arms[0].joint_values(arm.grid, z)
     energy = np.sum(K.gravity_torques(q, l, [2.0, 2.0]) ** 2, axis=1)
     np.testing.assert_allclose(arm.cost(z), plain.cost(z) + 0.5 * heading**2 + 0.1 * energy)
+    case = cases.one_dof()  # at nine qubits
+    diag = case.cost.diagonal()
+    best = case.grid.decode(int(np.argmin(diag)))
+    assert best[0] == pytest.approx(1.0, abs=case.grid.axis("l1").resolution)
+    assert (diag <= case.epsilon).sum() >= 1
+    case = cases.planar_chain(4, 3)  # its default target is on the grid
+    assert case.num_qubits == 12
+    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
+    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
+    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
 
 
 G1 = Grid([Axis("a", 0, 1, 1)])

@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 from qkinlib.encoding import Axis, Grid
 
 
-def test_paper_resolutions_eq_2_and_periodic_axes_wrap():
+def test_resolutions_eq_2_wrapping_and_qiskit_bit_order():
     angle, length = Axis("theta", 0.0, 2 * np.pi, 9, periodic=True), Axis("l", 0.1, 2.0, 9)
     assert angle.levels == 512 and angle.resolution == pytest.approx(2 * np.pi / 512)
     assert np.degrees(angle.resolution) == pytest.approx(0.703125)
@@ -23,6 +23,16 @@ def test_paper_resolutions_eq_2_and_periodic_axes_wrap():
     assert len(p.values) == 16 and p.values[-1] < 2 * np.pi
     assert p.index(2 * np.pi) == 0 and p.index(-p.resolution) == 15
     assert p.index(2 * np.pi + 3 * p.resolution) == 3
+    grid = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 3)])
+    k = grid.join(np.array([2, 5]))  # axis a holds qubits 0-1 (rightmost), b qubits 2-4
+    assert k == 2 + 5 * 4 and grid.bitstring(int(k)) == "101" + "10"
+    assert list(grid.qubit_indices("b")) == [2, 3, 4] and grid.from_bitstring("101 10") == k
+    np.testing.assert_array_equal(grid.split(k), [2, 5])
+    assert grid.decode(np.arange(16).reshape(4, 4)).shape == (4, 4, 2)
+    ranges = list(grid.chunks(7))
+    covered = np.concatenate([np.arange(r.start, r.stop) for r in ranges])
+    np.testing.assert_array_equal(covered, np.arange(grid.size))
+    assert max(len(r) for r in ranges) <= 7
 
 
 AXIS_SPEC = st.tuples(st.floats(-10, 10), st.floats(0.01, 10), st.integers(1, 6), st.booleans())
@@ -42,19 +52,6 @@ def test_round_trip_index_value_index(specs, data):
     for i in k[:3]:
         assert grid.from_bitstring(grid.bitstring(int(i))) == i
         assert axes[0].value(grid.split(int(i))[0]) == values[list(k).index(i), 0]
-
-
-def test_bit_order_is_qiskit_little_endian_and_decode_keeps_shapes():
-    grid = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 3)])
-    k = grid.join(np.array([2, 5]))  # axis a holds qubits 0-1 (rightmost), b qubits 2-4
-    assert k == 2 + 5 * 4 and grid.bitstring(int(k)) == "101" + "10"
-    assert list(grid.qubit_indices("b")) == [2, 3, 4] and grid.from_bitstring("101 10") == k
-    np.testing.assert_array_equal(grid.split(k), [2, 5])
-    assert grid.decode(np.arange(16).reshape(4, 4)).shape == (4, 4, 2)
-    ranges = list(grid.chunks(7))
-    covered = np.concatenate([np.arange(r.start, r.stop) for r in ranges])
-    np.testing.assert_array_equal(covered, np.arange(grid.size))
-    assert max(len(r) for r in ranges) <= 7
 
 
 GRID = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 2)])

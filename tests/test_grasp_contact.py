@@ -33,7 +33,7 @@ def _elbows(case, i, point):
     return sorted(options, key=clearance, reverse=True)
 
 
-def test_a_fingertip_inside_the_object_is_infeasible_even_within_tolerance(case):
+def test_a_fingertip_or_link_inside_the_object_is_infeasible_a_touch_from_outside_is_not(case):
     (centre, _), contact = case.grasp_object, case.targets[0]
     q_right = _elbows(case, 1, case.targets[1])[0]
     inward = (np.asarray(centre) - contact) / np.linalg.norm(np.asarray(centre) - contact)
@@ -45,9 +45,6 @@ def test_a_fingertip_inside_the_object_is_infeasible_even_within_tolerance(case)
         if not feasible:
             assert c.depth[0] == pytest.approx(depth, rel=1e-6)
             assert c.arm[0] == 0 and c.link[0] == 1 and c.from_tip[0] == pytest.approx(0, abs=1e-12)
-
-
-def test_a_link_cutting_through_the_object_is_infeasible_and_a_touch_from_outside_is_not(case):
     (q_out, q_in), q_right = _elbows(case, 0, case.targets[0]), _elbows(case, 1, case.targets[1])[0]
     z = np.concatenate([q_in, q_right])[None, :]
     v, c = case.verify(z), case.object_contact(z)

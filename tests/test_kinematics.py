@@ -6,7 +6,7 @@ import pytest
 from qkinlib import kinematics as K
 
 
-def test_planar_fk_hand_computed_poses():
+def test_fk_jacobian_manipulability_and_gravity_torques_by_hand():
     np.testing.assert_allclose(K.planar_fk([0.0, 0.0], [1.0, 2.0]), [3.0, 0.0], atol=1e-15)
     np.testing.assert_allclose(K.planar_fk([np.pi / 2, -np.pi / 2], [1, 1]), [1, 1], atol=1e-15)
     np.testing.assert_allclose(K.planar_fk([np.pi, 0, np.pi / 2], [1, 1, 1]), [-2, -1], atol=1e-15)
@@ -22,6 +22,17 @@ def test_planar_fk_hand_computed_poses():
     assert joints.shape == (50, 5, 2)
     np.testing.assert_allclose(joints[:, -1], p, atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(np.diff(joints, axis=1), axis=-1), l, atol=1e-12)
+    q, l, h = np.random.default_rng(1).uniform(-np.pi, np.pi, 3), np.array([0.7, 0.5, 0.3]), 1e-6
+    fd = [(K.planar_fk(q + h * e, l) - K.planar_fk(q - h * e, l)) / (2 * h) for e in np.eye(3)]
+    np.testing.assert_allclose(K.planar_jacobian(q, l), np.stack(fd, -1), atol=1e-8)
+    q = np.array([[0.4, 0.0], [0.1, np.pi / 2], [2.0, -1.0]])
+    w = K.manipulability(K.planar_jacobian(q, [0.8, 0.5]))
+    np.testing.assert_allclose(w, 0.8 * 0.5 * np.abs(np.sin(q[:, 1])), atol=1e-12)
+    # gravity: horizontal 2R arm, unit masses at link midpoints: tau1 = g(l1/2 + l1 + l2/2)
+    tau = K.gravity_torques([0.0, 0.0], [1.0, 2.0], [1.0, 1.0], g=10.0)
+    np.testing.assert_allclose(tau, [10 * (0.5 + 2.0), 10 * 1.0])
+    up = K.gravity_torques([np.pi / 2, 0.0], [1.0, 1.0], [1.0, 1.0])
+    np.testing.assert_allclose(up, [0, 0], atol=1e-12)
 
 
 def test_fk_jacobian_and_joints_match_the_robotics_toolbox():
@@ -40,32 +51,7 @@ def test_fk_jacobian_and_joints_match_the_robotics_toolbox():
         np.testing.assert_allclose(K.planar_joint_positions(q, lengths), frames, atol=1e-12)
 
 
-def test_jacobian_manipulability_and_gravity_torques_by_hand():
-    q, l, h = np.random.default_rng(1).uniform(-np.pi, np.pi, 3), np.array([0.7, 0.5, 0.3]), 1e-6
-    fd = [(K.planar_fk(q + h * e, l) - K.planar_fk(q - h * e, l)) / (2 * h) for e in np.eye(3)]
-    np.testing.assert_allclose(K.planar_jacobian(q, l), np.stack(fd, -1), atol=1e-8)
-    q = np.array([[0.4, 0.0], [0.1, np.pi / 2], [2.0, -1.0]])
-    w = K.manipulability(K.planar_jacobian(q, [0.8, 0.5]))
-    np.testing.assert_allclose(w, 0.8 * 0.5 * np.abs(np.sin(q[:, 1])), atol=1e-12)
-    # gravity: horizontal 2R arm, unit masses at link midpoints: tau1 = g(l1/2 + l1 + l2/2)
-    tau = K.gravity_torques([0.0, 0.0], [1.0, 2.0], [1.0, 1.0], g=10.0)
-    np.testing.assert_allclose(tau, [10 * (0.5 + 2.0), 10 * 1.0])
-    up = K.gravity_torques([np.pi / 2, 0.0], [1.0, 1.0], [1.0, 1.0])
-    np.testing.assert_allclose(up, [0, 0], atol=1e-12)
-
-
-def test_rotations_and_geodesic():
-    np.testing.assert_allclose(K.rot_z(0.3) @ K.rot_z(0.3).T, np.eye(3), atol=1e-15)
-    assert K.so3_geodesic(np.eye(3), np.eye(3)) == pytest.approx(0.0, abs=1e-7)
-    assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(0.9)) == pytest.approx(0.9)
-    assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(np.pi)) == pytest.approx(np.pi)
-    Rx = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)  # 90 deg about x
-    assert K.so3_geodesic(np.eye(3), Rx) == pytest.approx(np.pi / 2)
-    # rounding that pushes the trace past 3 is clipped, not NaN
-    assert np.isfinite(K.so3_geodesic(np.eye(3) * (1 + 1e-12), np.eye(3)))
-
-
-def test_two_link_ik_reproduces_targets_with_both_elbows_or_gives_the_closest_point():
+def test_two_link_ik_segment_distance_force_closure_and_geodesic():
     rng = np.random.default_rng(2)
     for _ in range(50):
         l1, l2 = rng.uniform(0.2, 1.5, 2)
@@ -85,9 +71,6 @@ def test_two_link_ik_reproduces_targets_with_both_elbows_or_gives_the_closest_po
         K.two_link_ik([1.0, 0.0], -1.0, 1.0)
     with pytest.raises(ValueError, match="finite"):
         K.two_link_ik([np.inf, 0.0], 1.0, 1.0)
-
-
-def test_segment_distance_and_force_closure():
     assert K.segment_distance([0, 0], [1, 0], [0, 1], [1, 1]) == pytest.approx(1.0)
     assert K.segment_distance([0, 0], [1, 1], [0, 1], [1, 0]) == 0.0  # crossing
     assert K.segment_distance([0, 0], [1, 0], [2, 0], [3, 0]) == pytest.approx(1.0)  # collinear
@@ -99,3 +82,11 @@ def test_segment_distance_and_force_closure():
     assert K.antipodal_force_closure([-1, 0], [0, 1], c, 1.01)
     with pytest.raises(ValueError, match="friction"):
         K.antipodal_force_closure([-1, 0], [1, 0], c, -1.0)
+    np.testing.assert_allclose(K.rot_z(0.3) @ K.rot_z(0.3).T, np.eye(3), atol=1e-15)
+    assert K.so3_geodesic(np.eye(3), np.eye(3)) == pytest.approx(0.0, abs=1e-7)
+    assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(0.9)) == pytest.approx(0.9)
+    assert K.so3_geodesic(K.rot_z(0.0), K.rot_z(np.pi)) == pytest.approx(np.pi)
+    Rx = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)  # 90 deg about x
+    assert K.so3_geodesic(np.eye(3), Rx) == pytest.approx(np.pi / 2)
+    # rounding that pushes the trace past 3 is clipped, not NaN
+    assert np.isfinite(K.so3_geodesic(np.eye(3) * (1 + 1e-12), np.eye(3)))

@@ -79,13 +79,6 @@ def _lines(ax, series, ylabel="q", **kwargs):
     return P.plot_trajectories(ax, series, ylabel=ylabel, **kwargs)
 
 
-def test_apply_style_sets_the_shared_rc_parameters():
-    with plt.rc_context():
-        P.apply_style()
-        for key, value in P.STYLE.items():
-            assert plt.rcParams[key] == value
-
-
 def _figure(width=4.0, fontsize=11):
     fig, ax = plt.subplots(figsize=(width, 3))
     ax.plot([0, 1], [1, 0])
@@ -94,7 +87,7 @@ def _figure(width=4.0, fontsize=11):
     return fig
 
 
-def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
+def test_apply_style_and_figure_images_svg_or_png():
     svg = P.figure_image(fig := _figure())
     assert svg.data.startswith("<svg") and "</svg>" in svg.data
     assert not plt.fignum_exists(fig.number)
@@ -103,6 +96,10 @@ def test_figure_image_is_an_svg_or_png_and_closes_the_figure():
     assert plt.fignum_exists(kept.number)
     plt.close(kept)
     assert P.figure_image(_figure()).data == P.figure_image(_figure()).data  # the same SVG
+    with plt.rc_context():
+        P.apply_style()
+        for key, value in P.STYLE.items():
+            assert plt.rcParams[key] == value
 
 
 def test_text_shrinks_with_a_figure_wider_than_the_page():

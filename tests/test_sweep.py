@@ -36,7 +36,7 @@ def pose_case():
     return spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
 
 
-def test_blocks_come_back_in_order_on_every_local_executor():
+def test_blocks_come_back_in_order_and_errors_reach_the_caller():
     expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
     with ThreadPoolExecutor(2) as pool:
@@ -46,9 +46,6 @@ def test_blocks_come_back_in_order_on_every_local_executor():
         lam = map_blocks(lambda a, b: b - a, 10, block_size=4, executor=pool)  # closures travel
     assert lam == [4, 4, 2]
     assert map_blocks(_span, 0, block_size=5) == []
-
-
-def test_worker_errors_reach_the_caller():
     with ProcessPoolExecutor(1) as pool:
         for executor in (None, pool):
             with pytest.raises(RuntimeError, match="block at 6"):
@@ -115,7 +112,7 @@ def _functions(module):
             yield from (m for m in vars(obj).values() if inspect.isfunction(m))
 
 
-def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
+def test_no_function_takes_force_or_progress_and_no_chapter_turns_one_on():
     for name in CORE:
         for fn in _functions(importlib.import_module(f"qkinlib.{name}")):
             keywords = {"force", "progress"} & set(inspect.signature(fn).parameters)
@@ -124,9 +121,6 @@ def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
         for fn in _functions(importlib.import_module(info.name)):
             default = inspect.signature(fn).parameters.get("progress")
             assert default is None or default.default in (False, None, default.empty), fn
-
-
-def test_no_chapter_turns_a_progress_bar_on():
     for path in sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb")):
         for cell in json.loads(path.read_text())["cells"]:
             source = "".join(cell["source"]).replace(" ", "")
