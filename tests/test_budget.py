@@ -23,7 +23,7 @@ def _files(directory, **files):
         (directory / name.replace("_", ".", 1)).write_text(text)
 
 
-def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
+def test_cgroup_v2_and_v1_limits_minus_usage_up_the_hierarchy(tmp_path):
     root = tmp_path / "cg2"
     mount = f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n"
     proc = _proc(tmp_path, "0::/user.slice/job\n", mount)
@@ -37,12 +37,9 @@ def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
     (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
     _files(root / "user.slice", memory_max=str(GiB // 8), memory_current="0")  # read anew
     assert budget.available_bytes(proc) == GiB // 8
-
-
-def test_cgroup_v1_memory_controller(tmp_path):
     mount_point = tmp_path / "memory"
     mount = f"36 32 0:33 /docker/abc {mount_point} rw,relatime - cgroup cgroup rw,memory\n"
-    proc = _proc(tmp_path, "5:cpu:/docker/abc\n4:memory:/docker/abc\n", mount)
+    proc = _proc(tmp_path / "v1", "5:cpu:/docker/abc\n4:memory:/docker/abc\n", mount)
     stat, limit, usage = f"total_inactive_file {GiB // 2}\n", str(2 * GiB), str(3 * GiB // 2)
     _files(mount_point, memory_limit_in_bytes=limit, memory_usage_in_bytes=usage, memory_stat=stat)
     assert budget.available_bytes(proc) == GiB

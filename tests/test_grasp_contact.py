@@ -56,16 +56,13 @@ def test_a_fingertip_or_link_inside_the_object_is_infeasible_a_touch_from_outsid
     assert v.feasible[0] and abs(v.object_clearance[0]) <= cases.CONTACT_ROUNDING
 
 
-def test_marked_grasps_are_feasible_only_when_no_link_enters(case):
+def test_marked_grasps_feasible_only_when_no_link_enters_and_the_drawing_circles_it(case):
     marked = search.marked_set(case, case.epsilon)
     z = case.grid.decode(marked.indices())
     v, contact = case.verify(z), case.object_contact(z)
     np.testing.assert_allclose(contact.depth, -v.object_clearance, atol=1e-12)
     np.testing.assert_array_equal(v.feasible, contact.depth <= cases.CONTACT_ROUNDING)
     assert 0 < v.feasible.sum() < marked.count  # some marked grasps enter the object
-
-
-def test_the_grasp_drawing_circles_a_link_that_enters_and_only_then(case):
     (q_out, q_in), q_right = _elbows(case, 0, case.targets[0]), _elbows(case, 1, case.targets[1])[0]
     for q, enters in ((q_out, False), (q_in, True)):
         fig, ax = plt.subplots()

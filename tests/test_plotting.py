@@ -87,7 +87,18 @@ def _figure(width=4.0, fontsize=11):
     return fig
 
 
-def test_apply_style_and_figure_images_svg_or_png():
+def test_style_figure_images_and_text_shrinking_beyond_the_page():
+    narrow, wide = _figure(width=4.0), _figure(width=20.0)
+    assert P.smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
+    assert (cropped_px := wide.get_tightbbox().width * 96) > 2 * P.PAGE_WIDTH_PX
+    assert P.smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * P.PAGE_WIDTH_PX / cropped_px)
+    plt.close(narrow)
+    with pytest.warns(UserWarning, match="below"):
+        P.figure_image(wide)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        P.figure_image(_figure(width=8.0, fontsize=10))  # 10 pt on an 8 in figure is legible
+    assert P.MIN_TEXT_PX == 9.0
     svg = P.figure_image(fig := _figure())
     assert svg.data.startswith("<svg") and "</svg>" in svg.data
     assert not plt.fignum_exists(fig.number)
@@ -100,20 +111,6 @@ def test_apply_style_and_figure_images_svg_or_png():
         P.apply_style()
         for key, value in P.STYLE.items():
             assert plt.rcParams[key] == value
-
-
-def test_text_shrinks_with_a_figure_wider_than_the_page():
-    narrow, wide = _figure(width=4.0), _figure(width=20.0)
-    assert P.smallest_text_px(narrow) == pytest.approx(11 * 4 / 3)  # shown at natural size
-    assert (cropped_px := wide.get_tightbbox().width * 96) > 2 * P.PAGE_WIDTH_PX
-    assert P.smallest_text_px(wide) == pytest.approx(11 * 4 / 3 * P.PAGE_WIDTH_PX / cropped_px)
-    plt.close(narrow)
-    with pytest.warns(UserWarning, match="below"):
-        P.figure_image(wide)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        P.figure_image(_figure(width=8.0, fontsize=10))  # 10 pt on an 8 in figure is legible
-    assert P.MIN_TEXT_PX == 9.0
 
 
 def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
@@ -135,12 +132,20 @@ def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
         P.slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
 
 
-def test_torus_map_puts_the_first_angle_on_x(ax):
+def test_torus_map_puts_the_first_angle_on_x_and_the_surface_colours_follow(ax):
     values = np.zeros((4, 8))
     values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
     shown = P.plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
     assert tuple(np.argwhere(shown == 1.0)[0]) == (6, 1)  # imshow: row = y, column = x
     assert ax.get_xlim() == (-45.0, 315.0) and ax.get_ylim() == (-22.5, 337.5)
+    fig = plt.figure()
+    ax, values = fig.add_subplot(projection="3d"), np.arange(64.0).reshape(8, 8)
+    mappable = P.plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
+    assert mappable.norm.vmin == 0.0 and mappable.norm.vmax == 63.0
+    assert (ax.elev, ax.azim) == (20.0, 30.0)
+    with pytest.raises(ValueError, match="shape"):
+        P.plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
+    plt.close(fig)
 
 
 def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
@@ -153,14 +158,3 @@ def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
         np.testing.assert_allclose(shown.get_offsets()[0], P.torus_xyz(t1, t2, lift=0.05)[:2])
         plt.close(fig)
     assert np.isclose(np.linalg.norm(P.torus_xyz(0.0, np.pi / 2, lift=0.2)), np.hypot(2.0, 1.0))
-
-
-def test_torus_surface_colours_follow_the_values():
-    fig = plt.figure()
-    ax, values = fig.add_subplot(projection="3d"), np.arange(64.0).reshape(8, 8)
-    mappable = P.plot_torus_surface(ax, values, view=(20.0, 30.0), step=2)
-    assert mappable.norm.vmin == 0.0 and mappable.norm.vmax == 63.0
-    assert (ax.elev, ax.azim) == (20.0, 30.0)
-    with pytest.raises(ValueError, match="shape"):
-        P.plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
-    plt.close(fig)

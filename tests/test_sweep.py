@@ -36,7 +36,7 @@ def pose_case():
     return spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
 
 
-def test_blocks_come_back_in_order_and_errors_reach_the_caller():
+def test_blocks_in_order_errors_to_the_caller_progress_off_by_default(capsys, monkeypatch):
     expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
     with ThreadPoolExecutor(2) as pool:
@@ -50,6 +50,19 @@ def test_blocks_come_back_in_order_and_errors_reach_the_caller():
         for executor in (None, pool):
             with pytest.raises(RuntimeError, match="block at 6"):
                 map_blocks(_fail, 10, block_size=2, executor=executor)
+    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
+    capsys.readouterr()
+    map_blocks(_span, 100, block_size=10)
+    assert "block" not in capsys.readouterr().err
+    with sweep.progress():
+        map_blocks(_span, 100, block_size=10)
+    assert "10/10" in capsys.readouterr().err
+    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
+    map_blocks(_span, 100, block_size=10, desc="count")
+    assert "count" in capsys.readouterr().err
+    with sweep.progress(False):
+        map_blocks(_span, 100, block_size=10)
+    assert capsys.readouterr().err == ""
 
 
 @pytest.mark.parametrize("bad", ["processes", 2, ProcessPoolExecutor, object()])
@@ -87,21 +100,6 @@ def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
 
 
 CORE = "encoding kinematics cost problem cases budget sweep cache plotting report paper".split()
-
-
-def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, monkeypatch):
-    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
-    map_blocks(_span, 100, block_size=10)
-    assert "block" not in capsys.readouterr().err
-    with sweep.progress():
-        map_blocks(_span, 100, block_size=10)
-    assert "10/10" in capsys.readouterr().err
-    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
-    map_blocks(_span, 100, block_size=10, desc="count")
-    assert "count" in capsys.readouterr().err
-    with sweep.progress(False):
-        map_blocks(_span, 100, block_size=10)
-    assert capsys.readouterr().err == ""
 
 
 def _functions(module):
