@@ -50,7 +50,7 @@ def test_cgroup_v2_and_v1_limits_minus_usage_up_the_hierarchy(tmp_path):
     assert budget.memory_budget_bytes() > 0
 
 
-def test_memory_requests_small_skipped_large_refused_address_space_seen(monkeypatch):
+def test_memory_and_time_requests_refused_beyond_the_budget_and_lifted_on_request(monkeypatch):
     big = cases.planar_chain(2, 13).grid  # all_values: 3 GiB with its temporaries
     outcome = run_limited(lambda: budget.available_bytes(), memory=GiB)
     assert outcome.kind == "returned" and int(outcome.message) <= GiB
@@ -67,9 +67,6 @@ def test_memory_requests_small_skipped_large_refused_address_space_seen(monkeypa
     assert reads == [1]
     with pytest.raises(ValueError, match="a 3 MiB table needs"):
         budget.require_memory(3 << 20, "a 3 MiB table")  # above the 2 MiB budget
-
-
-def test_the_time_budget_is_lifted_by_a_context_manager_or_the_variable(monkeypatch):
     with pytest.raises(ValueError, match=r"about 1.5 h \(estimate\).*budget.limit.*QKINLIB_TIME"):
         budget.require_time(5400.0, "a sweep with iterations=10**6")
     with budget.limit(6000.0):

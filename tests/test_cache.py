@@ -18,7 +18,7 @@ class Counter:
         return {"m": self.value, "levels": np.arange(self.value)}
 
 
-def test_computed_once_keyed_by_every_file_of_the_library(tmp_path, monkeypatch):
+def test_computed_once_keyed_by_the_library_never_from_a_foreign_entry(tmp_path, monkeypatch):
     f = Counter(5)
     a, b = (cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path) for _ in range(2))
     assert f.calls == 1 and int(b["m"]) == 5
@@ -53,18 +53,16 @@ def test_computed_once_keyed_by_every_file_of_the_library(tmp_path, monkeypatch)
         changed = cache.library_fingerprint(copy)
         assert changed != base
         base = changed
-
-
-def test_an_entry_under_the_right_name_but_another_key_is_not_trusted(tmp_path):
-    cache.cached("count", {"eps": 1e-3}, Counter(5), directory=tmp_path)
-    cache.cached("count", {"eps": 2e-3}, Counter(6), directory=tmp_path)
+    d = tmp_path / "other"
+    cache.cached("count", {"eps": 1e-3}, Counter(5), directory=d)
+    cache.cached("count", {"eps": 2e-3}, Counter(6), directory=d)
     first, second = (
-        tmp_path / f"count-{cache.cache_key('count', {'eps': e})[:32]}.npz" for e in (1e-3, 2e-3)
+        d / f"count-{cache.cache_key('count', {'eps': e})[:32]}.npz" for e in (1e-3, 2e-3)
     )
     shutil.copy(second, first)  # a foreign entry where eps=1e-3 is looked up
     for _ in range(2):  # a foreign, then a damaged entry: recomputed
         f = Counter(5)
-        assert int(cache.cached("count", {"eps": 1e-3}, f, directory=tmp_path)["m"]) == 5
+        assert int(cache.cached("count", {"eps": 1e-3}, f, directory=d)["m"]) == 5
         assert f.calls == 1
         first.write_bytes(b"not a numpy archive")
     a = cache.case_params(cases.two_dof(3))
@@ -74,4 +72,4 @@ def test_an_entry_under_the_right_name_but_another_key_is_not_trusted(tmp_path):
     with pytest.raises(ValueError, match="JSON"):
         cache.cache_key("m", {"eps": object()})
     with pytest.raises(ValueError, match="no Python objects"):
-        cache.cached("m", {}, lambda: {"x": np.array([{}, 1], dtype=object)}, directory=tmp_path)
+        cache.cached("m", {}, lambda: {"x": np.array([{}, 1], dtype=object)}, directory=d)

@@ -7,11 +7,9 @@ from qkinlib.encoding import Axis, Grid
 
 
 def test_observables_weighted_sums_and_the_diagonal_by_a_loop_and_chunks():
-    p = np.array([[1.0, 2.0], [0.0, 0.0]])
-    np.testing.assert_allclose(cost.position_error(p, [1.0, 0.0]), [4.0, 1.0])
-    np.testing.assert_allclose(
-        cost.orientation_error(K.rot_z(np.array([0.0, 0.5])), K.rot_z(0.2)), [0.04, 0.09]
-    )
+    np.testing.assert_allclose(cost.position_error([[1.0, 2.0], [0.0, 0.0]], [1, 0]), [4.0, 1.0])
+    rotations = K.rot_z(np.array([0.0, 0.5]))
+    np.testing.assert_allclose(cost.orientation_error(rotations, K.rot_z(0.2)), [0.04, 0.09])
     J = K.planar_jacobian(np.array([[0.1, 0.7]]), [1.0, 1.0])
     assert cost.manipulability_cost(K.manipulability(J))[0] == pytest.approx(-abs(np.sin(0.7)))
     np.testing.assert_allclose(cost.energy_cost([[3.0, 4.0]]), [25.0])
@@ -25,7 +23,6 @@ def test_observables_weighted_sums_and_the_diagonal_by_a_loop_and_chunks():
     np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
     dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
     np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
-    case = cases.two_dof(2)
     diag = case.cost.diagonal()
     for k in range(0, case.grid.size, 17):
         t1, t2, l1, l2 = case.grid.decode(k)
@@ -36,17 +33,15 @@ def test_observables_weighted_sums_and_the_diagonal_by_a_loop_and_chunks():
     assert [s for s, _ in blocks] == list(range(0, case.grid.size, 100))
     with pytest.raises(ValueError, match="cost diagonal.*GiB"):
         cases.two_dof(9).cost.diagonal()  # beyond memory
-    assert (cases.two_dof().num_qubits, cases.dual_arm().num_qubits) == (36, 36)  # paper scale
-    assert cases.one_dof().num_qubits == 18
+    paper_scale = [f().num_qubits for f in (cases.one_dof, cases.two_dof, cases.dual_arm)]
+    assert paper_scale == [18, 36, 36]
 
 
-CHAIN, ARM_AT = (
-    (lambda q: cases.planar_chain(3, q)),
-    (lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, base=(0.1, -0.2))),
+@pytest.mark.parametrize(
+    "factory",
+    [cases.one_dof, cases.two_dof, cases.dual_arm, lambda q: cases.planar_chain(3, q)]
+    + [lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, base=(0.1, -0.2))],
 )
-
-
-@pytest.mark.parametrize("factory", [cases.one_dof, cases.two_dof, cases.dual_arm, CHAIN, ARM_AT])
 def test_case_cost_is_the_analytic_position_error(factory):
     case = factory(3)
     k = np.arange(0, case.grid.size, max(1, case.grid.size // 300))

@@ -55,26 +55,24 @@ def test_round_trip_index_value_index(specs, data):
 
 
 GRID = Grid([Axis("a", 0, 1, 2), Axis("b", 0, 1, 2)])
-AXIS = dict(name="x", low=0.0, high=1.0, qubits=2)
+
+
+def _axis(**kwargs):
+    return Axis(**(dict(name="x", low=0.0, high=1.0, qubits=2) | kwargs))
 
 
 @pytest.mark.parametrize(
     "call, error, match",
     [
-        *[
-            (lambda kw=kw: Axis(**(AXIS | kw)), error, match)
-            for kw, error, match in [
-                (dict(low=1.0, high=1.0), ValueError, "low must be < high"),
-                (dict(low=2.0, high=1.0), ValueError, "low must be < high"),
-                (dict(qubits=0), ValueError, r"qubits must be an integer in \[1, 30\]"),
-                (dict(low=float("nan")), ValueError, "low must be finite"),
-                (dict(low=-1e308, high=1e308), ValueError, "span high - low = inf"),
-                (dict(qubits=2.5), TypeError, "qubits must be an integer"),
-                (dict(low="0"), TypeError, "low must be a real"),
-                (dict(unit=3), TypeError, "unit must be a string"),
-                (dict(unit=np.array("")), TypeError, "unit must be a string"),
-            ]
-        ],
+        (lambda: _axis(low=1.0, high=1.0), ValueError, "low must be < high"),
+        (lambda: _axis(low=2.0, high=1.0), ValueError, "low must be < high"),
+        (lambda: _axis(qubits=0), ValueError, r"qubits must be an integer in \[1, 30\]"),
+        (lambda: _axis(low=float("nan")), ValueError, "low must be finite"),
+        (lambda: _axis(low=-1e308, high=1e308), ValueError, "span high - low = inf"),
+        (lambda: _axis(qubits=2.5), TypeError, "qubits must be an integer"),
+        (lambda: _axis(low="0"), TypeError, "low must be a real"),
+        (lambda: _axis(unit=3), TypeError, "unit must be a string"),
+        (lambda: _axis(unit=np.array("")), TypeError, "unit must be a string"),
         (lambda: GRID.decode(16), ValueError, r"index must hold indices in \[0, 15\]"),
         (lambda: GRID.decode(np.array([-1])), ValueError, "index"),
         (lambda: GRID.decode([1.5, 2.7]), TypeError, "index must be an array of integers"),

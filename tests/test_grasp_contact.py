@@ -1,11 +1,5 @@
 """The dual-arm contact rule: fingertips may touch the object, no link point may enter it."""
 
-from __future__ import annotations
-
-import matplotlib
-
-matplotlib.use("Agg")
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -21,7 +15,7 @@ def case():
 
 
 def _elbows(case, i, point):
-    """Both elbow solutions of arm ``i`` reaching ``point`` (m), the one from outside first."""
+    # both elbow solutions of arm i reaching point (m), the one from outside first
     arm = case.arms[i]
     options = K.two_link_ik(np.asarray(point) - np.array(arm.base), *arm.lengths).solutions
 

@@ -1,9 +1,5 @@
 """The book's figures: trajectories as the search decodes them, images legible, the torus."""
 
-import matplotlib
-
-matplotlib.use("Agg")
-
 import warnings
 
 import matplotlib.pyplot as plt
@@ -21,7 +17,7 @@ def ax():
     plt.close(fig)
 
 
-def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
+def test_trajectories_and_slices_reproduce_the_costs_through_kinematics():
     case = cases.one_dof(5)
     result = search.threshold_descent(case, seed=4)
     path = P.Trajectory.from_descent(result, case.grid)
@@ -38,6 +34,22 @@ def test_trajectories_reproduce_the_recorded_costs_through_kinematics():
     np.testing.assert_allclose(case.position_cost(path.values), path.cost, rtol=1e-9, atol=1e-15)
     np.testing.assert_array_equal(path.axis("theta1"), run.history.axis(case, "theta1"))
     assert path.queries[-1] <= run.evaluations
+    case = cases.two_dof(3)
+    grid, idx = case.grid, P.slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})
+    values = grid.decode(idx)  # (8, 8, 4)
+    t1, t2 = grid.axis("theta1").values, grid.axis("theta2").values
+    np.testing.assert_array_equal(values[..., grid.column("theta1")], np.repeat(t1[:, None], 8, 1))
+    np.testing.assert_array_equal(values[..., grid.column("theta2")], np.repeat(t2[None, :], 8, 0))
+    for name, wanted in (("l1", 1.0), ("l2", 0.8)):
+        got = np.unique(values[..., grid.column(name)])
+        assert got.size == 1 and abs(got[0] - wanted) <= grid.axis(name).resolution / 2
+    # the slice of the tabulated cost equals the cost evaluated at the decoded points
+    expected = case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
+    np.testing.assert_allclose(case.cost.diagonal()[idx], expected)
+    with pytest.raises(ValueError, match="missing"):
+        P.slice_indices(grid, {"l1": 1.0})
+    with pytest.raises(ValueError, match="different"):
+        P.slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
 
 
 def test_convergence_and_trajectory_panels_hold_the_data(ax):
@@ -113,26 +125,7 @@ def test_style_figure_images_and_text_shrinking_beyond_the_page():
             assert plt.rcParams[key] == value
 
 
-def test_slice_indices_hold_every_angle_pair_at_the_fixed_lengths():
-    case = cases.two_dof(3)
-    grid, idx = case.grid, P.slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})
-    values = grid.decode(idx)  # (8, 8, 4)
-    t1, t2 = grid.axis("theta1").values, grid.axis("theta2").values
-    np.testing.assert_array_equal(values[..., grid.column("theta1")], np.repeat(t1[:, None], 8, 1))
-    np.testing.assert_array_equal(values[..., grid.column("theta2")], np.repeat(t2[None, :], 8, 0))
-    for name, wanted in (("l1", 1.0), ("l2", 0.8)):
-        got = np.unique(values[..., grid.column(name)])
-        assert got.size == 1 and abs(got[0] - wanted) <= grid.axis(name).resolution / 2
-    # the slice of the tabulated cost equals the cost evaluated at the decoded points
-    expected = case.position_cost(values.reshape(-1, 4)).reshape(8, 8)
-    np.testing.assert_allclose(case.cost.diagonal()[idx], expected)
-    with pytest.raises(ValueError, match="missing"):
-        P.slice_indices(grid, {"l1": 1.0})
-    with pytest.raises(ValueError, match="different"):
-        P.slice_indices(grid, {"l1": 1.0, "l2": 0.8}, axes=("theta1", "theta1"))
-
-
-def test_torus_map_puts_the_first_angle_on_x_and_the_surface_colours_follow(ax):
+def test_torus_map_surface_and_a_camera_that_sees_its_point_not_the_far_side(ax):
     values = np.zeros((4, 8))
     values[1, 6] = 1.0  # theta1 level 1 (90 deg), theta2 level 6 (270 deg)
     shown = P.plot_torus_map(ax, values, label="cost [m$^2$]").get_array()
@@ -146,9 +139,6 @@ def test_torus_map_puts_the_first_angle_on_x_and_the_surface_colours_follow(ax):
     with pytest.raises(ValueError, match="shape"):
         P.plot_torus_surface(ax, values.ravel(), view=(0.0, 0.0))
     plt.close(fig)
-
-
-def test_a_camera_from_torus_view_sees_its_point_and_not_the_far_side():
     rng = np.random.default_rng(0)
     for t1, t2 in rng.uniform(0, 2 * np.pi, size=(20, 2)):
         fig = plt.figure()

@@ -29,13 +29,6 @@ def _fail(start, stop):
     return start
 
 
-@pytest.fixture(scope="module")
-def pose_case():
-    chain = from_toolbox(toolbox_model("UR5"))
-    poses, _ = random_reachable_poses(chain, 1, seed=8)
-    return spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
-
-
 def test_blocks_in_order_errors_to_the_caller_progress_off_by_default(capsys, monkeypatch):
     expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
@@ -77,7 +70,10 @@ def test_an_executor_that_is_not_an_executor_is_refused(bad):
 
 
 @pytest.mark.parametrize("kind", ["processes", "dask"])
-def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
+def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(kind):
+    chain = from_toolbox(toolbox_model("UR5"))
+    poses, _ = random_reachable_poses(chain, 1, seed=8)
+    pose_case = spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
     planar = cases.two_dof(3)
     eps = float(np.sort(pose_case.cost.diagonal())[50])
     indices = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14).indices()
