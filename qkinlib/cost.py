@@ -162,15 +162,9 @@ class Cost:
             instance(t, f"terms[{i}]", Term, "qkinlib.cost.Term")
         object.__setattr__(self, "terms", tuple(self.terms))
 
-    def _values(self, values) -> np.ndarray:
-        z = array(values, "values")
-        if z.shape[-1:] != (len(self.grid.axes),):
-            raise ValueError(f"values must have shape (..., {len(self.grid.axes)}), got {z.shape}")
-        return z
-
     def __call__(self, values) -> np.ndarray:
         """Weighted cost of configurations ``values (..., num_axes)``, shape ``(...)``."""
-        z = self._values(values)
+        z = self.grid._configurations(values)
         total = np.zeros(z.shape[:-1])
         for t in self.terms:
             if t.weight != 0.0:
@@ -179,7 +173,7 @@ class Cost:
 
     def terms_at(self, values) -> dict[str, np.ndarray]:
         """Each term's unweighted value at ``values``, keyed by term name."""
-        z = self._values(values)
+        z = self.grid._configurations(values)
         return {t.name: t.evaluate(z) for t in self.terms}
 
     def at(self, index) -> np.ndarray:

@@ -211,14 +211,19 @@ class Grid:
 
     def encode(self, values: np.ndarray, *, rounding: str = "floor") -> np.ndarray:
         """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (Eq. (2))."""
-        z = array(values, "values")
-        if z.shape[-1:] != (len(self.axes),):
-            raise ValueError(f"values must have shape (..., {len(self.axes)}), got {z.shape}")
+        z = self._configurations(values)
         choice(rounding, "rounding", ("floor", "nearest"))
         k = np.zeros(z.shape[:-1], dtype=np.int64)
         for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
             k |= a._index(z[..., i], rounding) << off
         return k
+
+    def _configurations(self, values) -> np.ndarray:
+        z = array(values, "values")
+        if z.shape[-1:] != (len(self.axes),):
+            n, names = len(self.axes), list(self.names)
+            raise ValueError(f"values must have shape (..., {n}) (axes {names}), got {z.shape}")
+        return z
 
     def bitstring(self, index: int) -> str:
         """Flat index -> measured bitstring in Qiskit order (qubit N-1 first, qubit 0 last)."""

@@ -43,6 +43,7 @@ STYLE |= dict.fromkeys(("xtick.labelsize", "ytick.labelsize", "legend.fontsize")
 STYLE |= {"grid.alpha": 0.3, "lines.linewidth": 1.5, "svg.hashsalt": SVG_HASH_SALT}
 ITERATION_LABEL = "optimization iteration"
 TORUS_RADII = (2.0, 0.8)  # drawing radii of the torus (no unit)
+SIDES = np.array([-1.0, 1.0])  # the two edges of a friction cone
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 
 
@@ -406,13 +407,9 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
     """The two edges ``(2, 2, 2)`` of the friction cone at contact ``tip`` (m), ``length`` long."""
     tip, centre = np.asarray(tip, dtype=float), np.asarray(centre, dtype=float)
     normal = (centre - tip) / np.linalg.norm(centre - tip)
-    half = np.arctan(friction)
-    edges = []
-    for side in (-1.0, 1.0):
-        c, s = np.cos(side * half), np.sin(side * half)
-        edge = np.array([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]])
-        edges.append([tip, tip + length * edge])
-    return np.array(edges)
+    c, s = np.cos(np.arctan(friction) * SIDES), np.sin(np.arctan(friction) * SIDES)
+    edges = np.stack([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]], axis=-1)
+    return np.stack([np.broadcast_to(tip, (2, 2)), tip + length * edges], axis=1)
 
 
 def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):

@@ -20,15 +20,6 @@ __all__ = ["PlanarArm", "Case"]
 CONTACT_ROUNDING = 1e-9
 
 
-def _configurations(grid: Grid, values) -> np.ndarray:
-    z = array(values, "values")
-    if z.shape[-1:] != (len(grid.axes),):
-        raise ValueError(
-            f"values must have shape (n, {len(grid.axes)}) (axes {list(grid.names)}), got {z.shape}"
-        )
-    return z
-
-
 @dataclass(frozen=True)
 class PlanarArm:
     """A planar arm: grid axes of its joint ``angles``, ``lengths`` (axes or m), ``base`` (m).
@@ -71,7 +62,7 @@ class PlanarArm:
     def joint_values(self, grid: Grid, values) -> tuple[np.ndarray, np.ndarray]:
         """``(q, l)``: joint angles (rad) and lengths (m), each of shape ``(n, joints)``."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
-        return self._joint_values(grid, _configurations(grid, values))
+        return self._joint_values(grid, grid._configurations(values))
 
     def _joint_values(self, grid: Grid, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         shape, col = z.shape[:-1], grid.column
@@ -199,7 +190,7 @@ class Case:
 
     def end_effectors(self, values) -> np.ndarray:
         """Analytic end-effector positions of every arm, shape ``(n, arms, 2)`` in m."""
-        z = _configurations(self.grid, values)
+        z = self.grid._configurations(values)
         return np.stack([_fk(*arm._joint_values(self.grid, z), arm.base) for arm in self.arms], -2)
 
     def cost_from_positions(self, positions) -> np.ndarray:
@@ -226,7 +217,7 @@ class Case:
         """The link point of each configuration nearest the object's centre."""
         if self.grasp_object is None:
             raise ValueError(f"case {self.name!r} has no grasped object")
-        z = np.atleast_2d(_configurations(self.grid, values))
+        z = np.atleast_2d(self.grid._configurations(values))
         centre, radius = np.asarray(self.grasp_object[0], dtype=float), self.grasp_object[1]
         found = []  # (distance to centre, arm, link, point, tip) per link
         for i, arm in enumerate(self.arms):
@@ -244,12 +235,12 @@ class Case:
 
     def object_clearance(self, values) -> np.ndarray:
         """Closest approach (m) of any link point to the object's surface; negative inside it."""
-        z = _configurations(self.grid, values)
+        z = self.grid._configurations(values)
         return -self.object_contact(z.reshape(-1, z.shape[-1])).depth.reshape(z.shape[:-1])
 
     def verify(self, values) -> Verification:
         """Check decoded configurations ``(n, num_axes)`` against analytic kinematics."""
-        z = np.atleast_2d(_configurations(self.grid, values))
+        z = np.atleast_2d(self.grid._configurations(values))
         p = self.end_effectors(z)
         c = Case.cost_from_positions(self, p)
         extra = {}
