@@ -1,7 +1,4 @@
-"""The paper's case studies, and any planar arm, as a :class:`Case` each.
-
-Tolerance 5 mm (the paper allows 1-5 mm), angles on ``[0, 2 pi)``, lengths in ``[0.1, 2]`` m.
-"""
+"""The paper's case studies (tolerance 5 mm, angles on ``[0, 2 pi)``), and any planar arm."""
 
 from __future__ import annotations
 
@@ -106,8 +103,7 @@ def two_dof(
 ) -> Case:
     """Planar 2R arm (Section IV.B): grid ``[theta1, theta2, l1, l2]``, ``qubits`` each.
 
-    Table I terms of weight 0 follow the position term: heading against the target
-    direction, manipulability, gravity-torque energy of ``masses`` (kg) at link midpoints.
+    Heading, manipulability and energy (of ``masses`` kg) terms come with weight 0.
 
     Examples
     --------
@@ -139,8 +135,7 @@ def dual_arm(
 ) -> Case:
     """Dual-arm grasp (Section IV.C): two 2R arms touch a circle at antipodal points.
 
-    Bases at ``(-+base_separation/2, 0)`` m; contacts at the leftmost and rightmost points
-    of the circle; grid ``[theta11, theta12, theta21, theta22]``; collision term weight 0.
+    Grid ``[theta11, theta12, theta21, theta22]``; a collision term comes with weight 0.
 
     Examples
     --------
@@ -204,9 +199,7 @@ def planar_arm(
 ) -> Case:
     """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, ``qubits`` each.
 
-    Table I terms join the position term with the weights given: ``orientation`` (against
-    ``heading`` rad, default the target's direction), ``manipulability``, ``energy``
-    (gravity torques of point ``masses`` kg at link midpoints).
+    Table I terms join with the weights given (``heading`` rad: default the target's).
 
     Examples
     --------
@@ -243,8 +236,7 @@ def planar_chain(
 ) -> Case:
     """A planar chain of ``links`` joints with lengths ``1/links`` m, for scaling studies.
 
-    Default target: the tip with every joint at the level nearest ``1/links`` rad; default
-    tolerance: a quarter angular step (m).
+    Default target: every joint at the level nearest ``1/links`` rad; tolerance: step / 4.
 
     Examples
     --------

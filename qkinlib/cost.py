@@ -1,8 +1,4 @@
-r"""The diagonal cost Hamiltonian ``H = sum_k c_k |k><k|`` of the Table I observables.
-
-:class:`Cost` is a weighted sum of :class:`Term`\ s over a grid; a term declares its
-structure by its type (:class:`PositionTerm`, :class:`OrientationTerm`), never its name.
-"""
+r"""The diagonal cost Hamiltonian ``H = sum_k c_k |k><k|``: weighted Table I :class:`Term`\ s."""
 
 from __future__ import annotations
 

@@ -1,8 +1,4 @@
-"""Analytic kinematics of planar serial chains, and the geometry of the dual-arm grasp.
-
-Relative joint angles ``q`` (rad, ``(..., n)``), link lengths (m, broadcast to ``q``), ``base``
-(m); vectorized over the leading dimensions.
-"""
+"""Analytic kinematics of planar serial chains (vectorized), and dual-arm grasp geometry."""
 
 from __future__ import annotations
 

@@ -2,12 +2,6 @@
 
 A claim's ``kind``: ``"value"``, ``"count"`` (exact), ``"upper bound"``, ``"wall time"`` and
 ``"time ratio"`` (not comparable), ``"setting"`` (used, not checked).
-
-Examples
---------
->>> from qkinlib import paper
->>> paper.value("two_dof_speedup"), paper.CLAIMS["two_dof_time_s"].where
-(93.3, 'Sec. V-C')
 """
 
 from __future__ import annotations

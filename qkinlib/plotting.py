@@ -108,8 +108,7 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
 class Trajectory:
     """The incumbent of an optimizer after each of its ``R`` iterations.
 
-    ``iterations`` (1..R), ``cost`` (best so far, m^2), ``values`` ``(R, d)`` (grid axis
-    order and units), ``names`` (the axes), ``queries`` (cumulative queries or evaluations).
+    ``cost`` (best so far, m^2), ``values`` ``(R, d)``, cumulative ``queries``.
 
     Examples
     --------
@@ -192,8 +191,7 @@ def plot_convergence(
 ):
     """Draw a cost curve ``(R,)`` (m^2) against iteration on ``ax``; returns the line.
 
-    ``epsilon`` draws the threshold dashed; ``log`` needs every cost > 0; ``**line`` goes to
-    ``ax.plot``.
+    ``epsilon`` draws the threshold dashed; ``**line`` goes to ``ax.plot``.
 
     Examples
     --------
@@ -234,8 +232,7 @@ def plot_trajectories(
 ):
     """Draw one line per ``series`` (label -> values ``(R_i,)``) against iteration.
 
-    Without shared ``iterations`` each series runs 1..its length; ``references`` (label ->
-    value) draws a dashed line in that series' colour. Returns the lines.
+    ``references`` (label -> value) draws a dashed line in that series' colour.
 
     Examples
     --------
@@ -415,8 +412,7 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
 def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
     """Draw a dual-arm grasp at ``values`` (rad); returns its ``case.object_contact``.
 
-    Crosses mark the ideal contacts, thin lines the friction ``cones``; a link point inside
-    the object beyond rounding is circled in red. Axes in m.
+    A link point inside the object beyond rounding is circled in red.
 
     Examples
     --------

@@ -1,7 +1,4 @@
-"""A kinematic problem on a grid (:class:`Case`) and the analytic check of its solutions.
-
-A grasp also needs the arms apart, force closure, and no link point in the object.
-"""
+"""A kinematic problem on a grid (:class:`Case`) and the analytic check of its solutions."""
 
 from __future__ import annotations
 

@@ -1,7 +1,4 @@
-"""Map ``function(start, stop)`` over the blocks of ``[0, size)`` on any executor.
-
-Results in block order, bit for bit the same anywhere; progress bars within ``progress()``.
-"""
+"""Map ``function(start, stop)`` over the blocks of ``[0, size)`` on any executor, in order."""
 
 from __future__ import annotations
 
@@ -90,8 +87,7 @@ def map_blocks(
 ) -> list:
     """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
 
-    ``function`` must be deterministic (and picklable for other processes); ``desc`` labels
-    the progress bar, ``max_pending`` bounds the blocks in flight.
+    ``function`` must be deterministic; ``max_pending`` bounds the blocks in flight.
 
     Examples
     --------

@@ -1,8 +1,4 @@
-"""Checks of public arguments: the value as the caller uses it, or an error naming it.
-
->>> integer(3, "shots", low=1), real(0.005, "tolerance", low=0.0, low_open=True)
-(3, 0.005)
-"""
+"""Checks of public arguments: the value as the caller uses it, or an error naming it."""
 
 from __future__ import annotations
 
