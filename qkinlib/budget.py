@@ -38,9 +38,7 @@ def time_budget() -> float:
     """Seconds a call may take: the innermost :func:`limit`, else the variable, else 300."""
     if _limit.get() is not None:
         return _limit.get()
-    raw = os.environ.get(TIME_BUDGET_ENV)
-    if raw is None:
-        return DEFAULT_TIME_BUDGET
+    raw = os.environ.get(TIME_BUDGET_ENV, str(DEFAULT_TIME_BUDGET))
     try:
         value = float(raw)
     except ValueError:

@@ -149,9 +149,7 @@ class Cost:
     def __post_init__(self) -> None:
         instance(self.grid, "grid", Grid, "qkinlib.encoding.Grid")
         if isinstance(self.terms, Term) or not isinstance(self.terms, (tuple, list)):
-            raise TypeError(
-                f"terms must be a tuple of Term (e.g. (term,)), got {type(self.terms).__name__}"
-            )
+            raise TypeError(f"terms must be a tuple of Term, got {type(self.terms).__name__}")
         if not self.terms:
             raise ValueError("terms must hold at least one Term, got none")
         for i, t in enumerate(self.terms):
@@ -185,7 +183,6 @@ class Cost:
 
     def diagonal(self) -> np.ndarray:
         """The full cost vector, shape ``(2**N,)``."""
-        require_memory(
-            self.grid.size * 8 * (len(self.grid.axes) + 2), f"the cost diagonal of {self.grid!r}"
-        )
+        nbytes = self.grid.size * 8 * (len(self.grid.axes) + 2)
+        require_memory(nbytes, f"the cost diagonal of {self.grid!r}")
         return self.at(np.arange(self.grid.size, dtype=np.int64))

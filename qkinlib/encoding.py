@@ -42,8 +42,7 @@ class Axis:
     def __post_init__(self) -> None:
         name = text(self.name, "Axis name")
         where = f"Axis {name!r}"
-        low = real(self.low, f"{where}: low")
-        high = real(self.high, f"{where}: high")
+        low, high = real(self.low, f"{where}: low"), real(self.high, f"{where}: high")
         if not low < high:
             raise ValueError(f"{where}: low must be < high, got low={low}, high={high}")
         qubits = integer(self.qubits, f"{where}: qubits", low=1, high=30)
@@ -57,9 +56,8 @@ class Axis:
                 f"{where}: the span high - low = {span} must be a finite positive number "
                 f"whose step over {1 << qubits} levels is > 0; got low={low}, high={high}"
             )
-        for field_name, value in zip(
-            ("low", "high", "qubits", "periodic"), (low, high, qubits, periodic)
-        ):
+        fields = {"low": low, "high": high, "qubits": qubits, "periodic": periodic}
+        for field_name, value in fields.items():
             object.__setattr__(self, field_name, value)
 
     @property
@@ -83,8 +81,7 @@ class Axis:
 
     def value(self, index: np.ndarray | int) -> np.ndarray:
         """Level ``index`` (any shape) -> parameter value."""
-        k = indices(index, f"Axis {self.name!r}: index", size=self.levels)
-        return self._level_values(k)
+        return self._level_values(indices(index, f"Axis {self.name!r}: index", size=self.levels))
 
     def index(self, value: np.ndarray | float, *, rounding: str = "floor") -> np.ndarray:
         """Value -> level (int64; ``"floor"``: Eq. (2), ``"nearest"``); periodic axes wrap."""
@@ -100,8 +97,7 @@ class Axis:
                 f"got values in [{z.min()}, {z.max()}]"
             )
         x = (z - self.low) / self.resolution
-        k = np.floor(x + _SNAP) if rounding == "floor" else np.rint(x)
-        k = k.astype(np.int64)
+        k = (np.floor(x + _SNAP) if rounding == "floor" else np.rint(x)).astype(np.int64)
         return np.mod(k, self.levels) if self.periodic else np.clip(k, 0, self.levels - 1)
 
 
@@ -181,12 +177,8 @@ class Grid:
 
     def split(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index -> per-axis level indices, shape ``(..., num_axes)``, int64."""
-        return self._split(indices(index, "index", size=self.size))
-
-    def _split(self, k: np.ndarray) -> np.ndarray:
-        return np.stack(
-            [(k >> off) & (a.levels - 1) for a, off in zip(self.axes, self.offsets)], axis=-1
-        )
+        k = indices(index, "index", size=self.size)
+        return np.stack([(k >> o) & (a.levels - 1) for a, o in zip(self.axes, self.offsets)], -1)
 
     def join(self, levels: np.ndarray) -> np.ndarray:
         """Per-axis level indices ``(..., num_axes)`` -> flat index ``(...)``."""
@@ -195,13 +187,7 @@ class Grid:
             raise ValueError(f"levels must have shape (..., {len(self.axes)}), got {lv.shape}")
         k = np.zeros(lv.shape[:-1], dtype=np.int64)
         for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
-            li = lv[..., i]
-            if li.size and (li.min() < 0 or li.max() >= a.levels):
-                raise ValueError(
-                    f"levels of axis {a.name!r} must be in [0, {a.levels - 1}], "
-                    f"got values in [{li.min()}, {li.max()}]"
-                )
-            k |= li << off
+            k |= indices(lv[..., i], f"levels of axis {a.name!r}", size=a.levels) << off
         return k
 
     def decode(self, index: np.ndarray | int) -> np.ndarray:

@@ -193,8 +193,7 @@ def two_link_ik(target, l1: float, l2: float, *, tol: float = 1e-12) -> TwoLinkI
     [[90.0, 270.0], [0.0, 90.0]]
     """
     t = array(target, "target", shape=(2,), unit="m")
-    l1 = real(l1, "l1", low=0.0, low_open=True, unit="m")
-    l2 = real(l2, "l2", low=0.0, low_open=True, unit="m")
+    l1, l2 = (real(v, n, low=0.0, low_open=True, unit="m") for v, n in ((l1, "l1"), (l2, "l2")))
     tol = real(tol, "tol", low=0.0, unit="m")
     r = float(np.hypot(*t))
     r_min, r_max = abs(l1 - l2), l1 + l2
