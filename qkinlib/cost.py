@@ -33,9 +33,7 @@ def position_error(positions, target) -> np.ndarray:
     p = array(positions, "positions", unit="m")
     t = array(target, "target", unit="m")
     if t.ndim < 1 or p.shape[-1:] != t.shape[-1:]:
-        raise ValueError(
-            f"positions {p.shape} and target {t.shape} must end in the same dimension d"
-        )
+        raise ValueError(f"positions {p.shape} and target {t.shape} must end in one dimension d")
     try:
         np.broadcast_shapes(p.shape, t.shape)
     except ValueError:

@@ -116,9 +116,7 @@ class Grid:
 
     def __init__(self, axes: Sequence[Axis]):
         if isinstance(axes, (Axis, str)) or not isinstance(axes, Iterable):
-            raise TypeError(
-                f"axes must be a sequence of Axis (e.g. [axis]), got {type(axes).__name__}"
-            )
+            raise TypeError(f"axes must be a sequence of Axis, got {type(axes).__name__}")
         axes = tuple(axes)
         if not axes:
             raise ValueError("axes must hold at least one Axis, got none")
@@ -220,9 +218,7 @@ class Grid:
         """Inverse of :meth:`bitstring`; spaces (Qiskit register separators) are ignored."""
         s = text(bits, "bits").replace(" ", "")
         if len(s) != self.num_qubits or set(s) - {"0", "1"}:
-            raise ValueError(
-                f"bits must be a bitstring of {self.num_qubits} characters 0/1, got {bits!r}"
-            )
+            raise ValueError(f"bits must be a bitstring of {self.num_qubits} 0/1s, got {bits!r}")
         return int(s, 2)
 
     def chunks(self, chunk_size: int = 1 << 22) -> Iterator[range]:

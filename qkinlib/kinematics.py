@@ -24,9 +24,7 @@ def _broadcast(value: np.ndarray, shape: tuple, name: str) -> np.ndarray:
     try:
         return np.broadcast_to(value, shape)
     except ValueError:
-        raise ValueError(
-            f"{name} of shape {value.shape} does not broadcast to the joint angles q {shape}"
-        ) from None
+        raise ValueError(f"{name} of shape {value.shape} does not broadcast to q {shape}") from None
 
 
 def _chain(q, lengths) -> tuple[np.ndarray, np.ndarray]:

@@ -43,7 +43,7 @@ STYLE |= dict.fromkeys(("xtick.labelsize", "ytick.labelsize", "legend.fontsize")
 STYLE |= {"grid.alpha": 0.3, "lines.linewidth": 1.5, "svg.hashsalt": SVG_HASH_SALT}
 ITERATION_LABEL = "optimization iteration"
 TORUS_RADII = (2.0, 0.8)  # drawing radii of the torus (no unit)
-SIDES = np.array([-1.0, 1.0])  # the two edges of a friction cone
+_SIDES = np.array([-1.0, 1.0])  # the two edges of a friction cone
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 
 
@@ -141,13 +141,8 @@ class Trajectory:
         if not rounds:
             raise ValueError("result has an empty history: threshold descent ran no round")
         index = np.array([r.best_index for r in rounds], dtype=np.int64)
-        return cls(
-            frozen(np.arange(1, len(rounds) + 1), int),
-            frozen([r.best_cost for r in rounds]),
-            frozen(grid.decode(index)),
-            tuple(grid.names),
-            frozen(result.cumulative_queries, int),
-        )
+        costs = [r.best_cost for r in rounds]
+        return cls._of(costs, grid.decode(index), grid, result.cumulative_queries)
 
     @classmethod
     def from_history(cls, history, grid) -> Trajectory:
@@ -157,15 +152,14 @@ class Trajectory:
         values = np.asarray(history.values, dtype=float)
         if values.shape[1:] != (len(grid.names),):
             raise ValueError(
-                f"history values have shape {values.shape}, expected (R, {len(grid.names)})"
+                f"history values have shape {values.shape}, not (R, {len(grid.names)})"
             )
-        return cls(
-            frozen(np.arange(1, len(history) + 1), int),
-            frozen(history.cost),
-            frozen(values),
-            tuple(grid.names),
-            frozen(history.evaluations, int),
-        )
+        return cls._of(history.cost, values, grid, history.evaluations)
+
+    @classmethod
+    def _of(cls, cost, values, grid, queries) -> Trajectory:
+        it = frozen(np.arange(1, len(cost) + 1), int)
+        return cls(it, frozen(cost), frozen(values), tuple(grid.names), frozen(queries, int))
 
 
 def _iterations(iterations, n: int, what: str) -> np.ndarray:
@@ -202,18 +196,14 @@ def plot_convergence(
     """
     c = np.asarray(cost, dtype=float)
     if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
-        raise ValueError(
-            f"cost must be a non-empty 1-D array of finite values, got shape {c.shape}"
-        )
+        raise ValueError(f"cost must be a non-empty finite 1-D array, got shape {c.shape}")
     if log and np.any(c <= 0):
         raise ValueError("cost must be > 0 on a logarithmic axis; pass log=False for zero costs")
     x = _iterations(iterations, c.size, "cost")
     (curve,) = ax.plot(x, c, label=label, **line)
     if epsilon is not None:
         if not (np.isfinite(epsilon) and (epsilon > 0 or not log)):
-            raise ValueError(
-                f"epsilon must be a finite threshold (> 0 on a log axis), got {epsilon!r}"
-            )
+            raise ValueError(f"epsilon must be finite (> 0 on a log axis), got {epsilon!r}")
         ax.axhline(epsilon, color="k", lw=0.8, ls="--", label=r"threshold $\epsilon$")
     if log:
         ax.set_yscale("log")
@@ -255,9 +245,7 @@ def plot_trajectories(
         )
     for name, value in (references or {}).items():
         if name not in lines:
-            raise ValueError(
-                f"references[{name!r}] has no matching series; series are {list(lines)}"
-            )
+            raise ValueError(f"references[{name!r}] has no matching series in {list(lines)}")
         ax.axhline(float(value), color=lines[name].get_color(), lw=0.8, ls="--")
     ax.set(xlabel=xlabel, ylabel=ylabel)
     return list(lines.values())
@@ -404,7 +392,7 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
     """The two edges ``(2, 2, 2)`` of the friction cone at contact ``tip`` (m), ``length`` long."""
     tip, centre = np.asarray(tip, dtype=float), np.asarray(centre, dtype=float)
     normal = (centre - tip) / np.linalg.norm(centre - tip)
-    c, s = np.cos(np.arctan(friction) * SIDES), np.sin(np.arctan(friction) * SIDES)
+    c, s = np.cos(np.arctan(friction) * _SIDES), np.sin(np.arctan(friction) * _SIDES)
     edges = np.stack([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]], axis=-1)
     return np.stack([np.broadcast_to(tip, (2, 2)), tip + length * edges], axis=1)
 

@@ -153,9 +153,7 @@ class Case:
         instance(self.grid, "grid", Grid, "qkinlib.encoding.Grid")
         instance(self.cost, "cost", Cost, "qkinlib.cost.Cost")
         if self.cost.grid != self.grid:
-            raise ValueError(
-                f"cost is defined on {self.cost.grid!r}, not on the grid {self.grid!r}"
-            )
+            raise ValueError(f"cost is defined on {self.cost.grid!r}, not on {self.grid!r}")
         targets = array(self.targets, "targets", shape=self._targets_shape(), unit="m")
         object.__setattr__(self, "targets", frozen(targets))
         tolerance = real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
@@ -194,10 +192,7 @@ class Case:
         """Position cost (m^2) from tip positions ``(n, arms, 2)`` (analytic or predicted)."""
         p = array(positions, "positions", unit="m")
         if p.shape[-2:] != (len(self.arms), 2):
-            raise ValueError(
-                f"positions must have shape (n, {len(self.arms)}, 2) (one point per arm), "
-                f"got {p.shape}"
-            )
+            raise ValueError(f"positions must have shape (n, {len(self.arms)}, 2), got {p.shape}")
         return np.sum(np.sum((p - self.targets) ** 2, axis=-1), axis=-1)
 
     def position_cost(self, values) -> np.ndarray:
