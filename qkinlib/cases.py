@@ -113,9 +113,8 @@ def two_dof(
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
     masses = array(masses, "masses", shape=(2,), low=0.0, unit="kg")
     names = ("theta1", "theta2", "l1", "l2")
-    grid = Grid(
-        [_angle_axis(n, qubits) for n in names[:2]] + [_length_axis(n, qubits) for n in names[2:]]
-    )
+    axes = [_angle_axis(n, qubits) for n in names[:2]]
+    grid = Grid(axes + [_length_axis(n, qubits) for n in names[2:]])
     arm = PlanarArm(names[:2], names[2:])
     extra = _planar_terms(arm, grid, np.arctan2(t[1], t[0]), masses, (0.0, 0.0, 0.0))
     cost = Cost(grid, (_position_term((arm,), grid, t[None, :]), *extra))
@@ -163,9 +162,7 @@ def dual_arm(
     targets = np.array([c - [object_radius, 0.0], c + [object_radius, 0.0]])
     for arm, contact in zip(arms, targets):
         if not abs(lengths[0] - lengths[1]) <= np.hypot(*(contact - arm.base)) <= sum(lengths):
-            raise ValueError(
-                f"contact point {contact} is outside the reach of the arm at {arm.base}"
-            )
+            raise ValueError(f"contact {contact} is outside the reach of the arm at {arm.base}")
 
     def collision(values):
         return observables.collision_cost(arm_clearance(grid, *arms, values))
@@ -251,7 +248,5 @@ def planar_chain(
         q = np.full((1, links), np.round((1.0 / links) / step) * step)
         target = _fk(q, np.full((1, links), 1.0 / links), (0.0, 0.0))[0]
     t, description = _target(target), f"planar {links}-link chain with fixed unit reach"
-    lengths = [1.0 / links] * links
-    return _fixed_arm(
-        lengths, qubits, t, tolerance, (0.0, 0.0), f"planar_chain_{links}", description
-    )
+    name = f"planar_chain_{links}"
+    return _fixed_arm([1.0 / links] * links, qubits, t, tolerance, (0.0, 0.0), name, description)

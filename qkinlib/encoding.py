@@ -224,10 +224,8 @@ class Grid:
     def chunks(self, chunk_size: int = 1 << 22) -> Iterator[range]:
         """Consecutive index ranges covering the grid, each at most ``chunk_size`` long."""
         chunk_size = integer(chunk_size, "chunk_size", low=1, high=MAX_CHUNK)
-        return (
-            range(start, min(start + chunk_size, self.size))
-            for start in range(0, self.size, chunk_size)
-        )
+        size = self.size
+        return (range(s, min(s + chunk_size, size)) for s in range(0, size, chunk_size))
 
     def all_values(self) -> np.ndarray:
         """Every configuration, shape ``(2**N, num_axes)``."""

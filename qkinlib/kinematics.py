@@ -150,9 +150,8 @@ def rot_z(phi) -> np.ndarray:
     phi = array(phi, "phi", unit="rad")
     c, s = np.cos(phi), np.sin(phi)
     z, o = np.zeros_like(phi), np.ones_like(phi)
-    return np.stack(
-        [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2
-    )
+    rows = [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)]
+    return np.stack(rows, -2)
 
 
 def so3_geodesic(R1, R2) -> np.ndarray:

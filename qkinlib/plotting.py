@@ -151,9 +151,7 @@ class Trajectory:
             raise ValueError("history is empty: the method recorded no iteration")
         values = np.asarray(history.values, dtype=float)
         if values.shape[1:] != (len(grid.names),):
-            raise ValueError(
-                f"history values have shape {values.shape}, not (R, {len(grid.names)})"
-            )
+            raise ValueError(f"history.values {values.shape} is not (R, {len(grid.names)})")
         return cls._of(history.cost, values, grid, history.evaluations)
 
     @classmethod
@@ -240,9 +238,8 @@ def plot_trajectories(
         v = np.asarray(values, dtype=float)
         if v.ndim != 1 or v.size == 0:
             raise ValueError(f"series[{name!r}] must be a non-empty 1-D array, got shape {v.shape}")
-        (lines[name],) = ax.plot(
-            _iterations(iterations, v.size, f"series[{name!r}]"), v, label=name
-        )
+        x = _iterations(iterations, v.size, f"series[{name!r}]")
+        (lines[name],) = ax.plot(x, v, label=name)
     for name, value in (references or {}).items():
         if name not in lines:
             raise ValueError(f"references[{name!r}] has no matching series in {list(lines)}")

@@ -62,11 +62,9 @@ class PlanarArm:
         return self._joint_values(grid, grid._configurations(values))
 
     def _joint_values(self, grid: Grid, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        shape, col = z.shape[:-1], grid.column
+        n, col = z.shape[:-1], grid.column
         q = np.stack([z[..., col(a)] for a in self.angles], axis=-1)
-        l = [
-            z[..., col(x)] if isinstance(x, str) else np.full(shape, float(x)) for x in self.lengths
-        ]
+        l = [z[..., col(x)] if isinstance(x, str) else np.full(n, float(x)) for x in self.lengths]
         return q, np.stack(l, axis=-1)
 
     def end_effector(self, grid: Grid, values) -> np.ndarray:
@@ -221,9 +219,8 @@ class Case:
         best, cols = np.argmin(d, axis=0), np.arange(d.shape[1])
         point, tip = (np.stack([f[i] for f in found])[best, cols] for i in (3, 4))
         arm, link = (np.array([found[b][i] for b in best]) for i in (1, 2))
-        return ObjectContact(
-            radius - d[best, cols], arm, link, np.linalg.norm(point - tip, axis=-1), point
-        )
+        depth, from_tip = radius - d[best, cols], np.linalg.norm(point - tip, axis=-1)
+        return ObjectContact(depth, arm, link, from_tip, point)
 
     def object_clearance(self, values) -> np.ndarray:
         """Closest approach (m) of any link point to the object's surface; negative inside it."""
@@ -247,10 +244,6 @@ class Case:
 def arm_clearance(grid: Grid, arm_a: PlanarArm, arm_b: PlanarArm, values) -> np.ndarray:
     """Closest approach (m) between any link of ``arm_a`` and any link of ``arm_b``."""
     a, b = arm_a.joints(grid, values), arm_b.joints(grid, values)
-    return np.minimum.reduce(
-        [
-            _segment_distance(a[..., i, :], a[..., i + 1, :], b[..., j, :], b[..., j + 1, :])
-            for i in range(a.shape[-2] - 1)
-            for j in range(b.shape[-2] - 1)
-        ]
-    )
+    sa = [(a[..., i, :], a[..., i + 1, :]) for i in range(a.shape[-2] - 1)]
+    sb = [(b[..., j, :], b[..., j + 1, :]) for j in range(b.shape[-2] - 1)]
+    return np.minimum.reduce([_segment_distance(*p, *q) for p in sa for q in sb])

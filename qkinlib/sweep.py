@@ -165,11 +165,10 @@ def local_dask_cluster(workers: int = 2, *, threads_per_worker: int = 1):
     workers = integer(workers, "workers", low=1)
     threads_per_worker = integer(threads_per_worker, "threads_per_worker", low=1)
     options = dict(processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+    options |= dict(n_workers=workers, threads_per_worker=threads_per_worker)
     with (
         dask.config.set(DASK_WORKER_CONFIG),
-        LocalCluster(
-            n_workers=workers, threads_per_worker=threads_per_worker, **options
-        ) as cluster,
+        LocalCluster(**options) as cluster,
         Client(cluster) as client,
     ):
         yield client
