@@ -66,11 +66,8 @@ def _planar_terms(arm: PlanarArm, grid: Grid, heading: float, masses, weights) -
         return observables.energy_cost(_gravity_torques(q, l, np.broadcast_to(masses, q.shape)))
 
     w_o, w_m, w_e = weights
-    return (
-        OrientationTerm("orientation", w_o, orientation),
-        Term("manipulability", w_m, dexterity),
-        Term("energy", w_e, energy),
-    )
+    terms = (Term("manipulability", w_m, dexterity), Term("energy", w_e, energy))
+    return (OrientationTerm("orientation", w_o, orientation), *terms)
 
 
 def one_dof(
@@ -155,9 +152,8 @@ def dual_arm(
     tolerance, friction = _tolerance(tolerance), real(friction, "friction", low=0.0)
     grid = Grid([_angle_axis(n, qubits) for n in ("theta11", "theta12", "theta21", "theta22")])
     h = base_separation / 2
-    arms = (
-        PlanarArm(("theta11", "theta12"), lengths, (-h, 0.0)),
-        PlanarArm(("theta21", "theta22"), lengths, (h, 0.0)),
+    arms = tuple(
+        PlanarArm(grid.names[i : i + 2], lengths, (s * h, 0.0)) for i, s in ((0, -1), (2, 1))
     )
     targets = np.array([c - [object_radius, 0.0], c + [object_radius, 0.0]])
     for arm, contact in zip(arms, targets):

@@ -66,11 +66,8 @@ def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
     fig.draw_without_rendering()
     width_px = fig.get_tightbbox().width * 96.0
     scale = min(1.0, real(page_width_px, "page_width_px", low=1.0) / width_px)
-    sizes = [
-        t.get_fontsize()
-        for t in fig.findobj(Text)
-        if t.get_visible() and t.get_text().strip() and t.get_figure() is not None
-    ]
+    shown = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    sizes = [t.get_fontsize() for t in shown if t.get_figure() is not None]
     return min(sizes) * 4.0 / 3.0 * scale if sizes else float("inf")
 
 
@@ -89,11 +86,10 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
     close = boolean(close, "close")
     smallest = smallest_text_px(fig)
     if smallest < MIN_TEXT_PX:
+        where = f"at the page width ({PAGE_WIDTH_PX} px), below {MIN_TEXT_PX:g} px"
+        advice = "use a narrower figure or larger fonts"
         warnings.warn(
-            f"figure text would show at {smallest:.1f} px at the page width "
-            f"({PAGE_WIDTH_PX} px), below {MIN_TEXT_PX:g} px: use a narrower figure or "
-            "larger fonts",
-            stacklevel=2,
+            f"figure text would show at {smallest:.1f} px {where}: {advice}", stacklevel=2
         )
     buffer = io.BytesIO()
     metadata = {"Date": None} if format == "svg" else {"Software": None}

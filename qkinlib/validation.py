@@ -93,9 +93,8 @@ def instance(value, name: str, types, what: str | None = None):
     if not isinstance(value, types):
         if what is None:
             ts = types if isinstance(types, tuple) else (types,)
-            what = " or ".join(
-                f"{t.__module__}.{t.__qualname__}".removeprefix("builtins.") for t in ts
-            )
+            names = (f"{t.__module__}.{t.__qualname__}" for t in ts)
+            what = " or ".join(n.removeprefix("builtins.") for n in names)
         raise TypeError(f"{name} must be a {what}, got {describe(value)}")
     return value
 
