@@ -98,9 +98,7 @@ def two_dof(
     tolerance: float = DEFAULT_TOLERANCE,
     masses: tuple[float, float] = (1.0, 1.0),
 ) -> Case:
-    """Planar 2R arm (Section IV.B): grid ``[theta1, theta2, l1, l2]``, ``qubits`` each.
-
-    Heading, manipulability and energy (of ``masses`` kg) terms come with weight 0.
+    """Planar 2R arm (Section IV.B): grid ``[theta1, theta2, l1, l2]``; Table I terms at weight 0.
 
     Examples
     --------
@@ -131,8 +129,6 @@ def dual_arm(
 ) -> Case:
     """Dual-arm grasp (Section IV.C): two 2R arms touch a circle at antipodal points.
 
-    Grid ``[theta11, theta12, theta21, theta22]``; a collision term comes with weight 0.
-
     Examples
     --------
     >>> case = dual_arm(2)
@@ -152,9 +148,7 @@ def dual_arm(
     tolerance, friction = _tolerance(tolerance), real(friction, "friction", low=0.0)
     grid = Grid([_angle_axis(n, qubits) for n in ("theta11", "theta12", "theta21", "theta22")])
     h = base_separation / 2
-    arms = tuple(
-        PlanarArm(grid.names[i : i + 2], lengths, (s * h, 0.0)) for i, s in ((0, -1), (2, 1))
-    )
+    arms = tuple(PlanarArm(grid.names[i : i + 2], lengths, (x, 0.0)) for i, x in ((0, -h), (2, h)))
     targets = np.array([c - [object_radius, 0.0], c + [object_radius, 0.0]])
     for arm, contact in zip(arms, targets):
         if not abs(lengths[0] - lengths[1]) <= np.hypot(*(contact - arm.base)) <= sum(lengths):
@@ -190,9 +184,7 @@ def planar_arm(
     masses: float | Sequence[float] = 1.0,
     name: str = "planar_arm",
 ) -> Case:
-    """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, ``qubits`` each.
-
-    Table I terms join with the weights given (``heading`` rad: default the target's).
+    """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, Table I weighted.
 
     Examples
     --------
@@ -227,9 +219,7 @@ def planar_arm(
 def planar_chain(
     links: int, qubits: int = 4, *, target=None, tolerance: float | None = None
 ) -> Case:
-    """A planar chain of ``links`` joints with lengths ``1/links`` m, for scaling studies.
-
-    Default target: every joint at the level nearest ``1/links`` rad; tolerance: step / 4.
+    """A planar chain of ``links`` joints of ``1/links`` m, its target on the grid, for scaling.
 
     Examples
     --------

@@ -174,10 +174,8 @@ class Cost:
 
     def chunks(self, chunk_size: int = 1 << 22) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(start, costs)`` blocks covering the grid in index order."""
-        return (
-            (block.start, self.at(np.arange(block.start, block.stop, dtype=np.int64)))
-            for block in self.grid.chunks(chunk_size)
-        )
+        blocks = self.grid.chunks(chunk_size)
+        return ((b.start, self.at(np.arange(b.start, b.stop, dtype=np.int64))) for b in blocks)
 
     def diagonal(self) -> np.ndarray:
         """The full cost vector, shape ``(2**N,)``."""

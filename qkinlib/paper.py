@@ -39,6 +39,7 @@ def _claims(*rows: tuple) -> dict[str, Claim]:
     return {r[0]: Claim(*r) for r in rows}
 
 
+_DUAL_ARM_SPEEDUP = ("dual-arm speed-up over exhaustive", "time ratio")
 #: Every number of the paper the book quotes, keyed by :attr:`Claim.key`.
 CLAIMS: dict[str, Claim] = _claims(
     ("bins", 512, "", "Sec. III-B1", "levels per parameter at 9 qubits", "count"),
@@ -62,14 +63,7 @@ CLAIMS: dict[str, Claim] = _claims(
     ("bfgs_s", 2600.0, "s", "Sec. V-E, Fig. 7", "2-DoF BFGS time", "wall time"),
     ("pso_s", 2200.0, "s", "Sec. V-E, Fig. 7", "2-DoF PSO time", "wall time"),
     ("two_dof_speedup", 93.3, "", "Sec. V-E, abstract", "2-DoF speed-up over NM", "time ratio"),
-    (
-        "dual_arm_speedup",
-        9.4,
-        "",
-        "Sec. V-D, V-E",
-        "dual-arm speed-up over exhaustive",
-        "time ratio",
-    ),
+    ("dual_arm_speedup", 9.4, "", "Sec. V-D, V-E", *_DUAL_ARM_SPEEDUP),
 )
 
 

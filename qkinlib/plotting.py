@@ -72,9 +72,7 @@ def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
 
 
 def figure_image(fig, *, format: str = "svg", close: bool = True):
-    """The finished ``fig``, cropped, as an SVG (or 150 dpi PNG) image to glue; ``close`` it.
-
-    Warns when text would show below 9 px at the page width (:func:`smallest_text_px`).
+    """The finished ``fig``, cropped, as SVG or 150 dpi PNG; warns of text below 9 px on the page.
 
     Examples
     --------
@@ -86,11 +84,9 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
     close = boolean(close, "close")
     smallest = smallest_text_px(fig)
     if smallest < MIN_TEXT_PX:
-        where = f"at the page width ({PAGE_WIDTH_PX} px), below {MIN_TEXT_PX:g} px"
-        advice = "use a narrower figure or larger fonts"
-        warnings.warn(
-            f"figure text would show at {smallest:.1f} px {where}: {advice}", stacklevel=2
-        )
+        text = f"figure text would show at {smallest:.1f} px at the page width ({PAGE_WIDTH_PX} px)"
+        text += f", below {MIN_TEXT_PX:g} px: use a narrower figure or larger fonts"
+        warnings.warn(text, stacklevel=2)
     buffer = io.BytesIO()
     metadata = {"Date": None} if format == "svg" else {"Software": None}
     with plt.rc_context({"svg.hashsalt": SVG_HASH_SALT}):
@@ -102,9 +98,7 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """The incumbent of an optimizer after each of its ``R`` iterations.
-
-    ``cost`` (best so far, m^2), ``values`` ``(R, d)``, cumulative ``queries``.
+    """The incumbent of an optimizer (cost m^2, values, cumulative queries) per iteration.
 
     Examples
     --------
@@ -177,9 +171,7 @@ def plot_convergence(
     log: bool = True,
     **line,
 ):
-    """Draw a cost curve ``(R,)`` (m^2) against iteration on ``ax``; returns the line.
-
-    ``epsilon`` draws the threshold dashed; ``**line`` goes to ``ax.plot``.
+    """Draw a cost curve ``(R,)`` (m^2) against iteration, ``epsilon`` dashed; returns the line.
 
     Examples
     --------
@@ -214,9 +206,7 @@ def plot_trajectories(
     xlabel: str = ITERATION_LABEL,
     references: Mapping[str, float] | None = None,
 ):
-    """Draw one line per ``series`` (label -> values ``(R_i,)``) against iteration.
-
-    ``references`` (label -> value) draws a dashed line in that series' colour.
+    """Draw a line per ``series`` against iteration, ``references`` dashed; returns the lines.
 
     Examples
     --------
@@ -245,9 +235,7 @@ def plot_trajectories(
 
 
 def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> np.ndarray:
-    """Flat indices ``(k0, k1)`` of the slice of ``grid`` spanned by ``axes``.
-
-    Every other axis is held at its level nearest ``fixed[name]`` (axis units).
+    """Flat indices ``(k0, k1)`` of the ``axes`` slice of ``grid``, other axes nearest ``fixed``.
 
     Examples
     --------
@@ -329,9 +317,7 @@ def _facing(theta1, theta2, view) -> np.ndarray:
 
 
 def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int = 1):
-    """Draw the torus on 3-D ``ax`` seen from ``view``, coloured by a map ``(k0, k1)``.
-
-    ``step`` draws every ``step``-th level (rasterized). Returns a mappable for a colour bar.
+    """Draw the torus on 3-D ``ax`` from ``view``, coloured by ``(k0, k1)``; returns a mappable.
 
     Examples
     --------
@@ -391,9 +377,7 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
 
 
 def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
-    """Draw a dual-arm grasp at ``values`` (rad); returns its ``case.object_contact``.
-
-    A link point inside the object beyond rounding is circled in red.
+    """Draw a dual-arm grasp at ``values`` (rad), a link inside circled; returns its contact.
 
     Examples
     --------

@@ -85,9 +85,7 @@ def map_blocks(
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> list:
-    """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
-
-    ``function`` must be deterministic; ``max_pending`` bounds the blocks in flight.
+    """``[function(start, stop) for each block]`` of ``[0, size)`` (deterministic), on ``executor``.
 
     Examples
     --------
