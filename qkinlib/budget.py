@@ -1,9 +1,7 @@
-"""The one work budget: time and memory are estimated before a long call, and refused beyond it.
+"""The work budget: long calls estimate their time and memory, and are refused beyond it.
 
-A call whose run time grows with an argument estimates it and asks :func:`require_time`;
-an allocation asks :func:`require_memory`. The time budget is 300 s, or
-``$QKINLIB_TIME_BUDGET`` (s), or what ``with limit(seconds):`` / ``with unlimited():`` sets.
-Memory: half of what the kernel, ``RLIMIT_AS`` and the cgroup limits leave.
+Time: 300 s, or ``$QKINLIB_TIME_BUDGET``, or :func:`limit`; memory: half of what the kernel,
+``RLIMIT_AS`` and the cgroups leave.
 """
 
 from __future__ import annotations
@@ -24,8 +22,7 @@ __all__ = ["require_time", "limit", "unlimited", "require_memory"]
 
 DEFAULT_TIME_BUDGET = 300.0  # s
 TIME_BUDGET_ENV = "QKINLIB_TIME_BUDGET"
-# Reference-machine constants (s), from timing the circuit simulator at 4-18 qubits, the
-# state-vector loop and the BBHT loop; each errs on the slow side.
+# Reference-machine timings (s), each on the slow side.
 CIRCUIT_SECONDS_PER_GATE_QUBIT = 2.5e-4  # building + transpiling, per gate and qubit
 CIRCUIT_SECONDS_PER_AMPLITUDE = 2.5e-7  # Aer, per marked-state gate and amplitude
 CIRCUIT_DIAGONAL_SECONDS_PER_AMPLITUDE = 1e-5  # a DiagonalGate oracle, per amplitude
@@ -34,7 +31,6 @@ LOOP_SECONDS = 1e-4  # one round of a Python loop that samples and checks one st
 BUDGET_FRACTION = 0.5  # of the available memory, for one request
 SMALL_REQUEST_BYTES = 1 << 20  # granted without reading the limits (~0.2 ms a read)
 _UNLIMITED = 1 << 62  # cgroup v1 writes "no limit" as a number near 2**63
-_V1_FILES = ("memory.limit_in_bytes", "memory.usage_in_bytes")
 _limit: ContextVar[float | None] = ContextVar("qkinlib_time_budget", default=None)
 
 
@@ -42,9 +38,7 @@ def time_budget() -> float:
     """Seconds a call may take: the innermost :func:`limit`, else the variable, else 300."""
     if _limit.get() is not None:
         return _limit.get()
-    raw = os.environ.get(TIME_BUDGET_ENV)
-    if raw is None:
-        return DEFAULT_TIME_BUDGET
+    raw = os.environ.get(TIME_BUDGET_ENV, str(DEFAULT_TIME_BUDGET))
     try:
         value = float(raw)
     except ValueError:
@@ -94,10 +88,7 @@ def duration(seconds: float) -> str:
 
 
 def require_time(seconds: float, what: str, *, hint: str = "") -> None:
-    """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget.
-
-    ``what`` names the argument that sets the size; ``hint`` says what else to do.
-    It goes ahead within :func:`limit` or :func:`unlimited`, or under ``QKINLIB_TIME_BUDGET``.
+    """Refuse ``what`` when its estimated ``seconds`` (s) exceed the time budget (``hint``: else).
 
     Examples
     --------
@@ -118,29 +109,24 @@ def measured_rate(work: Callable[[], object], items: int, repeats: int = 3) -> f
     return items / max(best_of(work, repeats), 1e-9)
 
 
-def _read_number(path: Path) -> int | None:
+def _field(path: Path, key: str | None) -> int | None:
+    """The number after ``key`` in a ``key value`` file, or (``None``) the file's number."""
     try:
-        value = int(path.read_text().strip())
-    except (OSError, ValueError):  # unreadable, or "max"
-        return None
-    return None if value >= _UNLIMITED else value
-
-
-def _field(path: Path, key: str) -> int | None:
-    """The number after ``key`` in a ``key value`` file (``/proc/meminfo``, ``memory.stat``)."""
-    try:
+        if key is None:
+            value = int(path.read_text().strip())  # ValueError: "max"
+            return None if value >= _UNLIMITED else value
         for line in path.read_text().splitlines():
             parts = line.split()
             if len(parts) >= 2 and parts[0].rstrip(":") == key and parts[1].isdigit():
                 return int(parts[1])
-    except OSError:
+    except (OSError, ValueError):
         pass
     return None
 
 
 @functools.cache
 def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
-    """``(directory, version)`` of this process's memory cgroups, innermost first, then parents."""
+    """``(directory, (limit file, usage file))`` of each memory cgroup, innermost first."""
     try:
         groups = (proc / "self" / "cgroup").read_text().splitlines()
         mounts = (proc / "self" / "mountinfo").read_text().splitlines()
@@ -155,10 +141,11 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
         root, point, fstype = fields[3], fields[4], fields[sep + 1]
         options = fields[sep + 3].split(",") if len(fields) > sep + 3 else []
         if fstype == "cgroup2":
-            wanted, version = [g for g in groups if g.startswith("0::")], "v2"
+            wanted = [g for g in groups if g.startswith("0::")]
+            files = ("memory.max", "memory.current")
         elif fstype == "cgroup" and "memory" in options:
             wanted = [g for g in groups if "memory" in g.split(":")[1].split(",")]
-            version = "v1"
+            files = ("memory.limit_in_bytes", "memory.usage_in_bytes")
         else:
             continue
         for group in wanted:
@@ -166,7 +153,7 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
             inner = relative[len(root) :] if relative.startswith(root) else ""
             directory = Path(point) / inner.lstrip("/")
             while True:
-                found.append((directory, version))
+                found.append((directory, files))
                 if directory == Path(point) or directory.parent == directory:
                     break
                 directory = directory.parent
@@ -174,31 +161,21 @@ def _cgroup_directories(proc: Path) -> tuple[tuple[Path, str], ...]:
 
 
 def available_bytes(proc: str | os.PathLike = "/proc") -> int:
-    """Bytes this process can still allocate (the least of the limits below).
-
-    ``MemAvailable``, ``RLIMIT_AS`` minus the mapped size, and ``limit - usage`` of every
-    memory cgroup up to the root (reclaimable page cache counted as free).
-    """
+    """Bytes this process can still allocate: least of meminfo, ``RLIMIT_AS`` and cgroups."""
     proc = Path(proc)
-    known = []
     kib = _field(proc / "meminfo", "MemAvailable")
-    if kib is not None:
-        known.append(kib * 1024)
+    known = [] if kib is None else [kib * 1024]
     soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     if soft != resource.RLIM_INFINITY:
         mapped = _field(proc / "self" / "status", "VmSize") or 0
         known.append(max(0, soft - mapped * 1024))
-    for directory, version in _cgroup_directories(proc):
-        v2 = version == "v2"
-        names = ("memory.max", "memory.current") if v2 else _V1_FILES
-        limit_, usage = (_read_number(directory / name) for name in names)
+    for directory, files in _cgroup_directories(proc):
+        limit_, usage = (_field(directory / name, None) for name in files)
         if limit_ is not None and usage is not None:
             stat = directory / "memory.stat"
             cache = _field(stat, "inactive_file") or _field(stat, "total_inactive_file") or 0
             known.append(max(0, limit_ - max(0, usage - cache)))
-    if not known:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    return min(known)
+    return min(known, default=os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
 
 
 def memory_budget_bytes() -> int:
@@ -211,7 +188,6 @@ def require_memory(nbytes: int, what: str) -> None:
 
     Examples
     --------
-    >>> require_memory(1 << 10, "a small table")
     >>> require_memory(10**30, "a huge table")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...

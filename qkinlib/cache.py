@@ -1,11 +1,7 @@
-"""Work done once per build: results on disk, keyed by everything they depend on.
+"""Results on disk (``np.savez``, never unpickled), keyed by ``kind``, ``params``, library.
 
-The key is a SHA-256 over the computation's ``kind``, its ``params`` (canonical JSON) and
-the library fingerprint (qkinlib's version, every file of the package, Python's and
-numpy's versions), so a result of other code is never read. Each entry stores its key
-material and is trusted only if it matches; entries are ``np.savez`` archives written
-atomically, nothing is unpickled. The directory is ``$QKINLIB_CACHE_DIR``, else
-``_build/qkinlib-cache`` beside an editable install, else ``~/.cache/qkinlib``.
+In ``$QKINLIB_CACHE_DIR``, else ``_build/qkinlib-cache`` beside an editable install, else
+``~/.cache/qkinlib``.
 """
 
 from __future__ import annotations
@@ -50,7 +46,7 @@ def library_fingerprint(root: str | os.PathLike | None = None) -> str:
 
 
 def case_params(case) -> dict:
-    """A case's description for a key: name, grid, targets, tolerance, cost terms, arms."""
+    """A case's description for a key."""
     return {
         "name": case.name,
         "grid": repr(case.grid),
@@ -62,8 +58,7 @@ def case_params(case) -> dict:
     }
 
 
-def _plain(value):
-    """A numpy scalar as the Python number it holds (a seed of ``np.int64(7)`` is 7)."""
+def _plain(value):  # a seed of np.int64(7) is 7
     if isinstance(value, np.generic):
         return value.item()
     raise TypeError(f"{type(value).__name__} is not a number, string, list or dict")
@@ -76,49 +71,24 @@ def _material(kind: str, params: Mapping, fingerprint: str) -> str:
         text = json.dumps(dict(params), sort_keys=True, allow_nan=False, default=_plain)
     except (TypeError, ValueError) as err:
         raise ValueError(
-            f"params must be JSON-serialisable (numbers, strings, lists, dicts): {err}"
+            f"params must be JSON-serialisable (numbers, strings, ...): {err}"
         ) from None
     return json.dumps({"kind": kind, "params": json.loads(text), "library": fingerprint})
 
 
 def cache_key(kind: str, params: Mapping, *, fingerprint: str | None = None) -> str:
     """The SHA-256 (hex) naming the entry of ``kind`` with ``params`` for this library."""
-    return _digest(_material(kind, params, fingerprint or library_fingerprint()))
-
-
-def _digest(material: str) -> str:
+    material = _material(kind, params, fingerprint or library_fingerprint())
     return hashlib.sha256(material.encode()).hexdigest()
 
 
 def cache_dir() -> Path:
-    """Where entries live (see the module docstring)."""
+    """Where entries live."""
     if os.environ.get("QKINLIB_CACHE_DIR"):
         return Path(os.environ["QKINLIB_CACHE_DIR"])
     if (_PACKAGE.parent / "pyproject.toml").is_file():
         return _PACKAGE.parent / "_build" / "qkinlib-cache"
     return Path.home() / ".cache" / "qkinlib"
-
-
-def _read(path: Path, material: str) -> dict | None:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            if str(data[_META]) != material:
-                return None
-            return {k: data[k] for k in data.files if k != _META}
-    except (OSError, ValueError, KeyError, EOFError):
-        return None
-
-
-def _write(path: Path, material: str, value: Mapping) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **{_META: np.array(material)}, **value)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def cached(
@@ -128,11 +98,7 @@ def cached(
     *,
     directory: str | os.PathLike | None = None,
 ) -> dict:
-    """``compute()``'s value, from disk when this library has computed it for ``params``.
-
-    ``kind`` names the computation, ``params`` (JSON-serialisable) what it depends on
-    besides the library; ``compute()`` returns a mapping of names to numeric arrays or
-    numbers, which come back as arrays (numbers as 0-d arrays).
+    """``compute()``'s mapping of names to arrays, from disk if computed for ``params`` before.
 
     Examples
     --------
@@ -142,15 +108,26 @@ def cached(
     6
     """
     material = _material(kind, params, library_fingerprint())
-    path = Path(directory or cache_dir()) / f"{kind}-{_digest(material)[:32]}.npz"
-    found = _read(path, material) if path.is_file() else None
-    if found is not None:
-        return found
+    path = Path(directory or cache_dir()) / f"{kind}-{cache_key(kind, params)[:32]}.npz"
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if str(data[_META]) == material:
+                return {k: data[k] for k in data.files if k != _META}
+    except (OSError, ValueError, KeyError, EOFError):  # missing, damaged or foreign: recompute
+        pass
     value = compute()
     if not isinstance(value, Mapping) or _META in value:
         raise ValueError(f"compute must return a mapping of arrays without {_META!r}")
     arrays = {str(k): np.asarray(v) for k, v in value.items()}
     if any(a.dtype == object for a in arrays.values()):
         raise ValueError("compute must return numeric or string arrays (no Python objects)")
-    _write(path, material, arrays)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **{_META: np.array(material)}, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
     return arrays

@@ -1,10 +1,4 @@
-"""The paper's case studies as data, and a factory for any planar arm: each a :class:`Case`.
-
-Choices the paper leaves open, made here once: the tolerance is 5 mm (the paper allows
-1-5 mm) and a configuration is marked when ``cost <= tolerance**2`` (m^2, Eq. (7));
-targets and geometry are stated in each factory and reachable by construction; joint
-angles are periodic on ``[0, 2 pi)``, link lengths lie in ``[0.1, 2.0]`` m.
-"""
+"""The paper's case studies (tolerance 5 mm, angles on ``[0, 2 pi)``), and any planar arm."""
 
 from __future__ import annotations
 
@@ -72,21 +66,16 @@ def _planar_terms(arm: PlanarArm, grid: Grid, heading: float, masses, weights) -
         return observables.energy_cost(_gravity_torques(q, l, np.broadcast_to(masses, q.shape)))
 
     w_o, w_m, w_e = weights
-    return (
-        OrientationTerm("orientation", w_o, orientation),
-        Term("manipulability", w_m, dexterity),
-        Term("energy", w_e, energy),
-    )
+    terms = (Term("manipulability", w_m, dexterity), Term("energy", w_e, energy))
+    return (OrientationTerm("orientation", w_o, orientation), *terms)
 
 
 def one_dof(
     qubits: int = 9, *, target=ONE_DOF_TARGET, tolerance: float = DEFAULT_TOLERANCE
 ) -> Case:
-    """1-DoF arm (Section IV.A): length ``l1`` and angle ``theta1``, ``p = l1 (cos, sin)``.
+    """1-DoF arm (Section IV.A): grid ``[l1, theta1]``, ``qubits`` each, ``p = l1 (cos, sin)``.
 
-    Grid ``[l1, theta1]``, ``qubits`` each; the default target lies on the unit circle at
-    pi/3 rad. At 9 qubits its nearest grid point is 4.1 mm away; the covering radius over
-    the unit circle is 6.1 mm, so 5 mm does not guarantee a solution for every target.
+    The default target is on the unit circle at pi/3 rad, 4.1 mm from the grid at 9 qubits.
 
     Examples
     --------
@@ -109,27 +98,18 @@ def two_dof(
     tolerance: float = DEFAULT_TOLERANCE,
     masses: tuple[float, float] = (1.0, 1.0),
 ) -> Case:
-    """Planar 2R arm (Section IV.B): link lengths and joint angles reaching ``target`` (m).
-
-    Grid ``[theta1, theta2, l1, l2]`` (the paper's ``z = [q, l]``), ``qubits`` each. Besides
-    the position term, the planar Table I terms come with weight 0 for notebooks to weight
-    in: tip heading against the target direction, manipulability, and gravity-torque
-    energy of point masses ``masses`` (kg) at the link midpoints.
+    """Planar 2R arm (Section IV.B): grid ``[theta1, theta2, l1, l2]``; Table I terms at weight 0.
 
     Examples
     --------
-    >>> case = two_dof(2)
-    >>> case.grid
-    Grid(theta1:2q, theta2:2q, l1:2q, l2:2q; 8 qubits)
-    >>> [(t.name, t.weight) for t in case.cost.terms]
+    >>> [(t.name, t.weight) for t in two_dof(2).cost.terms]
     [('position', 1.0), ('orientation', 0.0), ('manipulability', 0.0), ('energy', 0.0)]
     """
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
     masses = array(masses, "masses", shape=(2,), low=0.0, unit="kg")
     names = ("theta1", "theta2", "l1", "l2")
-    grid = Grid(
-        [_angle_axis(n, qubits) for n in names[:2]] + [_length_axis(n, qubits) for n in names[2:]]
-    )
+    axes = [_angle_axis(n, qubits) for n in names[:2]]
+    grid = Grid(axes + [_length_axis(n, qubits) for n in names[2:]])
     arm = PlanarArm(names[:2], names[2:])
     extra = _planar_terms(arm, grid, np.arctan2(t[1], t[0]), masses, (0.0, 0.0, 0.0))
     cost = Cost(grid, (_position_term((arm,), grid, t[None, :]), *extra))
@@ -149,19 +129,11 @@ def dual_arm(
 ) -> Case:
     """Dual-arm grasp (Section IV.C): two 2R arms touch a circle at antipodal points.
 
-    Bases at ``(-+base_separation/2, 0)`` m, links of ``lengths`` m, a circle of
-    ``object_radius`` m at ``object_centre``; the ideal contacts are its leftmost and
-    rightmost points. Grid ``[theta11, theta12, theta21, theta22]``; a collision term
-    ``d_min^-2`` between the arms comes with weight 0.
-
     Examples
     --------
     >>> case = dual_arm(2)
     >>> case.num_qubits, [arm.base for arm in case.arms]
     (8, [(-0.6, 0.0), (0.6, 0.0)])
-    >>> case.targets  # leftmost and rightmost points of the circle (m)
-    array([[-0.15,  0.5 ],
-           [ 0.15,  0.5 ]])
     """
     qubits = _qubits(qubits)
     lengths = tuple(float(x) for x in array(lengths, "lengths", shape=(2,), low=0.0, low_open=True))
@@ -176,36 +148,22 @@ def dual_arm(
     tolerance, friction = _tolerance(tolerance), real(friction, "friction", low=0.0)
     grid = Grid([_angle_axis(n, qubits) for n in ("theta11", "theta12", "theta21", "theta22")])
     h = base_separation / 2
-    arms = (
-        PlanarArm(("theta11", "theta12"), lengths, (-h, 0.0)),
-        PlanarArm(("theta21", "theta22"), lengths, (h, 0.0)),
-    )
+    arms = tuple(PlanarArm(grid.names[i : i + 2], lengths, (x, 0.0)) for i, x in ((0, -h), (2, h)))
     targets = np.array([c - [object_radius, 0.0], c + [object_radius, 0.0]])
     for arm, contact in zip(arms, targets):
         if not abs(lengths[0] - lengths[1]) <= np.hypot(*(contact - arm.base)) <= sum(lengths):
-            raise ValueError(
-                f"contact point {contact} is outside the reach of the arm at {arm.base}"
-            )
+            raise ValueError(f"contact {contact} is outside the reach of the arm at {arm.base}")
 
     def collision(values):
         return observables.collision_cost(arm_clearance(grid, *arms, values))
 
-    terms = (_position_term(arms, grid, targets), Term("collision", 0.0, collision))
-    return Case(
-        "dual_arm",
-        grid,
-        arms,
-        targets,
-        tolerance,
-        Cost(grid, terms),
-        "two 2R arms grasping a circle at antipodal contact points",
-        grasp_object=((float(c[0]), float(c[1])), float(object_radius)),
-        friction=friction,
-    )
+    cost = Cost(grid, (_position_term(arms, grid, targets), Term("collision", 0.0, collision)))
+    description = "two 2R arms grasping a circle at antipodal contact points"
+    grasp = ((float(c[0]), float(c[1])), float(object_radius))
+    return Case("dual_arm", grid, arms, targets, tolerance, cost, description, grasp, friction)
 
 
 def _fixed_arm(lengths, qubits, t, tolerance, base, name, description, extra=()) -> Case:
-    """A case of one arm of fixed ``lengths`` whose joint angles are the grid axes."""
     grid = Grid([_angle_axis(f"theta{i + 1}", qubits) for i in range(len(lengths))])
     arm = PlanarArm(tuple(grid.names), tuple(float(x) for x in lengths), base)
     terms = (_position_term((arm,), grid, t[None, :]),) + tuple(f(arm, grid) for f in extra)
@@ -226,23 +184,13 @@ def planar_arm(
     masses: float | Sequence[float] = 1.0,
     name: str = "planar_arm",
 ) -> Case:
-    """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, ``qubits`` each.
-
-    The cost is the squared distance of the tip to ``target`` (m, a :class:`PositionTerm`);
-    Table I terms join with the weights given: ``orientation`` (tip heading against
-    ``heading`` rad, default the target's direction from the base), ``manipulability``,
-    ``energy`` (gravity torques of point ``masses`` kg at the link midpoints). ``tolerance``
-    (m) must be below the reach ``sum(lengths)``, and the target within it.
+    """A planar arm of fixed ``lengths`` (m) whose joint angles are searched, Table I weighted.
 
     Examples
     --------
     >>> case = planar_arm(lengths=(0.5, 0.4, 0.3), qubits=6, target=(0.6, 0.4), tolerance=0.01)
     >>> case.grid, case.reach, type(case.cost.terms[0]).__name__
     (Grid(theta1:6q, theta2:6q, theta3:6q; 18 qubits), 1.2, 'PositionTerm')
-    >>> planar_arm(tolerance=5.0)  # 5 mm typed as 5 m  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-        ...
-    ValueError: tolerance must be below the arm's reach of 1.2 m, got 5 m ...
     """
     lengths = array(lengths, "lengths", ndim=1, min_size=1, low=0.0, low_open=True, unit="m")
     qubits, t, tolerance = _qubits(qubits), _target(target), _tolerance(tolerance)
@@ -271,10 +219,7 @@ def planar_arm(
 def planar_chain(
     links: int, qubits: int = 4, *, target=None, tolerance: float | None = None
 ) -> Case:
-    """A planar chain of ``links`` joints with lengths ``1/links`` m, for scaling studies.
-
-    Default target: the tip with every joint at ``1/links`` rad snapped to the grid (an
-    exact grid point); default tolerance: a quarter angular step (m at unit reach).
+    """A planar chain of ``links`` joints of ``1/links`` m, its target on the grid, for scaling.
 
     Examples
     --------
@@ -289,7 +234,5 @@ def planar_chain(
         q = np.full((1, links), np.round((1.0 / links) / step) * step)
         target = _fk(q, np.full((1, links), 1.0 / links), (0.0, 0.0))[0]
     t, description = _target(target), f"planar {links}-link chain with fixed unit reach"
-    lengths = [1.0 / links] * links
-    return _fixed_arm(
-        lengths, qubits, t, tolerance, (0.0, 0.0), f"planar_chain_{links}", description
-    )
+    name = f"planar_chain_{links}"
+    return _fixed_arm([1.0 / links] * links, qubits, t, tolerance, (0.0, 0.0), name, description)

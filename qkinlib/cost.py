@@ -1,11 +1,4 @@
-r"""The diagonal cost Hamiltonian: Table I observables evaluated over a grid.
-
-Every observable of Table I is diagonal, ``H = sum_k c_k |k><k|``, so the Hamiltonian is
-the vector ``c`` of length ``2**N``: :class:`Cost` is a weighted sum of :class:`Term`\ s
-over a :class:`~qkinlib.encoding.Grid`, evaluated on configurations, on flat indices, in
-full (:meth:`Cost.diagonal`) or block by block (:meth:`Cost.chunks`). A term declares its
-structure by its type (:class:`PositionTerm`, :class:`OrientationTerm`), never its name.
-"""
+r"""The diagonal cost Hamiltonian ``H = sum_k c_k |k><k|``: weighted Table I :class:`Term`\ s."""
 
 from __future__ import annotations
 
@@ -40,9 +33,7 @@ def position_error(positions, target) -> np.ndarray:
     p = array(positions, "positions", unit="m")
     t = array(target, "target", unit="m")
     if t.ndim < 1 or p.shape[-1:] != t.shape[-1:]:
-        raise ValueError(
-            f"positions {p.shape} and target {t.shape} must end in the same dimension d"
-        )
+        raise ValueError(f"positions {p.shape} and target {t.shape} must end in one dimension d")
     try:
         np.broadcast_shapes(p.shape, t.shape)
     except ValueError:
@@ -52,17 +43,12 @@ def position_error(positions, target) -> np.ndarray:
 
 def orientation_error(rotations, target_rotation) -> np.ndarray:
     """``d_R(R_k, R_target)^2`` (rad^2) for rotations ``(..., 3, 3)``."""
-    return (
-        so3_geodesic(_named(rotations, "rotations"), _named(target_rotation, "target_rotation"))
-        ** 2
-    )
-
-
-def _named(rotation, name: str) -> np.ndarray:
-    r = array(rotation, name)
-    if r.shape[-2:] != (3, 3):
-        raise ValueError(f"{name} must have shape (..., 3, 3), got shape {r.shape}")
-    return r
+    checked = []
+    for value, name in ((rotations, "rotations"), (target_rotation, "target_rotation")):
+        checked.append(array(value, name))
+        if checked[-1].shape[-2:] != (3, 3):
+            raise ValueError(f"{name} must have shape (..., 3, 3), got shape {checked[-1].shape}")
+    return so3_geodesic(*checked) ** 2
 
 
 def manipulability_cost(manipulability) -> np.ndarray:
@@ -116,10 +102,7 @@ class Term:
 
 @dataclass(frozen=True)
 class PositionTerm(Term):
-    """A squared end-effector distance to ``targets`` (m, ``(n_arms, d)``), in m^2.
-
-    Code that exploits a position cost (closed-form counts, compiled oracles) recognises
-    it by this type and reads the targets from the term.
+    """A squared end-effector distance (m^2) to ``targets`` (m, ``(n_arms, d)``).
 
     Examples
     --------
@@ -148,10 +131,7 @@ class OrientationTerm(Term):
 
 @dataclass(frozen=True)
 class Cost:
-    """Weighted sum of terms over a grid: the diagonal of ``H_cost`` (float64).
-
-    ``cost(values)`` for configurations ``(..., num_axes)`` (NaN, infinite or complex
-    terms are a ``ValueError`` naming the term), :meth:`at` for flat indices.
+    """Weighted sum of terms over a grid: the diagonal of ``H_cost``; :meth:`at` flat indices.
 
     Examples
     --------
@@ -167,24 +147,16 @@ class Cost:
     def __post_init__(self) -> None:
         instance(self.grid, "grid", Grid, "qkinlib.encoding.Grid")
         if isinstance(self.terms, Term) or not isinstance(self.terms, (tuple, list)):
-            raise TypeError(
-                f"terms must be a tuple of Term (e.g. (term,)), got {type(self.terms).__name__}"
-            )
+            raise TypeError(f"terms must be a tuple of Term, got {type(self.terms).__name__}")
         if not self.terms:
             raise ValueError("terms must hold at least one Term, got none")
         for i, t in enumerate(self.terms):
             instance(t, f"terms[{i}]", Term, "qkinlib.cost.Term")
         object.__setattr__(self, "terms", tuple(self.terms))
 
-    def _values(self, values) -> np.ndarray:
-        z = array(values, "values")
-        if z.shape[-1:] != (len(self.grid.axes),):
-            raise ValueError(f"values must have shape (..., {len(self.grid.axes)}), got {z.shape}")
-        return z
-
     def __call__(self, values) -> np.ndarray:
         """Weighted cost of configurations ``values (..., num_axes)``, shape ``(...)``."""
-        z = self._values(values)
+        z = self.grid._configurations(values)
         total = np.zeros(z.shape[:-1])
         for t in self.terms:
             if t.weight != 0.0:
@@ -193,7 +165,7 @@ class Cost:
 
     def terms_at(self, values) -> dict[str, np.ndarray]:
         """Each term's unweighted value at ``values``, keyed by term name."""
-        z = self._values(values)
+        z = self.grid._configurations(values)
         return {t.name: t.evaluate(z) for t in self.terms}
 
     def at(self, index) -> np.ndarray:
@@ -202,14 +174,11 @@ class Cost:
 
     def chunks(self, chunk_size: int = 1 << 22) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(start, costs)`` blocks covering the grid in index order."""
-        return (
-            (block.start, self.at(np.arange(block.start, block.stop, dtype=np.int64)))
-            for block in self.grid.chunks(chunk_size)
-        )
+        blocks = self.grid.chunks(chunk_size)
+        return ((b.start, self.at(np.arange(b.start, b.stop, dtype=np.int64))) for b in blocks)
 
     def diagonal(self) -> np.ndarray:
-        """The full cost vector, shape ``(2**N,)``; ``ValueError`` if it would not fit."""
-        require_memory(
-            self.grid.size * 8 * (len(self.grid.axes) + 2), f"the cost diagonal of {self.grid!r}"
-        )
+        """The full cost vector, shape ``(2**N,)``."""
+        nbytes = self.grid.size * 8 * (len(self.grid.axes) + 2)
+        require_memory(nbytes, f"the cost diagonal of {self.grid!r}")
         return self.at(np.arange(self.grid.size, dtype=np.int64))

@@ -1,9 +1,7 @@
 """Continuous parameters on qubit registers: an :class:`Axis` per parameter, a :class:`Grid`.
 
-A bounded axis follows the paper's Eq. (2), ``k = floor((z - low) / (high - low) * (2**n - 1))``,
-both bounds on the grid; a periodic axis (an angle on ``[0, 2 pi)``) uses the step
-``(high - low) / 2**n`` so that 0 and ``2 pi`` are not both levels. Axis 0 takes the least
-significant qubits; bitstrings are in Qiskit's order (qubit N-1 first).
+A bounded axis follows Eq. (2), both bounds on the grid; a periodic one has the step
+``(high - low) / 2**n``. Axis 0 takes the low qubits; bitstrings in Qiskit's order.
 """
 
 from __future__ import annotations
@@ -25,9 +23,7 @@ _SNAP = 1e-9  # a value this fraction of a step below a level is that level (exa
 
 @dataclass(frozen=True)
 class Axis:
-    """One discretized parameter on ``qubits`` qubits (``2**qubits`` levels).
-
-    Bounds ``[low, high]`` in its ``unit`` (rad, m); a ``periodic`` axis wraps at ``high``.
+    """One parameter on ``qubits`` qubits, in ``[low, high]`` (``unit``); ``periodic`` wraps.
 
     Examples
     --------
@@ -46,8 +42,7 @@ class Axis:
     def __post_init__(self) -> None:
         name = text(self.name, "Axis name")
         where = f"Axis {name!r}"
-        low = real(self.low, f"{where}: low")
-        high = real(self.high, f"{where}: high")
+        low, high = real(self.low, f"{where}: low"), real(self.high, f"{where}: high")
         if not low < high:
             raise ValueError(f"{where}: low must be < high, got low={low}, high={high}")
         qubits = integer(self.qubits, f"{where}: qubits", low=1, high=30)
@@ -61,9 +56,9 @@ class Axis:
                 f"{where}: the span high - low = {span} must be a finite positive number "
                 f"whose step over {1 << qubits} levels is > 0; got low={low}, high={high}"
             )
-        for field_name, value in (("low", low), ("high", high), ("qubits", qubits)):
+        fields = {"low": low, "high": high, "qubits": qubits, "periodic": periodic}
+        for field_name, value in fields.items():
             object.__setattr__(self, field_name, value)
-        object.__setattr__(self, "periodic", periodic)
 
     @property
     def levels(self) -> int:
@@ -73,8 +68,7 @@ class Axis:
     @property
     def resolution(self) -> float:
         """Spacing between neighbouring levels, in the axis unit."""
-        span = self.high - self.low
-        return span / self.levels if self.periodic else span / (self.levels - 1)
+        return (self.high - self.low) / (self.levels - (0 if self.periodic else 1))
 
     @property
     def values(self) -> np.ndarray:
@@ -87,8 +81,7 @@ class Axis:
 
     def value(self, index: np.ndarray | int) -> np.ndarray:
         """Level ``index`` (any shape) -> parameter value."""
-        k = indices(index, f"Axis {self.name!r}: index", size=self.levels)
-        return self._level_values(k)
+        return self._level_values(indices(index, f"Axis {self.name!r}: index", size=self.levels))
 
     def index(self, value: np.ndarray | float, *, rounding: str = "floor") -> np.ndarray:
         """Value -> level (int64; ``"floor"``: Eq. (2), ``"nearest"``); periodic axes wrap."""
@@ -104,8 +97,7 @@ class Axis:
                 f"got values in [{z.min()}, {z.max()}]"
             )
         x = (z - self.low) / self.resolution
-        k = np.floor(x + _SNAP) if rounding == "floor" else np.rint(x)
-        k = k.astype(np.int64)
+        k = (np.floor(x + _SNAP) if rounding == "floor" else np.rint(x)).astype(np.int64)
         return np.mod(k, self.levels) if self.periodic else np.clip(k, 0, self.levels - 1)
 
 
@@ -114,25 +106,17 @@ class Grid:
 
     Examples
     --------
-    A 2-qubit length axis and a 1-qubit periodic angle: 8 configurations. The first axis
-    takes the low bits of the flat index.
-
-    >>> import numpy as np
     >>> length = Axis("l", 0.0, 1.0, 2, unit="m")
     >>> grid = Grid([length, Axis("theta", 0.0, 2 * np.pi, 1, periodic=True)])
     >>> grid.size, grid.names
     (8, ('l', 'theta'))
-    >>> grid.decode(5).round(4)
-    array([0.3333, 3.1416])
     >>> int(grid.encode(grid.decode(5))), grid.bitstring(5)
     (5, '101')
     """
 
     def __init__(self, axes: Sequence[Axis]):
         if isinstance(axes, (Axis, str)) or not isinstance(axes, Iterable):
-            raise TypeError(
-                f"axes must be a sequence of Axis (e.g. [axis]), got {type(axes).__name__}"
-            )
+            raise TypeError(f"axes must be a sequence of Axis, got {type(axes).__name__}")
         axes = tuple(axes)
         if not axes:
             raise ValueError("axes must hold at least one Axis, got none")
@@ -172,7 +156,7 @@ class Grid:
         return 1 << self.num_qubits
 
     def axis(self, name: str) -> Axis:
-        """The axis called ``name``; ``ValueError`` if the grid has none."""
+        """The axis called ``name``."""
         text(name, "name")
         for a in self.axes:
             if a.name == name:
@@ -191,12 +175,8 @@ class Grid:
 
     def split(self, index: np.ndarray | int) -> np.ndarray:
         """Flat index -> per-axis level indices, shape ``(..., num_axes)``, int64."""
-        return self._split(indices(index, "index", size=self.size))
-
-    def _split(self, k: np.ndarray) -> np.ndarray:
-        return np.stack(
-            [(k >> off) & (a.levels - 1) for a, off in zip(self.axes, self.offsets)], axis=-1
-        )
+        k = indices(index, "index", size=self.size)
+        return np.stack([(k >> o) & (a.levels - 1) for a, o in zip(self.axes, self.offsets)], -1)
 
     def join(self, levels: np.ndarray) -> np.ndarray:
         """Per-axis level indices ``(..., num_axes)`` -> flat index ``(...)``."""
@@ -205,13 +185,7 @@ class Grid:
             raise ValueError(f"levels must have shape (..., {len(self.axes)}), got {lv.shape}")
         k = np.zeros(lv.shape[:-1], dtype=np.int64)
         for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
-            li = lv[..., i]
-            if li.size and (li.min() < 0 or li.max() >= a.levels):
-                raise ValueError(
-                    f"levels of axis {a.name!r} must be in [0, {a.levels - 1}], "
-                    f"got values in [{li.min()}, {li.max()}]"
-                )
-            k |= li << off
+            k |= indices(lv[..., i], f"levels of axis {a.name!r}", size=a.levels) << off
         return k
 
     def decode(self, index: np.ndarray | int) -> np.ndarray:
@@ -221,14 +195,19 @@ class Grid:
 
     def encode(self, values: np.ndarray, *, rounding: str = "floor") -> np.ndarray:
         """Parameter values ``(..., num_axes)`` -> flat index ``(...)`` (Eq. (2))."""
-        z = array(values, "values")
-        if z.shape[-1:] != (len(self.axes),):
-            raise ValueError(f"values must have shape (..., {len(self.axes)}), got {z.shape}")
+        z = self._configurations(values)
         choice(rounding, "rounding", ("floor", "nearest"))
         k = np.zeros(z.shape[:-1], dtype=np.int64)
         for i, (a, off) in enumerate(zip(self.axes, self.offsets)):
             k |= a._index(z[..., i], rounding) << off
         return k
+
+    def _configurations(self, values) -> np.ndarray:
+        z = array(values, "values")
+        if z.shape[-1:] != (len(self.axes),):
+            n, names = len(self.axes), list(self.names)
+            raise ValueError(f"values must have shape (..., {n}) (axes {names}), got {z.shape}")
+        return z
 
     def bitstring(self, index: int) -> str:
         """Flat index -> measured bitstring in Qiskit order (qubit N-1 first, qubit 0 last)."""
@@ -239,20 +218,16 @@ class Grid:
         """Inverse of :meth:`bitstring`; spaces (Qiskit register separators) are ignored."""
         s = text(bits, "bits").replace(" ", "")
         if len(s) != self.num_qubits or set(s) - {"0", "1"}:
-            raise ValueError(
-                f"bits must be a bitstring of {self.num_qubits} characters 0/1, got {bits!r}"
-            )
+            raise ValueError(f"bits must be a bitstring of {self.num_qubits} 0/1s, got {bits!r}")
         return int(s, 2)
 
     def chunks(self, chunk_size: int = 1 << 22) -> Iterator[range]:
         """Consecutive index ranges covering the grid, each at most ``chunk_size`` long."""
         chunk_size = integer(chunk_size, "chunk_size", low=1, high=MAX_CHUNK)
-        return (
-            range(start, min(start + chunk_size, self.size))
-            for start in range(0, self.size, chunk_size)
-        )
+        size = self.size
+        return (range(s, min(s + chunk_size, size)) for s in range(0, size, chunk_size))
 
     def all_values(self) -> np.ndarray:
-        """Every configuration, shape ``(2**N, num_axes)``; refuses grids beyond memory."""
+        """Every configuration, shape ``(2**N, num_axes)``."""
         require_memory(3 * self.size * len(self.axes) * 8, f"all values of {self!r}")
         return self.decode(np.arange(self.size, dtype=np.int64))  # levels, values, stack

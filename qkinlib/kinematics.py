@@ -1,10 +1,4 @@
-"""Analytic kinematics of planar serial chains, and the geometry of the dual-arm grasp.
-
-A chain of ``n`` revolute joints has *relative* joint angles ``q`` (rad, ``(..., n)``) and
-link lengths (m, broadcastable to ``q``); link ``i`` points at ``q_1 + ... + q_i``; the
-base is the origin unless ``base`` (m, ``(2,)``) is given. Everything is vectorized over
-the leading batch dimensions.
-"""
+"""Analytic kinematics of planar serial chains (vectorized), and dual-arm grasp geometry."""
 
 from __future__ import annotations
 
@@ -30,13 +24,10 @@ def _broadcast(value: np.ndarray, shape: tuple, name: str) -> np.ndarray:
     try:
         return np.broadcast_to(value, shape)
     except ValueError:
-        raise ValueError(
-            f"{name} of shape {value.shape} does not broadcast to the joint angles q {shape}"
-        ) from None
+        raise ValueError(f"{name} of shape {value.shape} does not broadcast to q {shape}") from None
 
 
 def _chain(q, lengths) -> tuple[np.ndarray, np.ndarray]:
-    """Checked joint angles ``(..., n)`` (rad, n >= 1) and lengths (m, >= 0) of their shape."""
     q = np.atleast_1d(array(q, "q", unit="rad"))
     if q.shape[-1] < 1:
         raise ValueError(f"q must hold at least one joint angle, got shape {q.shape}")
@@ -133,10 +124,7 @@ def _manipulability(J: np.ndarray) -> np.ndarray:
 
 
 def gravity_torques(q, lengths, masses, g: float = GRAVITY) -> np.ndarray:
-    """Static joint torques (N m) holding a planar chain in a vertical plane, ``(..., n)``.
-
-    Gravity ``g`` (m/s^2) along -y; link ``i`` is a point mass ``masses[i]`` (kg) at its
-    midpoint; joint ``i`` carries the moment of the weights of links ``i..n``.
+    """Joint torques (N m) holding point ``masses`` (kg) at link midpoints against ``g`` (-y).
 
     Examples
     --------
@@ -162,9 +150,8 @@ def rot_z(phi) -> np.ndarray:
     phi = array(phi, "phi", unit="rad")
     c, s = np.cos(phi), np.sin(phi)
     z, o = np.zeros_like(phi), np.ones_like(phi)
-    return np.stack(
-        [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2
-    )
+    rows = [np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)]
+    return np.stack(rows, -2)
 
 
 def so3_geodesic(R1, R2) -> np.ndarray:
@@ -186,11 +173,7 @@ def so3_geodesic(R1, R2) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TwoLinkIK:
-    """Closed-form IK of a 2R arm for one target.
-
-    ``solutions`` ``(k, 2)`` rad (elbow down, up; k = 0-2); ``closest_point`` (m) is the
-    reachable point nearest the target, ``distance_to_workspace`` (m) away.
-    """
+    """2R IK: ``solutions`` ``(k, 2)`` rad, else the ``closest_point`` (m) and its distance."""
 
     reachable: bool
     solutions: np.ndarray
@@ -203,17 +186,11 @@ def two_link_ik(target, l1: float, l2: float, *, tol: float = 1e-12) -> TwoLinkI
 
     Examples
     --------
-    >>> ik = two_link_ik([1.0, 1.0], 1.0, 1.0)
-    >>> ik.reachable, np.degrees(ik.solutions).round(1)
-    (True, array([[ 90., 270.],
-           [  0.,  90.]]))
-    >>> far = two_link_ik([3.0, 0.0], 1.0, 1.0)
-    >>> far.reachable, far.closest_point, far.distance_to_workspace
-    (False, array([2., 0.]), 1.0)
+    >>> np.degrees(two_link_ik([1.0, 1.0], 1.0, 1.0).solutions).round(1).tolist()
+    [[90.0, 270.0], [0.0, 90.0]]
     """
     t = array(target, "target", shape=(2,), unit="m")
-    l1 = real(l1, "l1", low=0.0, low_open=True, unit="m")
-    l2 = real(l2, "l2", low=0.0, low_open=True, unit="m")
+    l1, l2 = (real(v, n, low=0.0, low_open=True, unit="m") for v, n in ((l1, "l1"), (l2, "l2")))
     tol = real(tol, "tol", low=0.0, unit="m")
     r = float(np.hypot(*t))
     r_min, r_max = abs(l1 - l2), l1 + l2
@@ -238,7 +215,6 @@ def point_segment_distance(p, a, b) -> np.ndarray:
 
 
 def _nearest_on_segment(p, a, b) -> np.ndarray:
-    """The point of each segment ``[a, b]`` nearest ``p`` (arrays ``(..., 2)``, unchecked)."""
     ab = b - a  # the guard below maps a zero-length segment to its point a
     s = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-300), 0.0, 1.0)
     return a + s[..., None] * ab
@@ -264,11 +240,7 @@ def _segment_distance(a0, a1, b0, b1) -> np.ndarray:
 
 
 def antipodal_force_closure(p1, p2, centre, friction: float) -> np.ndarray:
-    """Whether two contacts ``p1``, ``p2`` (m, ``(..., 2)``) on a circle grasp it.
-
-    Force closure with Coulomb ``friction``: the line between them lies inside both
-    friction cones, whose axes point to ``centre`` (Nguyen 1988).
-    """
+    """Whether contacts ``p1``, ``p2`` (m) on a circle are force closure (Nguyen 1988)."""
     friction = real(friction, "friction", low=0.0)
     p1, p2, c = _points(p1, "p1"), _points(p2, "p2"), _points(centre, "centre")
     return _force_closure(p1, p2, c, friction)

@@ -1,16 +1,7 @@
-"""The paper's reported numbers, each once, with where it prints them.
+"""The paper's reported numbers (Nigatu et al., arXiv:2509.07216), each once, with its place.
 
-:data:`CLAIMS` maps a short key to a :class:`Claim`: value, unit, place in the paper
-(Nigatu et al., arXiv:2509.07216) and ``kind``, which decides how :mod:`qkinlib.verdict`
-checks it: ``"value"`` (match within a tolerance), ``"count"`` (exact), ``"upper bound"``
-(one-sided), ``"wall time"`` and ``"time ratio"`` (the paper's hardware: not comparable),
-``"setting"`` (a parameter the paper chose: used, not checked).
-
-Examples
---------
->>> from qkinlib import paper
->>> paper.value("two_dof_speedup"), paper.CLAIMS["two_dof_time_s"].where
-(93.3, 'Sec. V-C')
+A claim's ``kind``: ``"value"``, ``"count"`` (exact), ``"upper bound"``, ``"wall time"`` and
+``"time ratio"`` (not comparable), ``"setting"`` (used, not checked).
 """
 
 from __future__ import annotations
@@ -24,11 +15,7 @@ KINDS = ("value", "count", "upper bound", "wall time", "time ratio", "setting")
 
 @dataclass(frozen=True)
 class Claim:
-    """One number of the paper, printed at ``where``.
-
-    ``value`` (a tuple for a printed range) in ``unit``; ``text`` says what it is,
-    ``kind`` what sort of statement (see the module).
-    """
+    """One number of the paper (a tuple for a printed range), printed at ``where``."""
 
     key: str
     value: float | tuple[float, float]
@@ -52,6 +39,7 @@ def _claims(*rows: tuple) -> dict[str, Claim]:
     return {r[0]: Claim(*r) for r in rows}
 
 
+_DUAL_ARM_SPEEDUP = ("dual-arm speed-up over exhaustive", "time ratio")
 #: Every number of the paper the book quotes, keyed by :attr:`Claim.key`.
 CLAIMS: dict[str, Claim] = _claims(
     ("bins", 512, "", "Sec. III-B1", "levels per parameter at 9 qubits", "count"),
@@ -75,14 +63,7 @@ CLAIMS: dict[str, Claim] = _claims(
     ("bfgs_s", 2600.0, "s", "Sec. V-E, Fig. 7", "2-DoF BFGS time", "wall time"),
     ("pso_s", 2200.0, "s", "Sec. V-E, Fig. 7", "2-DoF PSO time", "wall time"),
     ("two_dof_speedup", 93.3, "", "Sec. V-E, abstract", "2-DoF speed-up over NM", "time ratio"),
-    (
-        "dual_arm_speedup",
-        9.4,
-        "",
-        "Sec. V-D, V-E",
-        "dual-arm speed-up over exhaustive",
-        "time ratio",
-    ),
+    ("dual_arm_speedup", 9.4, "", "Sec. V-D, V-E", *_DUAL_ARM_SPEEDUP),
 )
 
 

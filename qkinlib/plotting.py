@@ -1,10 +1,4 @@
-"""The book's figures: one style, images legible at the page width, and the paper's panels.
-
-:func:`apply_style` and :func:`figure_image` (a finished figure as SVG or PNG to glue);
-convergence and trajectory panels against optimization iteration (Fig. 4-6, from a
-:class:`Trajectory`); the configuration torus of two joint angles (Fig. 2); the dual-arm
-grasp (Fig. 5c).
-"""
+"""Figures: one style, legible images, convergence panels, the torus, the dual-arm grasp."""
 
 from __future__ import annotations
 
@@ -42,24 +36,14 @@ SVG_HASH_SALT = "qkinlib"  # stable element ids: a rebuilt SVG differs only if t
 PNG_DPI = 150
 PAGE_WIDTH_PX = 660  # CSS px of a full-width figure in a 1280 px window
 MIN_TEXT_PX = 9.0  # the smallest text (CSS px) a figure may show at the page width
-#: The book's matplotlib settings: text of at least 10 pt, legible up to 9 in wide.
-STYLE = {
-    "figure.dpi": 110,
-    "savefig.dpi": PNG_DPI,
-    "font.size": 11,
-    "axes.titlesize": 11,
-    "axes.labelsize": 11,
-    "xtick.labelsize": 10,
-    "ytick.labelsize": 10,
-    "legend.fontsize": 10,
-    "figure.titlesize": 12,
-    "axes.grid": True,
-    "grid.alpha": 0.3,
-    "lines.linewidth": 1.5,
-    "svg.hashsalt": SVG_HASH_SALT,
-}
+#: The matplotlib settings: text of at least 10 pt, legible up to 9 in wide.
+STYLE = {"figure.dpi": 110, "savefig.dpi": PNG_DPI, "figure.titlesize": 12, "axes.grid": True}
+STYLE |= dict.fromkeys(("font.size", "axes.titlesize", "axes.labelsize"), 11)
+STYLE |= dict.fromkeys(("xtick.labelsize", "ytick.labelsize", "legend.fontsize"), 10)
+STYLE |= {"grid.alpha": 0.3, "lines.linewidth": 1.5, "svg.hashsalt": SVG_HASH_SALT}
 ITERATION_LABEL = "optimization iteration"
 TORUS_RADII = (2.0, 0.8)  # drawing radii of the torus (no unit)
+_SIDES = np.array([-1.0, 1.0])  # the two edges of a friction cone
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 
 
@@ -68,10 +52,7 @@ def apply_style() -> None:
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> apply_style()
-    >>> plt.rcParams["font.size"] >= 10
-    True
     """
     shell = get_ipython()
     if getattr(shell, "kernel", None) and matplotlib.get_backend().lower() in _NON_INTERACTIVE:
@@ -85,26 +66,17 @@ def smallest_text_px(fig, page_width_px: float = PAGE_WIDTH_PX) -> float:
     fig.draw_without_rendering()
     width_px = fig.get_tightbbox().width * 96.0
     scale = min(1.0, real(page_width_px, "page_width_px", low=1.0) / width_px)
-    sizes = [
-        t.get_fontsize()
-        for t in fig.findobj(Text)
-        if t.get_visible() and t.get_text().strip() and t.get_figure() is not None
-    ]
+    shown = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    sizes = [t.get_fontsize() for t in shown if t.get_figure() is not None]
     return min(sizes) * 4.0 / 3.0 * scale if sizes else float("inf")
 
 
 def figure_image(fig, *, format: str = "svg", close: bool = True):
-    """The finished ``fig`` as an image to glue, the same on any backend, cropped.
-
-    ``format="png"`` (150 dpi) suits dense 3-D surfaces; ``close`` closes the figure.
-    Warns when text would show below 9 px at the page width (:func:`smallest_text_px`).
+    """The finished ``fig``, cropped, as SVG or 150 dpi PNG; warns of text below 9 px on the page.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots(figsize=(3, 2))
-    >>> _ = ax.plot([0, 1], [0, 1])
-    >>> figure_image(fig).data.startswith("<svg")
+    >>> figure_image(plt.subplots(figsize=(3, 2))[0]).data.startswith("<svg")
     True
     """
     fig = instance(fig, "fig", Figure, "a matplotlib Figure")
@@ -112,12 +84,9 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
     close = boolean(close, "close")
     smallest = smallest_text_px(fig)
     if smallest < MIN_TEXT_PX:
-        warnings.warn(
-            f"figure text would show at {smallest:.1f} px at the page width "
-            f"({PAGE_WIDTH_PX} px), below {MIN_TEXT_PX:g} px: use a narrower figure or "
-            "larger fonts",
-            stacklevel=2,
-        )
+        text = f"figure text would show at {smallest:.1f} px at the page width ({PAGE_WIDTH_PX} px)"
+        text += f", below {MIN_TEXT_PX:g} px: use a narrower figure or larger fonts"
+        warnings.warn(text, stacklevel=2)
     buffer = io.BytesIO()
     metadata = {"Date": None} if format == "svg" else {"Software": None}
     with plt.rc_context({"svg.hashsalt": SVG_HASH_SALT}):
@@ -129,11 +98,7 @@ def figure_image(fig, *, format: str = "svg", close: bool = True):
 
 @dataclass(frozen=True)
 class Trajectory:
-    """The incumbent of an optimizer after each of its ``R`` iterations.
-
-    ``iterations`` (1..R), ``cost`` (the best cost so far, m^2 for the cases), ``values``
-    ``(R, d)`` (the incumbent in grid axis order and units), ``names`` (the axes),
-    ``queries`` (cumulative oracle queries or cost evaluations).
+    """The incumbent of an optimizer (cost m^2, values, cumulative queries) per iteration.
 
     Examples
     --------
@@ -166,13 +131,8 @@ class Trajectory:
         if not rounds:
             raise ValueError("result has an empty history: threshold descent ran no round")
         index = np.array([r.best_index for r in rounds], dtype=np.int64)
-        return cls(
-            frozen(np.arange(1, len(rounds) + 1), int),
-            frozen([r.best_cost for r in rounds]),
-            frozen(grid.decode(index)),
-            tuple(grid.names),
-            frozen(result.cumulative_queries, int),
-        )
+        costs = [r.best_cost for r in rounds]
+        return cls._of(costs, grid.decode(index), grid, result.cumulative_queries)
 
     @classmethod
     def from_history(cls, history, grid) -> Trajectory:
@@ -181,16 +141,13 @@ class Trajectory:
             raise ValueError("history is empty: the method recorded no iteration")
         values = np.asarray(history.values, dtype=float)
         if values.shape[1:] != (len(grid.names),):
-            raise ValueError(
-                f"history values have shape {values.shape}, expected (R, {len(grid.names)})"
-            )
-        return cls(
-            frozen(np.arange(1, len(history) + 1), int),
-            frozen(history.cost),
-            frozen(values),
-            tuple(grid.names),
-            frozen(history.evaluations, int),
-        )
+            raise ValueError(f"history.values {values.shape} is not (R, {len(grid.names)})")
+        return cls._of(history.cost, values, grid, history.evaluations)
+
+    @classmethod
+    def _of(cls, cost, values, grid, queries) -> Trajectory:
+        it = frozen(np.arange(1, len(cost) + 1), int)
+        return cls(it, frozen(cost), frozen(values), tuple(grid.names), frozen(queries, int))
 
 
 def _iterations(iterations, n: int, what: str) -> np.ndarray:
@@ -214,34 +171,25 @@ def plot_convergence(
     log: bool = True,
     **line,
 ):
-    """Draw a cost curve (``(R,)``, m^2 for the cases) against iteration on ``ax``.
-
-    ``epsilon`` draws the threshold dashed; ``log`` (default) needs every cost > 0;
-    ``**line`` goes to ``ax.plot``. Returns the line.
+    """Draw a cost curve ``(R,)`` (m^2) against iteration, ``epsilon`` dashed; returns the line.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
     >>> line = plot_convergence(ax, [0.5, 0.1, 0.01], epsilon=0.02)
     >>> line.get_xdata().tolist(), ax.get_yscale()
     ([1, 2, 3], 'log')
-    >>> plt.close(fig)
     """
     c = np.asarray(cost, dtype=float)
     if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
-        raise ValueError(
-            f"cost must be a non-empty 1-D array of finite values, got shape {c.shape}"
-        )
+        raise ValueError(f"cost must be a non-empty finite 1-D array, got shape {c.shape}")
     if log and np.any(c <= 0):
         raise ValueError("cost must be > 0 on a logarithmic axis; pass log=False for zero costs")
     x = _iterations(iterations, c.size, "cost")
     (curve,) = ax.plot(x, c, label=label, **line)
     if epsilon is not None:
         if not (np.isfinite(epsilon) and (epsilon > 0 or not log)):
-            raise ValueError(
-                f"epsilon must be a finite threshold (> 0 on a log axis), got {epsilon!r}"
-            )
+            raise ValueError(f"epsilon must be finite (> 0 on a log axis), got {epsilon!r}")
         ax.axhline(epsilon, color="k", lw=0.8, ls="--", label=r"threshold $\epsilon$")
     if log:
         ax.set_yscale("log")
@@ -258,21 +206,14 @@ def plot_trajectories(
     xlabel: str = ITERATION_LABEL,
     references: Mapping[str, float] | None = None,
 ):
-    """Draw one line per ``series`` (label -> values ``(R_i,)``) against iteration.
-
-    ``ylabel`` (quantity and unit) is required; without shared ``iterations`` each series
-    runs 1..its length; ``references`` (label -> value) draws a dashed line in that series'
-    colour. Returns the lines in the order of ``series``.
+    """Draw a line per ``series`` against iteration, ``references`` dashed; returns the lines.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
-    >>> a, b = plot_trajectories(ax, {"$l_1$": [1.0, 1.2], "$l_2$": [0.5, 0.4, 0.45]},
-    ...                          ylabel="link length [m]", references={"$l_1$": 1.2})
+    >>> a, b = plot_trajectories(ax, {"a": [1.0, 1.2], "b": [0.5, 0.4, 0.45]}, ylabel="l [m]")
     >>> a.get_xdata().tolist(), b.get_xdata().tolist()
     ([1, 2], [1, 2, 3])
-    >>> plt.close(fig)
     """
     if not series:
         raise ValueError("series must hold at least one label -> values entry")
@@ -283,24 +224,18 @@ def plot_trajectories(
         v = np.asarray(values, dtype=float)
         if v.ndim != 1 or v.size == 0:
             raise ValueError(f"series[{name!r}] must be a non-empty 1-D array, got shape {v.shape}")
-        (lines[name],) = ax.plot(
-            _iterations(iterations, v.size, f"series[{name!r}]"), v, label=name
-        )
+        x = _iterations(iterations, v.size, f"series[{name!r}]")
+        (lines[name],) = ax.plot(x, v, label=name)
     for name, value in (references or {}).items():
         if name not in lines:
-            raise ValueError(
-                f"references[{name!r}] has no matching series; series are {list(lines)}"
-            )
+            raise ValueError(f"references[{name!r}] has no matching series in {list(lines)}")
         ax.axhline(float(value), color=lines[name].get_color(), lw=0.8, ls="--")
     ax.set(xlabel=xlabel, ylabel=ylabel)
     return list(lines.values())
 
 
 def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> np.ndarray:
-    """Flat indices ``(k0, k1)`` of the slice of ``grid`` spanned by ``axes``.
-
-    Every other axis is held at its level nearest ``fixed[name]`` (axis units); index a
-    tabulated diagonal with the result, or decode it.
+    """Flat indices ``(k0, k1)`` of the ``axes`` slice of ``grid``, other axes nearest ``fixed``.
 
     Examples
     --------
@@ -326,19 +261,14 @@ def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> 
 
 
 def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), **image):
-    """Draw a map ``(k0, k1)`` over two joint angles as the torus cut open (degrees).
-
-    The first angle runs along x, each cell centred on its level; a colour bar with
-    ``label`` is added; ``**image`` goes to ``ax.imshow``.
+    """Draw a map ``(k0, k1)`` over two joint angles as the torus cut open (deg), with a bar.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
     >>> fig, ax = plt.subplots()
     >>> im = plot_torus_map(ax, np.arange(12.0).reshape(3, 4), label="cost [m$^2$]")
     >>> im.get_array().shape, ax.get_xlim()
     ((4, 3), (np.float64(-60.0), np.float64(300.0)))
-    >>> plt.close(fig)
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
@@ -364,9 +294,7 @@ def torus_xyz(theta1, theta2, lift: float = 0.0, radii=TORUS_RADII) -> np.ndarra
 
 
 def torus_view(theta1: float, theta2: float) -> tuple[float, float]:
-    """The camera ``(elev, azim)`` (deg) looking straight at the point ``(theta1, theta2)``.
-
-    Points inside the ring are seen from above or below, through the hole.
+    """The camera ``(elev, azim)`` (deg) looking at ``(theta1, theta2)`` (inside: via the hole).
 
     Examples
     --------
@@ -389,20 +317,14 @@ def _facing(theta1, theta2, view) -> np.ndarray:
 
 
 def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int = 1):
-    """Draw the torus on 3-D ``ax``, coloured by a map ``(k0, k1)`` over its two angles.
-
-    The camera is set to ``view`` (see :func:`torus_view`); ``step`` draws every
-    ``step``-th level; the surface is rasterized. Returns a mappable for a colour bar.
+    """Draw the torus on 3-D ``ax`` from ``view``, coloured by ``(k0, k1)``; returns a mappable.
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig = plt.figure()
-    >>> ax = fig.add_subplot(projection="3d")
+    >>> ax = plt.figure().add_subplot(projection="3d")
     >>> bar = plot_torus_surface(ax, np.ones((8, 8)), view=(30.0, 0.0), step=2)
     >>> ax.elev, ax.azim
     (30.0, 0.0)
-    >>> plt.close(fig)
     """
     v = np.asarray(values, dtype=float)
     if v.ndim != 2:
@@ -432,13 +354,10 @@ def plot_torus_points(ax, theta1, theta2, *, view, lift: float = 0.05, **scatter
 
     Examples
     --------
-    >>> import matplotlib.pyplot as plt
-    >>> fig = plt.figure()
-    >>> ax = fig.add_subplot(projection="3d")
+    >>> ax = plt.figure().add_subplot(projection="3d")
     >>> dots = plot_torus_points(ax, [0.0, np.pi], [0.0, 0.0], view=(0.0, 0.0))
     >>> len(dots.get_offsets())  # the point at theta1 = pi is behind the hole
     1
-    >>> plt.close(fig)
     """
     t1, t2 = np.atleast_1d(np.asarray(theta1, float)), np.atleast_1d(np.asarray(theta2, float))
     if t1.shape != t2.shape or t1.ndim != 1:
@@ -452,25 +371,16 @@ def friction_cone_edges(tip, centre, friction: float, length: float = 0.06) -> n
     """The two edges ``(2, 2, 2)`` of the friction cone at contact ``tip`` (m), ``length`` long."""
     tip, centre = np.asarray(tip, dtype=float), np.asarray(centre, dtype=float)
     normal = (centre - tip) / np.linalg.norm(centre - tip)
-    half = np.arctan(friction)
-    edges = []
-    for side in (-1.0, 1.0):
-        c, s = np.cos(side * half), np.sin(side * half)
-        edge = np.array([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]])
-        edges.append([tip, tip + length * edge])
-    return np.array(edges)
+    c, s = np.cos(np.arctan(friction) * _SIDES), np.sin(np.arctan(friction) * _SIDES)
+    edges = np.stack([c * normal[0] - s * normal[1], s * normal[0] + c * normal[1]], axis=-1)
+    return np.stack([np.broadcast_to(tip, (2, 2)), tip + length * edges], axis=1)
 
 
 def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
-    """Draw a dual-arm grasp at configuration ``values`` (rad): object, arms, contacts.
-
-    Crosses mark the ideal contacts, thin lines the friction cones (``cones``); a link
-    point inside the object beyond rounding is circled in red. Axes in m. Returns the
-    case's ``object_contact`` of the configuration.
+    """Draw a dual-arm grasp at ``values`` (rad), a link inside circled; returns its contact.
 
     Examples
     --------
-    >>> from matplotlib.figure import Figure
     >>> from qkinlib import cases
     >>> ax = Figure().subplots()
     >>> contact = plot_grasp(ax, cases.dual_arm(2), [np.pi / 2, 0.0, np.pi / 2, 0.0])

@@ -1,12 +1,4 @@
-"""A kinematic problem on a grid: arms, targets, cost, and the analytic check of a solution.
-
-:class:`PlanarArm` takes its joint angles (and possibly lengths) from grid axes;
-:class:`Case` holds grid, arms, targets, tolerance and cost, and ``verify`` checks decoded
-configurations with analytic kinematics (:class:`Verification`). The dual-arm grasp adds
-hard constraints: the arms may not touch, the contacts must be force closure, and no link
-point, fingertip included, may lie inside the object by more than
-:data:`CONTACT_ROUNDING` (1 nm): a finger touches the surface, it does not enter it.
-"""
+"""A kinematic problem on a grid (:class:`Case`) and the analytic check of its solutions."""
 
 from __future__ import annotations
 
@@ -17,7 +9,7 @@ import numpy as np
 from .cost import Cost
 from .encoding import Grid
 from .kinematics import _fk, _force_closure, _joints, _nearest_on_segment, _segment_distance
-from .validation import array, instance, real
+from .validation import array, frozen, instance, real
 
 __all__ = ["PlanarArm", "Case"]
 
@@ -25,22 +17,9 @@ __all__ = ["PlanarArm", "Case"]
 CONTACT_ROUNDING = 1e-9
 
 
-def _configurations(grid: Grid, values) -> np.ndarray:
-    """Checked configurations ``(..., num_axes)`` of ``grid`` (rad and m)."""
-    z = array(values, "values")
-    if z.shape[-1:] != (len(grid.axes),):
-        raise ValueError(
-            f"values must have shape (n, {len(grid.axes)}) (axes {list(grid.names)}), got {z.shape}"
-        )
-    return z
-
-
 @dataclass(frozen=True)
 class PlanarArm:
-    """A planar serial arm whose joint angles and lengths come from grid axes.
-
-    ``angles`` names the axes of the relative joint angles; each of ``lengths`` is an axis
-    name or a fixed length (m); ``base`` (m).
+    """A planar arm: grid axes of its joint ``angles``, ``lengths`` (axes or m), ``base`` (m).
 
     Examples
     --------
@@ -80,18 +59,13 @@ class PlanarArm:
     def joint_values(self, grid: Grid, values) -> tuple[np.ndarray, np.ndarray]:
         """``(q, l)``: joint angles (rad) and lengths (m), each of shape ``(n, joints)``."""
         instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
-        return self._joint_values(grid, _configurations(grid, values))
+        return self._joint_values(grid, grid._configurations(values))
 
     def _joint_values(self, grid: Grid, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = np.stack([z[..., grid.column(a)] for a in self.angles], axis=-1)
-        l = np.stack(
-            [
-                z[..., grid.column(x)] if isinstance(x, str) else np.full(z.shape[:-1], float(x))
-                for x in self.lengths
-            ],
-            axis=-1,
-        )
-        return q, l
+        n, col = z.shape[:-1], grid.column
+        q = np.stack([z[..., col(a)] for a in self.angles], axis=-1)
+        l = [z[..., col(x)] if isinstance(x, str) else np.full(n, float(x)) for x in self.lengths]
+        return q, np.stack(l, axis=-1)
 
     def end_effector(self, grid: Grid, values) -> np.ndarray:
         """End-effector positions, shape ``(n, 2)`` in m."""
@@ -104,13 +78,7 @@ class PlanarArm:
 
 @dataclass(frozen=True)
 class Verification:
-    """Analytic check of configurations (arrays ``(n,)``).
-
-    ``cost`` (m^2), ``error`` (m), ``within_tolerance`` (``cost <= epsilon``); for the dual
-    arm also ``clearance`` (m, between the arms), ``force_closure`` and ``object_clearance``
-    (m, of any link point to the object's surface, negative inside; at least
-    ``-allowed_penetration``).
-    """
+    """Analytic check of configurations (arrays ``(n,)``, m^2 and m; negative inside)."""
 
     cost: np.ndarray
     error: np.ndarray
@@ -122,13 +90,13 @@ class Verification:
 
     @property
     def enters_object(self) -> np.ndarray | None:
-        """Where a link point lies inside the object beyond rounding (``None`` if unchecked)."""
+        """Where a link point lies inside the object beyond rounding (``None``: unchecked)."""
         c = self.object_clearance
         return None if c is None else c < -self.allowed_penetration
 
     @property
     def constraints_hold(self) -> np.ndarray:
-        """The hard constraints, where checked (arms apart, force closure, object not entered)."""
+        """The hard constraints, where checked."""
         ok = np.ones(self.cost.shape, dtype=bool)
         if self.clearance is not None:
             ok &= self.clearance > CONTACT_ROUNDING
@@ -146,11 +114,7 @@ class Verification:
 
 @dataclass(frozen=True)
 class ObjectContact:
-    """Per configuration (``(n,)``), the link point nearest the object's centre.
-
-    ``depth`` (m) inside the surface (negative: outside), its ``arm`` and ``link`` (from
-    0), ``from_tip`` (m) from that arm's fingertip, ``point`` ``(n, 2)`` (m).
-    """
+    """Per configuration, the link point nearest the object's centre (``depth`` m, inside)."""
 
     depth: np.ndarray
     arm: np.ndarray
@@ -161,12 +125,9 @@ class ObjectContact:
 
 @dataclass(frozen=True)
 class Case:
-    """A kinematic optimization problem on a grid.
+    """A kinematic problem on a grid: the tip of ``arms[i]`` must reach ``targets[i]`` (m).
 
-    ``targets[i]`` (m) is where the tip of ``arms[i]`` must go; the analytic cost is
-    ``sum_i ||p_i - targets[i]||^2`` (m^2) plus further weighted terms of ``cost``; a
-    configuration is a solution when its cost is at most ``epsilon = tolerance**2``. A
-    ``tolerance`` (m) beyond the arms' :attr:`reach` is refused (a unit slip).
+    Solutions: position cost ``sum_i ||p_i - targets[i]||^2 <= epsilon = tolerance**2``.
 
     Examples
     --------
@@ -190,12 +151,9 @@ class Case:
         instance(self.grid, "grid", Grid, "qkinlib.encoding.Grid")
         instance(self.cost, "cost", Cost, "qkinlib.cost.Cost")
         if self.cost.grid != self.grid:
-            raise ValueError(
-                f"cost is defined on {self.cost.grid!r}, not on the grid {self.grid!r}"
-            )
+            raise ValueError(f"cost is defined on {self.cost.grid!r}, not on {self.grid!r}")
         targets = array(self.targets, "targets", shape=self._targets_shape(), unit="m")
-        targets.flags.writeable = False
-        object.__setattr__(self, "targets", targets)
+        object.__setattr__(self, "targets", frozen(targets))
         tolerance = real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
         if tolerance > self.reach:
             raise ValueError(
@@ -210,7 +168,7 @@ class Case:
 
     @property
     def reach(self) -> float:
-        """The longest reach of the case's arms from their bases (m); ``inf`` without arms."""
+        """The longest reach of the arms from their bases (m); ``inf`` without arms."""
         return max((arm.reach(self.grid) for arm in self.arms), default=float("inf"))
 
     @property
@@ -225,27 +183,19 @@ class Case:
 
     def end_effectors(self, values) -> np.ndarray:
         """Analytic end-effector positions of every arm, shape ``(n, arms, 2)`` in m."""
-        return self._tips(_configurations(self.grid, values))
-
-    def _tips(self, z: np.ndarray) -> np.ndarray:
+        z = self.grid._configurations(values)
         return np.stack([_fk(*arm._joint_values(self.grid, z), arm.base) for arm in self.arms], -2)
 
     def cost_from_positions(self, positions) -> np.ndarray:
         """Position cost (m^2) from tip positions ``(n, arms, 2)`` (analytic or predicted)."""
         p = array(positions, "positions", unit="m")
         if p.shape[-2:] != (len(self.arms), 2):
-            raise ValueError(
-                f"positions must have shape (n, {len(self.arms)}, 2) (one point per arm), "
-                f"got {p.shape}"
-            )
-        return self._position_cost(p)
-
-    def _position_cost(self, p: np.ndarray) -> np.ndarray:
+            raise ValueError(f"positions must have shape (n, {len(self.arms)}, 2), got {p.shape}")
         return np.sum(np.sum((p - self.targets) ** 2, axis=-1), axis=-1)
 
     def position_cost(self, values) -> np.ndarray:
         """Analytic position cost (m^2) of configurations ``(n, num_axes)``."""
-        return self._position_cost(self.end_effectors(values))
+        return Case.cost_from_positions(self, self.end_effectors(values))
 
     def arm_clearance(self, values) -> np.ndarray:
         """Closest approach (m) between links of different arms; 0 when they touch."""
@@ -254,10 +204,10 @@ class Case:
         return arm_clearance(self.grid, self.arms[0], self.arms[1], values)
 
     def object_contact(self, values) -> ObjectContact:
-        """The link point of each configuration nearest the object's centre (see the class)."""
+        """The link point of each configuration nearest the object's centre."""
         if self.grasp_object is None:
             raise ValueError(f"case {self.name!r} has no grasped object")
-        z = np.atleast_2d(_configurations(self.grid, values))
+        z = np.atleast_2d(self.grid._configurations(values))
         centre, radius = np.asarray(self.grasp_object[0], dtype=float), self.grasp_object[1]
         found = []  # (distance to centre, arm, link, point, tip) per link
         for i, arm in enumerate(self.arms):
@@ -269,20 +219,19 @@ class Case:
         best, cols = np.argmin(d, axis=0), np.arange(d.shape[1])
         point, tip = (np.stack([f[i] for f in found])[best, cols] for i in (3, 4))
         arm, link = (np.array([found[b][i] for b in best]) for i in (1, 2))
-        return ObjectContact(
-            radius - d[best, cols], arm, link, np.linalg.norm(point - tip, axis=-1), point
-        )
+        depth, from_tip = radius - d[best, cols], np.linalg.norm(point - tip, axis=-1)
+        return ObjectContact(depth, arm, link, from_tip, point)
 
     def object_clearance(self, values) -> np.ndarray:
         """Closest approach (m) of any link point to the object's surface; negative inside it."""
-        z = _configurations(self.grid, values)
+        z = self.grid._configurations(values)
         return -self.object_contact(z.reshape(-1, z.shape[-1])).depth.reshape(z.shape[:-1])
 
     def verify(self, values) -> Verification:
         """Check decoded configurations ``(n, num_axes)`` against analytic kinematics."""
-        z = np.atleast_2d(_configurations(self.grid, values))
-        p = self._tips(z)
-        c = self._position_cost(p)
+        z = np.atleast_2d(self.grid._configurations(values))
+        p = self.end_effectors(z)
+        c = Case.cost_from_positions(self, p)
         extra = {}
         if self.grasp_object is not None:
             centre = np.asarray(self.grasp_object[0], dtype=float)
@@ -295,10 +244,6 @@ class Case:
 def arm_clearance(grid: Grid, arm_a: PlanarArm, arm_b: PlanarArm, values) -> np.ndarray:
     """Closest approach (m) between any link of ``arm_a`` and any link of ``arm_b``."""
     a, b = arm_a.joints(grid, values), arm_b.joints(grid, values)
-    return np.minimum.reduce(
-        [
-            _segment_distance(a[..., i, :], a[..., i + 1, :], b[..., j, :], b[..., j + 1, :])
-            for i in range(a.shape[-2] - 1)
-            for j in range(b.shape[-2] - 1)
-        ]
-    )
+    sa = [(a[..., i, :], a[..., i + 1, :]) for i in range(a.shape[-2] - 1)]
+    sb = [(b[..., j, :], b[..., j + 1, :]) for j in range(b.shape[-2] - 1)]
+    return np.minimum.reduce([_segment_distance(*p, *q) for p in sa for q in sb])

@@ -1,12 +1,4 @@
-"""Map a function over consecutive index blocks, on any :class:`concurrent.futures.Executor`.
-
-Every chunked sweep over a grid is one call of :func:`map_blocks`: ``[0, size)`` is cut
-into blocks ``[start, stop)`` and ``function(start, stop)`` runs on each, results in block
-order. ``executor=None`` runs here; a ``ProcessPoolExecutor`` or
-``distributed.Client(...).get_executor()`` runs elsewhere, with the same results bit for
-bit (the function travels once, by ``cloudpickle``, and each worker keeps it). Progress
-bars come from here only: on with ``with progress():`` or ``QKINLIB_PROGRESS=1``.
-"""
+"""Map ``function(start, stop)`` over the blocks of ``[0, size)`` on any executor, in order."""
 
 from __future__ import annotations
 
@@ -30,8 +22,7 @@ __all__ = ["map_blocks", "imap_blocks", "progress", "local_dask_cluster"]
 
 PROGRESS_ENV = "QKINLIB_PROGRESS"
 DEFAULT_PENDING = 32  # blocks in flight: bounds the memory held by results
-# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536, which makes every numpy temporary above
-# 128 KiB an mmap of its own (sweeps 3-7x slower); this keeps glibc's default.
+# Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 (sweeps 3-7x slower); keep glibc's default.
 DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 _WORKER_CACHE_SIZE = 4
 _worker_cache: dict[str, Callable] = {}
@@ -40,7 +31,7 @@ _progress: ContextVar[bool | None] = ContextVar("qkinlib_progress", default=None
 
 @contextlib.contextmanager
 def progress(on: bool = True) -> Iterator[None]:
-    """Within the block, sweeps of more than one block show a progress bar (or none).
+    """Within the block, sweeps of more than one block show a progress bar (or, off, none).
 
     Examples
     --------
@@ -53,11 +44,6 @@ def progress(on: bool = True) -> Iterator[None]:
         yield
     finally:
         _progress.reset(token)
-
-
-def _show_progress() -> bool:
-    on = _progress.get()
-    return os.environ.get(PROGRESS_ENV, "0") not in ("", "0") if on is None else on
 
 
 class InProcessExecutor(Executor):
@@ -76,17 +62,12 @@ def check_executor(executor) -> Executor:
     """``executor``, or an :class:`InProcessExecutor` for ``None``."""
     if executor is None:
         return InProcessExecutor()
-    return instance(
-        executor,
-        "executor",
-        Executor,
-        "concurrent.futures.Executor (e.g. ProcessPoolExecutor, or "
-        "distributed.Client(...).get_executor() for a Dask cluster) or None",
-    )
+    what = "concurrent.futures.Executor (e.g. ProcessPoolExecutor, or "
+    what += "distributed.Client(...).get_executor() for a Dask cluster) or None"
+    return instance(executor, "executor", Executor, what)
 
 
 def _run_serialized(digest: str, payload: bytes, start: int, stop: int) -> Any:
-    """Worker side: deserialize the function once per process, then call it on a block."""
     fn = _worker_cache.get(digest)
     if fn is None:
         fn = _worker_cache[digest] = cloudpickle.loads(payload)
@@ -104,10 +85,7 @@ def map_blocks(
     desc: str = "sweep",
     max_pending: int = DEFAULT_PENDING,
 ) -> list:
-    """``[function(start, stop) for each block]`` over ``[0, size)``, on ``executor``.
-
-    ``function`` must be deterministic (and picklable for executors elsewhere); ``desc``
-    labels the progress bar; a bar shows within :func:`progress`.
+    """``[function(start, stop) for each block]`` of ``[0, size)`` (deterministic), on ``executor``.
 
     Examples
     --------
@@ -116,7 +94,8 @@ def map_blocks(
     ...     map_blocks(lambda a, b: b - a, 7, block_size=3, executor=pool)
     [3, 3, 1]
     """
-    return list(_imap(function, size, block_size, executor, desc, max_pending))
+    options = dict(block_size=block_size, executor=executor, desc=desc, max_pending=max_pending)
+    return list(imap_blocks(function, size, **options))
 
 
 def imap_blocks(
@@ -130,17 +109,11 @@ def imap_blocks(
 ) -> Iterator:
     """:func:`map_blocks` as an iterator; the arguments are checked at the call.
 
-    Results come in block order as they complete, ``max_pending`` blocks in flight.
-
     Examples
     --------
     >>> list(imap_blocks(lambda a, b: (a, b), 5, block_size=2))
     [(0, 2), (2, 4), (4, 5)]
     """
-    return _imap(function, size, block_size, executor, desc, max_pending)
-
-
-def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
     _callable(function, "function", "callable (start, stop) -> result")
     size, block_size = integer(size, "size", low=0), integer(block_size, "block_size", low=1)
     blocks = [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
@@ -153,7 +126,9 @@ def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
         submit = lambda start, stop: pool.submit(  # noqa: E731
             _run_serialized, digest, payload, start, stop
         )
-    shown = _show_progress() and len(blocks) > 1
+    on = _progress.get()
+    on = os.environ.get(PROGRESS_ENV, "0") not in ("", "0") if on is None else on
+    shown = on and len(blocks) > 1
     bar = tqdm(total=len(blocks), desc=desc, unit="block", disable=not shown)
     return _collect(blocks, submit, max_pending, bar)
 
@@ -161,14 +136,11 @@ def _imap(function, size, block_size, executor, desc, max_pending) -> Iterator:
 def _collect(blocks, submit, max_pending: int, bar) -> Iterator:
     pending: deque[Future] = deque()
     try:
-        for start, stop in blocks:
+        for i, (start, stop) in enumerate(blocks):
             pending.append(submit(start, stop))
-            while len(pending) >= max_pending:
+            while pending and (len(pending) >= max_pending or i == len(blocks) - 1):
                 yield pending.popleft().result()
                 bar.update()
-        while pending:
-            yield pending.popleft().result()
-            bar.update()
     finally:
         for future in pending:
             future.cancel()
@@ -190,15 +162,11 @@ def local_dask_cluster(workers: int = 2, *, threads_per_worker: int = 1):
 
     workers = integer(workers, "workers", low=1)
     threads_per_worker = integer(threads_per_worker, "threads_per_worker", low=1)
+    options = dict(processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+    options |= dict(n_workers=workers, threads_per_worker=threads_per_worker)
     with (
         dask.config.set(DASK_WORKER_CONFIG),
-        LocalCluster(
-            n_workers=workers,
-            threads_per_worker=threads_per_worker,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        ) as cluster,
+        LocalCluster(**options) as cluster,
         Client(cluster) as client,
     ):
         yield client

@@ -23,54 +23,40 @@ def _files(directory, **files):
         (directory / name.replace("_", ".", 1)).write_text(text)
 
 
-def test_cgroup_v2_limit_minus_usage_up_the_hierarchy(tmp_path):
+def test_cgroup_v2_and_v1_limits_minus_usage_up_the_hierarchy(tmp_path):
     root = tmp_path / "cg2"
     mount = f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n"
     proc = _proc(tmp_path, "0::/user.slice/job\n", mount)
     _files(root / "user.slice", memory_max="max", memory_current="100")
-    _files(
-        root / "user.slice" / "job",
-        memory_max=str(GiB),
-        memory_current=str(GiB // 2),
-        memory_stat=f"anon 1\ninactive_file {GiB // 4}\n",
-    )
+    stat, half = f"anon 1\ninactive_file {GiB // 4}\n", str(GiB // 2)
+    _files(root / "user.slice/job", memory_max=str(GiB), memory_current=half, memory_stat=stat)
     # limit 1 GiB, usage 0.5 GiB of which 0.25 GiB reclaimable cache: 0.75 GiB left.
     assert budget.available_bytes(proc) == GiB - GiB // 4
     _files(root / "user.slice", memory_max=str(GiB // 2), memory_current=str(GiB // 4))
     assert budget.available_bytes(proc) == GiB // 4  # the parent's limit is tighter
-
-
-def test_cgroup_v1_memory_controller(tmp_path):
+    (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
+    _files(root / "user.slice", memory_max=str(GiB // 8), memory_current="0")  # read anew
+    assert budget.available_bytes(proc) == GiB // 8
     mount_point = tmp_path / "memory"
     mount = f"36 32 0:33 /docker/abc {mount_point} rw,relatime - cgroup cgroup rw,memory\n"
-    proc = _proc(tmp_path, "5:cpu:/docker/abc\n4:memory:/docker/abc\n", mount)
-    _files(
-        mount_point,
-        memory_limit_in_bytes=str(2 * GiB),
-        memory_usage_in_bytes=str(3 * GiB // 2),
-        memory_stat=f"cache 1\ntotal_inactive_file {GiB // 2}\n",
-    )
+    proc = _proc(tmp_path / "v1", "5:cpu:/docker/abc\n4:memory:/docker/abc\n", mount)
+    stat, limit, usage = f"total_inactive_file {GiB // 2}\n", str(2 * GiB), str(3 * GiB // 2)
+    _files(mount_point, memory_limit_in_bytes=limit, memory_usage_in_bytes=usage, memory_stat=stat)
     assert budget.available_bytes(proc) == GiB
     _files(mount_point, memory_limit_in_bytes=str(2**63 - 4096))  # "no limit"
     assert budget.available_bytes(proc) == 16 * GiB  # back to MemAvailable
-
-
-def test_without_cgroup_files_the_available_memory_counts(tmp_path):
-    proc = _proc(tmp_path, "0::/\n", "", meminfo_gib=3.0)
-    assert budget.available_bytes(proc) == 3 * GiB
+    # without cgroup files the available memory counts
+    assert budget.available_bytes(_proc(tmp_path / "no", "0::/\n", "", meminfo_gib=3.0)) == 3 * GiB
     assert budget.memory_budget_bytes() > 0
 
 
-def test_an_address_space_limit_turns_an_allocation_into_a_clear_error():
+def test_memory_and_time_requests_refused_beyond_the_budget_and_lifted_on_request(monkeypatch):
     big = cases.planar_chain(2, 13).grid  # all_values: 3 GiB with its temporaries
     outcome = run_limited(lambda: budget.available_bytes(), memory=GiB)
     assert outcome.kind == "returned" and int(outcome.message) <= GiB
     outcome = run_limited(big.all_values, memory=GiB)
     assert outcome.kind == "raised" and outcome.error == "ValueError", outcome.describe()
     assert "all values of Grid" in outcome.message and "address-space" in outcome.message
-
-
-def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypatch):
     with pytest.raises(ValueError, match=r"the table needs [0-9.e+]+ GiB"):
         budget.require_memory(1 << 62, "the table")  # names what and the bytes
     reads = []
@@ -81,19 +67,6 @@ def test_small_requests_skip_the_read_and_real_ones_still_see_the_limit(monkeypa
     assert reads == [1]
     with pytest.raises(ValueError, match="a 3 MiB table needs"):
         budget.require_memory(3 << 20, "a 3 MiB table")  # above the 2 MiB budget
-
-
-def test_the_cgroup_directories_are_read_once_per_proc(tmp_path):
-    root = tmp_path / "cg2"
-    proc = _proc(tmp_path, "0::/job\n", f"30 23 0:27 / {root} rw,nosuid - cgroup2 cgroup2 rw\n")
-    _files(root / "job", memory_max=str(GiB), memory_current="0")
-    assert budget.available_bytes(proc) == GiB
-    (proc / "self" / "mountinfo").write_text("")  # mounts do not change in a process
-    _files(root / "job", memory_max=str(GiB // 2))  # but limits and usage are read anew
-    assert budget.available_bytes(proc) == GiB // 2
-
-
-def test_the_time_budget_is_lifted_by_a_context_manager_or_the_variable(monkeypatch):
     with pytest.raises(ValueError, match=r"about 1.5 h \(estimate\).*budget.limit.*QKINLIB_TIME"):
         budget.require_time(5400.0, "a sweep with iterations=10**6")
     with budget.limit(6000.0):

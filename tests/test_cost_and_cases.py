@@ -6,20 +6,23 @@ from qkinlib import kinematics as K
 from qkinlib.encoding import Axis, Grid
 
 
-def test_observables_against_direct_computation():
-    p = np.array([[1.0, 2.0], [0.0, 0.0]])
-    np.testing.assert_allclose(cost.position_error(p, [1.0, 0.0]), [4.0, 1.0])
-    np.testing.assert_allclose(
-        cost.orientation_error(K.rot_z(np.array([0.0, 0.5])), K.rot_z(0.2)), [0.04, 0.09]
-    )
+def test_observables_weighted_sums_and_the_diagonal_by_a_loop_and_chunks():
+    np.testing.assert_allclose(cost.position_error([[1.0, 2.0], [0.0, 0.0]], [1, 0]), [4.0, 1.0])
+    rotations = K.rot_z(np.array([0.0, 0.5]))
+    np.testing.assert_allclose(cost.orientation_error(rotations, K.rot_z(0.2)), [0.04, 0.09])
     J = K.planar_jacobian(np.array([[0.1, 0.7]]), [1.0, 1.0])
     assert cost.manipulability_cost(K.manipulability(J))[0] == pytest.approx(-abs(np.sin(0.7)))
     np.testing.assert_allclose(cost.energy_cost([[3.0, 4.0]]), [25.0])
     np.testing.assert_allclose(cost.collision_cost([0.5, 0.0], floor=0.1), [4.0, 100.0])
-
-
-def test_cost_diagonal_equals_direct_loop_and_chunks():
     case = cases.two_dof(2)
+    values = case.grid.decode(np.arange(case.grid.size))
+    parts, w = case.cost.terms_at(values), (1.0, 0.5, 0.1, 0.01)
+    assert list(parts) == ["position", "orientation", "manipulability", "energy"]
+    terms = tuple(cost.Term(t.name, x, t.function) for t, x in zip(case.cost.terms, w))
+    expected = sum(x * part for x, part in zip(w, parts.values()))
+    np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
+    dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
+    np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
     diag = case.cost.diagonal()
     for k in range(0, case.grid.size, 17):
         t1, t2, l1, l2 = case.grid.decode(k)
@@ -30,31 +33,14 @@ def test_cost_diagonal_equals_direct_loop_and_chunks():
     assert [s for s, _ in blocks] == list(range(0, case.grid.size, 100))
     with pytest.raises(ValueError, match="cost diagonal.*GiB"):
         cases.two_dof(9).cost.diagonal()  # beyond memory
-    assert (cases.two_dof().num_qubits, cases.dual_arm().num_qubits) == (36, 36)  # paper scale
-    assert cases.one_dof().num_qubits == 18
-
-
-def test_weighted_sum_of_terms():
-    case = cases.two_dof(2)
-    values = case.grid.decode(np.arange(case.grid.size))
-    parts, w = case.cost.terms_at(values), (1.0, 0.5, 0.1, 0.01)
-    assert list(parts) == ["position", "orientation", "manipulability", "energy"]
-    terms = tuple(cost.Term(t.name, x, t.function) for t, x in zip(case.cost.terms, w))
-    expected = sum(x * part for x, part in zip(w, parts.values()))
-    np.testing.assert_allclose(cost.Cost(case.grid, terms)(values), expected)
-    dexterity = -values[:, 2] * values[:, 3] * np.abs(np.sin(values[:, 1]))
-    np.testing.assert_allclose(parts["manipulability"], dexterity, atol=1e-12)
+    paper_scale = [f().num_qubits for f in (cases.one_dof, cases.two_dof, cases.dual_arm)]
+    assert paper_scale == [18, 36, 36]
 
 
 @pytest.mark.parametrize(
     "factory",
-    [
-        cases.one_dof,
-        cases.two_dof,
-        cases.dual_arm,
-        lambda q: cases.planar_chain(3, q),
-        lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, (0.6, 0.4), base=(0.1, -0.2)),
-    ],
+    [cases.one_dof, cases.two_dof, cases.dual_arm, lambda q: cases.planar_chain(3, q)]
+    + [lambda q: cases.planar_arm((0.5, 0.4, 0.3), q, base=(0.1, -0.2))],
 )
 def test_case_cost_is_the_analytic_position_error(factory):
     case = factory(3)
@@ -70,20 +56,11 @@ def test_case_cost_is_the_analytic_position_error(factory):
     np.testing.assert_array_equal(v.within_tolerance, expected <= case.tolerance**2)
 
 
-def test_one_dof_default_target_has_a_solution_at_nine_qubits():
-    case = cases.one_dof()
-    diag = case.cost.diagonal()
-    best = case.grid.decode(int(np.argmin(diag)))
-    assert best[0] == pytest.approx(1.0, abs=case.grid.axis("l1").resolution)
-    assert (diag <= case.epsilon).sum() >= 1
-
-
 def test_dual_arm_verification_checks_collision_and_force_closure():
     case = cases.dual_arm(5)
-    centre, radius = case.grasp_object
-    np.testing.assert_allclose(
-        case.targets, [[centre[0] - radius, centre[1]], [centre[0] + radius, centre[1]]]
-    )
+    (x, y), radius = case.grasp_object
+    np.testing.assert_allclose(case.targets, [[x - radius, y], [x + radius, y]])
+    centre = (x, y)
     # exact IK for each arm to its ideal contact: four elbow combinations, all with zero cost
     elbows = [
         K.two_link_ik(contact - np.array(arm.base), *arm.lengths).solutions
@@ -110,15 +87,7 @@ def test_dual_arm_verification_checks_collision_and_force_closure():
     assert not case.verify(crash).feasible[0]
 
 
-def test_planar_chain_default_target_is_on_the_grid():
-    case = cases.planar_chain(4, 3)
-    assert case.num_qubits == 12
-    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
-    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
-    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
-
-
-def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
+def test_typed_terms_table_i_weights_and_default_targets():
     two = cases.two_dof(2)
     assert isinstance(two.cost.terms[0], cost.PositionTerm)
     assert isinstance(two.cost.terms[1], cost.OrientationTerm)
@@ -132,6 +101,16 @@ def test_terms_are_typed_and_the_planar_arm_takes_table_i_weights():
     q, l = arm.arms[0].joint_values(arm.grid, z)
     energy = np.sum(K.gravity_torques(q, l, [2.0, 2.0]) ** 2, axis=1)
     np.testing.assert_allclose(arm.cost(z), plain.cost(z) + 0.5 * heading**2 + 0.1 * energy)
+    case = cases.one_dof()  # at nine qubits
+    diag = case.cost.diagonal()
+    best = case.grid.decode(int(np.argmin(diag)))
+    assert best[0] == pytest.approx(1.0, abs=case.grid.axis("l1").resolution)
+    assert (diag <= case.epsilon).sum() >= 1
+    case = cases.planar_chain(4, 3)  # its default target is on the grid
+    assert case.num_qubits == 12
+    assert case.cost.diagonal().min() == pytest.approx(0.0, abs=1e-20)
+    arm = cases.planar_arm([0.25] * 4, 3, case.targets[0], case.tolerance)
+    np.testing.assert_array_equal(arm.cost.diagonal(), case.cost.diagonal())  # the same cost
 
 
 G1 = Grid([Axis("a", 0, 1, 1)])

@@ -1,11 +1,5 @@
 """The dual-arm contact rule: fingertips may touch the object, no link point may enter it."""
 
-from __future__ import annotations
-
-import matplotlib
-
-matplotlib.use("Agg")
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -21,7 +15,7 @@ def case():
 
 
 def _elbows(case, i, point):
-    """Both elbow solutions of arm ``i`` reaching ``point`` (m), the one from outside first."""
+    # both elbow solutions of arm i reaching point (m), the one from outside first
     arm = case.arms[i]
     options = K.two_link_ik(np.asarray(point) - np.array(arm.base), *arm.lengths).solutions
 
@@ -33,7 +27,7 @@ def _elbows(case, i, point):
     return sorted(options, key=clearance, reverse=True)
 
 
-def test_a_fingertip_inside_the_object_is_infeasible_even_within_tolerance(case):
+def test_a_fingertip_or_link_inside_the_object_is_infeasible_a_touch_from_outside_is_not(case):
     (centre, _), contact = case.grasp_object, case.targets[0]
     q_right = _elbows(case, 1, case.targets[1])[0]
     inward = (np.asarray(centre) - contact) / np.linalg.norm(np.asarray(centre) - contact)
@@ -45,9 +39,6 @@ def test_a_fingertip_inside_the_object_is_infeasible_even_within_tolerance(case)
         if not feasible:
             assert c.depth[0] == pytest.approx(depth, rel=1e-6)
             assert c.arm[0] == 0 and c.link[0] == 1 and c.from_tip[0] == pytest.approx(0, abs=1e-12)
-
-
-def test_a_link_cutting_through_the_object_is_infeasible_and_a_touch_from_outside_is_not(case):
     (q_out, q_in), q_right = _elbows(case, 0, case.targets[0]), _elbows(case, 1, case.targets[1])[0]
     z = np.concatenate([q_in, q_right])[None, :]
     v, c = case.verify(z), case.object_contact(z)
@@ -59,16 +50,13 @@ def test_a_link_cutting_through_the_object_is_infeasible_and_a_touch_from_outsid
     assert v.feasible[0] and abs(v.object_clearance[0]) <= cases.CONTACT_ROUNDING
 
 
-def test_marked_grasps_are_feasible_only_when_no_link_enters(case):
+def test_marked_grasps_feasible_only_when_no_link_enters_and_the_drawing_circles_it(case):
     marked = search.marked_set(case, case.epsilon)
     z = case.grid.decode(marked.indices())
     v, contact = case.verify(z), case.object_contact(z)
     np.testing.assert_allclose(contact.depth, -v.object_clearance, atol=1e-12)
     np.testing.assert_array_equal(v.feasible, contact.depth <= cases.CONTACT_ROUNDING)
     assert 0 < v.feasible.sum() < marked.count  # some marked grasps enter the object
-
-
-def test_the_grasp_drawing_circles_a_link_that_enters_and_only_then(case):
     (q_out, q_in), q_right = _elbows(case, 0, case.targets[0]), _elbows(case, 1, case.targets[1])[0]
     for q, enters in ((q_out, False), (q_in, True)):
         fig, ax = plt.subplots()

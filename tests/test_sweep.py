@@ -1,8 +1,4 @@
-"""One sweep function, any executor: the same counts in process, in local processes, on Dask.
-
-Progress bars come from the sweep layer only, off unless a setting turns them on: a text
-bar would leave a stderr box in every rendered page that runs it.
-"""
+"""One sweep function, any executor, the same counts; progress bars off unless turned on."""
 
 import importlib
 import inspect
@@ -33,20 +29,7 @@ def _fail(start, stop):
     return start
 
 
-@pytest.fixture(scope="module")
-def pose_case():
-    chain = from_toolbox(toolbox_model("UR5"))
-    poses, _ = random_reachable_poses(chain, 1, seed=8)
-    return spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
-
-
-def _reference(case, eps):
-    """In-process results of every sweep kind, to compare other executors against."""
-    ms = search.marked_set(case, eps, structured=False, chunk_size=1 << 14)
-    return ms.indices(), classical.exhaustive(case, chunk_size=1 << 14)
-
-
-def test_blocks_come_back_in_order_on_every_local_executor():
+def test_blocks_in_order_errors_to_the_caller_progress_off_by_default(capsys, monkeypatch):
     expected = [_span(a, min(a + 64, 1000)) for a in range(0, 1000, 64)]
     assert map_blocks(_span, 1000, block_size=64) == expected
     with ThreadPoolExecutor(2) as pool:
@@ -56,13 +39,23 @@ def test_blocks_come_back_in_order_on_every_local_executor():
         lam = map_blocks(lambda a, b: b - a, 10, block_size=4, executor=pool)  # closures travel
     assert lam == [4, 4, 2]
     assert map_blocks(_span, 0, block_size=5) == []
-
-
-def test_worker_errors_reach_the_caller():
-    with pytest.raises(RuntimeError, match="block at 6"):
-        map_blocks(_fail, 10, block_size=2)
-    with ProcessPoolExecutor(1) as pool, pytest.raises(RuntimeError, match="block at 6"):
-        map_blocks(_fail, 10, block_size=2, executor=pool)
+    with ProcessPoolExecutor(1) as pool:
+        for executor in (None, pool):
+            with pytest.raises(RuntimeError, match="block at 6"):
+                map_blocks(_fail, 10, block_size=2, executor=executor)
+    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
+    capsys.readouterr()
+    map_blocks(_span, 100, block_size=10)
+    assert "block" not in capsys.readouterr().err
+    with sweep.progress():
+        map_blocks(_span, 100, block_size=10)
+    assert "10/10" in capsys.readouterr().err
+    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
+    map_blocks(_span, 100, block_size=10, desc="count")
+    assert "count" in capsys.readouterr().err
+    with sweep.progress(False):
+        map_blocks(_span, 100, block_size=10)
+    assert capsys.readouterr().err == ""
 
 
 @pytest.mark.parametrize("bad", ["processes", 2, ProcessPoolExecutor, object()])
@@ -77,10 +70,14 @@ def test_an_executor_that_is_not_an_executor_is_refused(bad):
 
 
 @pytest.mark.parametrize("kind", ["processes", "dask"])
-def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
+def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(kind):
+    chain = from_toolbox(toolbox_model("UR5"))
+    poses, _ = random_reachable_poses(chain, 1, seed=8)
+    pose_case = spatial_case(chain, poses[0], 3, tolerance=0.2, orientation_tolerance=0.5)
     planar = cases.two_dof(3)
     eps = float(np.sort(pose_case.cost.diagonal())[50])
-    indices, best = _reference(pose_case, eps)
+    indices = search.marked_set(pose_case, eps, structured=False, chunk_size=1 << 14).indices()
+    best = classical.exhaustive(pose_case, chunk_size=1 << 14)
     planar_ref = search.marked_set(planar, 0.05, structured=False, chunk_size=500).indices()
     if kind == "dask":
         pytest.importorskip("distributed")
@@ -101,21 +98,6 @@ def test_sweeps_elsewhere_equal_the_single_process_bit_for_bit(pose_case, kind):
 CORE = "encoding kinematics cost problem cases budget sweep cache plotting report paper".split()
 
 
-def test_progress_is_one_setting_of_the_sweep_layer_and_off_by_default(capsys, monkeypatch):
-    monkeypatch.delenv(sweep.PROGRESS_ENV, raising=False)
-    map_blocks(_span, 100, block_size=10)
-    assert "block" not in capsys.readouterr().err
-    with sweep.progress():
-        map_blocks(_span, 100, block_size=10)
-    assert "10/10" in capsys.readouterr().err
-    monkeypatch.setenv(sweep.PROGRESS_ENV, "1")
-    map_blocks(_span, 100, block_size=10, desc="count")
-    assert "count" in capsys.readouterr().err
-    with sweep.progress(False):
-        map_blocks(_span, 100, block_size=10)
-    assert capsys.readouterr().err == ""
-
-
 def _functions(module):
     for obj in vars(module).values():
         if inspect.isfunction(obj):
@@ -124,7 +106,7 @@ def _functions(module):
             yield from (m for m in vars(obj).values() if inspect.isfunction(m))
 
 
-def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
+def test_no_function_takes_force_or_progress_and_no_chapter_turns_one_on():
     for name in CORE:
         for fn in _functions(importlib.import_module(f"qkinlib.{name}")):
             keywords = {"force", "progress"} & set(inspect.signature(fn).parameters)
@@ -133,9 +115,6 @@ def test_no_core_function_takes_force_or_progress_and_none_defaults_on():
         for fn in _functions(importlib.import_module(info.name)):
             default = inspect.signature(fn).parameters.get("progress")
             assert default is None or default.default in (False, None, default.empty), fn
-
-
-def test_no_chapter_turns_a_progress_bar_on():
     for path in sorted((Path(__file__).parents[1] / "notebooks").glob("*.ipynb")):
         for cell in json.loads(path.read_text())["cells"]:
             source = "".join(cell["source"]).replace(" ", "")
