@@ -9,8 +9,15 @@ NOTEBOOK_TIMEOUT ?= 600
 # executed by both commands, each from a fresh kernel.
 EXECUTED ?=
 BOOK_FLAGS := --all -W -n --keep-going
+# pytest-xdist workers: unit tests and doctests on every core, notebooks two at a time
+# (each notebook's kernel is one more process; 2 suits a 2-core machine).
+JOBS    ?= auto
+NB_JOBS ?= 2
+# make rerun NB=05_case_two_dof PARAMS="-p QUBITS 6": papermill's own options
+NB      ?=
+PARAMS  ?=
 
-.PHONY: book test lock clean
+.PHONY: book test lock clean rerun check-book
 
 $(STAMP): environment.lock pyproject.toml
 	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (Python 3.11 is required; set PYTHON=...)"; exit 1; }
@@ -37,18 +44,29 @@ endif
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/python -m pytest --doctest-modules qkinlib tests
+	$(BIN)/python -m pytest -n $(JOBS) --dist loadfile --doctest-modules qkinlib tests
 ifeq ($(strip $(EXECUTED)),)
-	$(BIN)/python -m pytest --nbmake --nbmake-timeout=$(NOTEBOOK_TIMEOUT) --durations=0 notebooks
+	$(BIN)/python -m pytest -n $(NB_JOBS) --nbmake --nbmake-timeout=$(NOTEBOOK_TIMEOUT) \
+	    --durations=0 notebooks
 else
 	$(BIN)/python .ci/executed.py prepare $(EXECUTED)
-	$(BIN)/python -m pytest --nbmake --nbmake-timeout=$(NOTEBOOK_TIMEOUT) --overwrite \
+	$(BIN)/python -m pytest -n $(NB_JOBS) --nbmake --nbmake-timeout=$(NOTEBOOK_TIMEOUT) --overwrite \
 	    -p no:cacheprovider --junitxml=$(EXECUTED)/nbmake.xml $(EXECUTED)/notebooks \
 	    || { $(BIN)/python benchmarks/build_times.py --nbmake $(EXECUTED)/nbmake.xml; exit 1; }
 	$(BIN)/python .ci/executed.py record $(EXECUTED)
 	$(BIN)/python benchmarks/build_times.py --nbmake $(EXECUTED)/nbmake.xml \
 	    --cells $(EXECUTED)/notebooks
 endif
+
+# One chapter again with other parameters (papermill; the chapter's cell tagged
+# `parameters`): the executed copy is written to _build/rerun/$(NB).ipynb.
+rerun: $(STAMP)
+	$(BIN)/python tools/rerun.py $(NB) $(PARAMS)
+
+# The built book in headless Chromium, offline (tools/check_book.py); skips with a
+# message when no Chromium is found (/usr/bin/chromium or $$CHROMIUM).
+check-book: $(STAMP)
+	$(BIN)/python tools/check_book.py _build/html
 
 # Regenerate the pinned, hashed lock from the ranges in pyproject.toml (needs the registry).
 lock: $(STAMP)
