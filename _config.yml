@@ -1,6 +1,7 @@
-# Jupyter Book 1 configuration. The book builds offline: no intersphinx, no launch
-# buttons, no remote theme; every notebook is executed on every build and any cell
-# error or Sphinx warning fails it (the Makefile passes -W -n --keep-going).
+# Jupyter Book 1 configuration. The book builds offline: no intersphinx, no remote
+# theme, no live code (thebe); the Binder launch buttons are plain links that load
+# nothing until a reader follows one. Every notebook is executed on every build and any
+# cell error or Sphinx warning fails it (the Makefile passes -W -n --keep-going).
 title: "Quantum kinematic optimization: a reproduction"
 author: "The qkinlib authors"
 copyright: "2026"
@@ -32,9 +33,16 @@ html:
   use_edit_page_button: false
   home_page_in_navbar: true
 
+# The repository's address: used only for the launch buttons (use_repository_button is
+# off). Binder builds the environment from binder/ (the lock, then qkinlib --no-deps).
+repository:
+  url: https://github.com/qkinlib/qkinlib
+  path_to_book: ""
+  branch: main
+
 launch_buttons:
-  notebook_interface: classic
-  binderhub_url: ""
+  notebook_interface: jupyterlab
+  binderhub_url: "https://mybinder.org"
   colab_url: ""
   thebe: false
 
