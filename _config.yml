@@ -63,6 +63,8 @@ sphinx:
     bibtex_reference_style: author_year
     bibtex_default_style: authoryear   # book/_ext/bibstyle.py: list labels match the citations
     nb_execution_show_tb: true
+    html_context:
+      default_mode: auto   # the theme's colour mode on a first visit (else "": a console error)
     html_static_path: [book/_static]   # the book's CSS (code wraps, figures full width)
     html_css_files: [book.css]
     numfig_format:                     # "Figure 18" in the book, "Fig. 5a" in the paper

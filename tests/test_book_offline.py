@@ -220,3 +220,20 @@ def test_bibliography_labels_are_author_year(built):
     assert "Boyer et al., 1998" in html and "Grover, 1996" in html
     assert "BBH" not in html and "Hoyer" not in html
     assert "Høyer" in html
+
+
+def test_every_inline_script_once(built):
+    # Sphinx 7 repeats scripts registered after the builder started (sphinx-thebe's
+    # `const THEBE_JS_URL = ...`): twice is a SyntaxError in the browser on every page.
+    for page in sorted(p for p in built.rglob("*.html") if "_static" not in p.parts):
+        parser = _Resources()
+        parser.feed(page.read_text())
+        scripts = [s.strip() for s in parser.inline_scripts if s.strip()]
+        repeated = sorted({s[:60] for s in scripts if scripts.count(s) > 1})
+        assert not repeated, f"{page.name}: inline scripts repeated: {repeated}"
+
+
+def test_launch_buttons_are_links_only(built):
+    html = (built / "book" / "figures.html").read_text()
+    assert "https://mybinder.org/v2/gh/" in html  # a notebook page links to Binder
+    assert "thebe-launch" not in html and "thebelab" not in html.lower()
