@@ -208,6 +208,7 @@ def test_glued_figures_are_images_under_mplbackend_agg(built):
     html = (built / "book" / "figures.html").read_text()
     assert "<Figure size" not in html and "&lt;Figure size" not in html
     images = re.findall(r'<img[^>]+src="([^"]+)"', html)
+    images = [src for src in images if "_static/" not in src]  # the theme's (Binder logo)
     assert len(images) == 2, images
     kinds = sorted(Path(src).suffix for src in images)
     assert kinds == [".png", ".svg"], kinds
