@@ -66,7 +66,7 @@ rerun: $(STAMP)
 # The built book in headless Chromium, offline (tools/check_book.py); skips with a
 # message when no Chromium is found (/usr/bin/chromium or $$CHROMIUM).
 check-book: $(STAMP)
-	$(BIN)/python tools/check_book.py _build/html
+	$(BIN)/python tools/check_book.py _build/html --known .ci/check_book_known.txt
 
 # Regenerate the pinned, hashed lock from the ranges in pyproject.toml (needs the registry).
 lock: $(STAMP)

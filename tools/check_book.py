@@ -14,7 +14,8 @@ has loaded and MathJax has typeset it, the page fails on:
   (``scrollWidth > clientWidth + 1`` with ``overflow-x`` auto or scroll), unless it is
   an intended scroll container (code, the theme's table scroller);
 * ``link``: a local link to a missing page or to an anchor (``#id``) that the target page
-  does not have;
+  does not have, or a cross-reference to an object the book documents (``qkinlib.*``)
+  that renders unlinked (Sphinx could not resolve it);
 * ``figure``: an SVG figure whose smallest text is under 9 px as displayed (the smallest
   font size in the SVG, in its own units, times the displayed width over the width of
   its ``viewBox``; Matplotlib's text-as-paths glyph scale counts as a font size). PNG
@@ -24,7 +25,12 @@ Prints a line per page (and each finding), then a summary; exits 1 on any findin
 Without a Chromium (``$CHROMIUM``, else ``/usr/bin/chromium`` or ``chromium`` on the
 PATH) it says so and exits 0: the check is skipped, not passed.
 
-Usage: ``python tools/check_book.py [_build/html] [--viewport 1280x900] [--page GLOB]``.
+Findings listed in a ``--known FILE`` (lines ``PAGE<TAB>MESSAGE``, ``#`` comments; ``make
+check-book`` passes ``.ci/check_book_known.txt``) are printed as known and do not fail
+the check; a known line that is no longer found is reported, to be deleted.
+
+Usage: ``python tools/check_book.py [_build/html] [--viewport 1280x900] [--page GLOB]
+[--known FILE]``.
 """
 
 from __future__ import annotations
@@ -116,6 +122,10 @@ async ([intended, rawTex]) => {
     out.images.push({src: img.currentSrc || img.src, width: r.width,
                      natural: img.naturalWidth, complete: img.complete});
   }
+  out.unlinked = [];
+  for (const el of main.querySelectorAll('code.xref')) {
+    if (!el.closest('a[href]')) out.unlinked.push(el.textContent.trim());
+  }
   for (const el of document.querySelectorAll('[id], a[name]')) {
     out.ids.push(el.id || el.getAttribute('name'));
   }
@@ -151,6 +161,25 @@ def page_anchors(path: Path) -> frozenset[str]:
     parser = _Anchors()
     parser.feed(path.read_text(errors="replace"))
     return frozenset(parser.ids)
+
+
+@functools.cache
+def documented_objects(html: Path) -> dict[str, str]:
+    """``{name: qkinlib.module.name}`` of every object the book's API pages document.
+
+    A cross-reference to one of these that renders as plain code (``code.xref`` with no
+    link) is a broken reference: Sphinx could not resolve it, and the config's
+    ``nitpick_ignore_regex`` keeps that from failing the build.
+    """
+    out: dict[str, str] = {}
+    for page in sorted(html.rglob("*.html")):
+        if "_static" in page.parts or "_sources" in page.parts:
+            continue
+        for anchor in page_anchors(page):
+            if anchor.startswith("qkinlib."):
+                out.setdefault(anchor, anchor)
+                out.setdefault(anchor.rsplit(".", 1)[-1], anchor)
+    return out
 
 
 def svg_min_font(svg: str) -> tuple[float, float] | None:
@@ -278,6 +307,11 @@ def check_page(page, html: Path, base: str, rel: str, notes: Counter) -> list[tu
         anchors = own_ids if same else page_anchors(target.resolve())
         if fragment not in anchors:
             findings.append(("link", f"{href}: no anchor #{fragment} in {target.name}"))
+    documented = documented_objects(html)
+    for name in sorted(set(probe["unlinked"])):
+        full = documented.get(name) or documented.get(name.rsplit(".", 1)[-1])
+        if full and (name == full or full.endswith("." + name)):
+            findings.append(("link", f"{name}: not linked, though the book documents {full}"))
     for img in probe["images"]:
         src = img["src"]
         path = local_file(html, base, src.split("#")[0].split("?")[0])
@@ -308,8 +342,16 @@ def main(argv: list[str]) -> int:
     ap.add_argument("html", nargs="?", default=str(ROOT / "_build" / "html"))
     ap.add_argument("--viewport", default="1280x900", help="WIDTHxHEIGHT in CSS px")
     ap.add_argument("--page", action="append", help="only pages matching this glob")
+    ap.add_argument("--known", help="findings not to fail on: lines PAGE<TAB>MESSAGE")
     args = ap.parse_args(argv)
     html = Path(args.html).resolve()
+    known: set[tuple[str, str]] = set()
+    if args.known and Path(args.known).is_file():
+        for line in Path(args.known).read_text().splitlines():
+            if line.strip() and not line.startswith("#") and "\t" in line:
+                page_name, message = line.split("\t", 1)
+                known.add((page_name.strip(), message.strip()))
+    known_seen: set[tuple[str, str]] = set()
     chromium = find_chromium()
     if chromium is None:
         print(
@@ -364,6 +406,11 @@ def main(argv: list[str]) -> int:
                     findings = [("console", f"the page did not load: {exc}")]
                 finally:
                     page.close()
+                expected = [(k, m) for k, m in findings if (rel, m) in known]
+                known_seen.update((rel, m) for _, m in expected)
+                for kind, message in expected:
+                    print(f"known {rel}: [{kind}] {message}")
+                findings = [(k, m) for k, m in findings if (rel, m) not in known]
                 kinds = Counter(kind for kind, _ in findings)
                 totals.update(kinds)
                 if findings:
@@ -383,6 +430,12 @@ def main(argv: list[str]) -> int:
         print(f"  {kind:8s} {totals.get(kind, 0)}")
     for note, n in sorted(notes.items()):
         print(f"  note: {n} {note}")
+    if known:
+        print(f"  known (listed in {args.known}, not failing): {len(known_seen)}")
+    checked = {rel for rel in pages}
+    for page_name, message in sorted(known - known_seen):
+        if page_name in checked:
+            print(f"  known finding no longer found, delete it from {args.known}: {message}")
     return 1 if failed_pages else 0
 
 
