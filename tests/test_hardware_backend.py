@@ -40,31 +40,85 @@ REFUSED.__cause__ = ConnectionRefusedError(111, "Connection refused")  # as the 
 HOST = "HTTPSConnectionPool(host='iam.cloud.ibm.com', port=443): "
 GATE = {  # env, service -> words in the connection line, hardware?, service kwargs
     "nothing configured": ({}, hs.raising(AssertionError), [TOKEN, "emulation"], False, None),
-    "token": ({TOKEN: SECRET}, hs.FakeService, ["connected with the environment"], True,
-              {"token": SECRET, "channel": "ibm_quantum_platform"}),
-    "token, instance, channel": ({TOKEN: SECRET, INSTANCE: CRN, CHANNEL: "ibm_cloud"},
-                                 hs.FakeService, ["connected"], True,
-                                 {"token": SECRET, "instance": CRN, "channel": "ibm_cloud"}),
-    "trailing newline": ({TOKEN: SECRET + "\n"}, hs.raising(AssertionError), ["malformed", TOKEN],
-                         False, None),
-    "split": ({TOKEN: f" {SECRET[:10]} {SECRET[10:]}"}, hs.raising(AssertionError), ["malformed"],
-              False, None),
+    "token": (
+        {TOKEN: SECRET},
+        hs.FakeService,
+        ["connected with the environment"],
+        True,
+        {"token": SECRET, "channel": "ibm_quantum_platform"},
+    ),
+    "token, instance, channel": (
+        {TOKEN: SECRET, INSTANCE: CRN, CHANNEL: "ibm_cloud"},
+        hs.FakeService,
+        ["connected"],
+        True,
+        {"token": SECRET, "instance": CRN, "channel": "ibm_cloud"},
+    ),
+    "trailing newline": (
+        {TOKEN: SECRET + "\n"},
+        hs.raising(AssertionError),
+        ["malformed", TOKEN],
+        False,
+        None,
+    ),
+    "split": (
+        {TOKEN: f" {SECRET[:10]} {SECRET[10:]}"},
+        hs.raising(AssertionError),
+        ["malformed"],
+        False,
+        None,
+    ),
     "blank": ({TOKEN: "  "}, hs.raising(AssertionError), ["malformed"], False, None),
-    "bad channel": ({TOKEN: SECRET, CHANNEL: "ibm_quantum"}, hs.raising(AssertionError),
-                    [CHANNEL, *B.CHANNELS], False, None),
-    "rejected": ({TOKEN: SECRET}, hs.raising(InvalidAccountError("Please check the API token.")),
-                 ["rejected the token", "InvalidAccountError"], False, None),
-    "401": ({TOKEN: SECRET}, hs.raising(IBMNotAuthorizedError("401 Client Error: Unauthorized")),
-            ["rejected the token"], False, None),
-    "quotes the token": ({TOKEN: SECRET}, hs.raising(InvalidAccountError(f"bad token '{SECRET}'")),
-                         ["rejected the token"], False, None),
-    "timeout": ({TOKEN: SECRET}, hs.raising(requests.exceptions.ConnectTimeout(HOST + "timed out")),
-                ["connection timed out for iam.cloud.ibm.com", "network"], False, None),
-    "unreachable": ({TOKEN: SECRET}, hs.raising(requests.exceptions.ConnectionError(HOST + "no")),
-                    ["the connection failed for iam.cloud.ibm.com"], False, None),
-    "refused under the library": ({TOKEN: SECRET}, hs.raising(REFUSED),
-                                  ["connection refused", "not checked"], False, None),
-}  # fmt: skip
+    "bad channel": (
+        {TOKEN: SECRET, CHANNEL: "ibm_quantum"},
+        hs.raising(AssertionError),
+        [CHANNEL, *B.CHANNELS],
+        False,
+        None,
+    ),
+    "rejected": (
+        {TOKEN: SECRET},
+        hs.raising(InvalidAccountError("Please check the API token.")),
+        ["rejected the token", "InvalidAccountError"],
+        False,
+        None,
+    ),
+    "401": (
+        {TOKEN: SECRET},
+        hs.raising(IBMNotAuthorizedError("401 Client Error: Unauthorized")),
+        ["rejected the token"],
+        False,
+        None,
+    ),
+    "quotes the token": (
+        {TOKEN: SECRET},
+        hs.raising(InvalidAccountError(f"bad token '{SECRET}'")),
+        ["rejected the token"],
+        False,
+        None,
+    ),
+    "timeout": (
+        {TOKEN: SECRET},
+        hs.raising(requests.exceptions.ConnectTimeout(HOST + "timed out")),
+        ["connection timed out for iam.cloud.ibm.com", "network"],
+        False,
+        None,
+    ),
+    "unreachable": (
+        {TOKEN: SECRET},
+        hs.raising(requests.exceptions.ConnectionError(HOST + "no")),
+        ["the connection failed for iam.cloud.ibm.com"],
+        False,
+        None,
+    ),
+    "refused under the library": (
+        {TOKEN: SECRET},
+        hs.raising(REFUSED),
+        ["connection refused", "not checked"],
+        False,
+        None,
+    ),
+}
 
 
 @pytest.mark.parametrize("env, service, words, hardware, kwargs", GATE.values(), ids=GATE.keys())
@@ -147,7 +201,7 @@ def test_no_path_emits_the_token(env, monkeypatch, tmp_path, capfd):
     out, err = capfd.readouterr()
     files = [p for p in tmp_path.rglob("*") if p.is_file()]
     assert any(p.suffix == ".json" for p in files) and attempts == []
-    texts = [out, err, logs.getvalue(), *(str(w.message) for w in caught), *errors]  # fmt: skip
+    texts = [out, err, logs.getvalue(), *(str(w.message) for w in caught), *errors]
     texts += [repr(o) for o in objects] + [f"{p}: {p.read_text(errors='replace')}" for p in files]
     assert_no_secret(texts)
 
@@ -195,8 +249,9 @@ def test_truly_offline_the_outage_is_reported_and_nothing_leaks(key, tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith("QISKIT")} | SCENARIOS[key]
     env["HOME"] = str(tmp_path)  # no saved account
     command = f'ip link set lo up && {sys.executable} -c "{OFFLINE}"'
-    done = subprocess.run(["unshare", "-n", "sh", "-c", command], capture_output=True,
-                          text=True, env=env, timeout=120)  # fmt: skip
+    done = subprocess.run(
+        ["unshare", "-n", "sh", "-c", command], capture_output=True, text=True, env=env, timeout=120
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert_no_secret([done.stdout, done.stderr])
     if key == "token":

@@ -24,8 +24,11 @@ from qkinlib.hardware.backend import CircuitCounts, SampleRun
 from qkinlib.hardware.mitigation import AssignmentCalibration, _from_run
 
 # P(read | prepared) per qubit, rows = prepared 0/1, columns = read 0/1 (Aer's convention).
-READOUT = {0: [[0.95, 0.05], [0.10, 0.90]], 1: [[0.98, 0.02], [0.07, 0.93]],
-           2: [[0.90, 0.10], [0.04, 0.96]]}  # fmt: skip
+READOUT = {
+    0: [[0.95, 0.05], [0.10, 0.90]],
+    1: [[0.98, 0.02], [0.07, 0.93]],
+    2: [[0.90, 0.10], [0.04, 0.96]],
+}
 TRUE = reduce(np.kron, [np.array(READOUT[q]).T for q in (2, 1, 0)])  # A[read, prep], bit 0 right
 
 
@@ -112,8 +115,10 @@ CAL = AssignmentCalibration("synthetic", (0, 1, 2), "full", (TRUE,), 1)
 BAD_MITIGATION = [
     (lambda: hw.mitigate(CircuitCounts("c", (0, 1, 5), {"000": 3}), CAL), "calibrate the qubits"),
     (lambda: hw.mitigate(np.ones(4), CAL), "shape"),
-    (lambda: hw.mitigate(np.ones(8), SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())),
-     "calibration must be a finished run"),
+    (
+        lambda: hw.mitigate(np.ones(8), SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())),
+        "calibration must be a finished run",
+    ),
     (lambda: hw.calibrate(brisbane(), [0, 0], seed=1), "distinct physical qubits"),
     (lambda: hw.calibrate(brisbane(), range(11), seed=1), "at most 10"),
     (lambda: hw.calibrate(brisbane(), [0, 1], seed=1, method="inverse"), "method"),
@@ -127,7 +132,7 @@ BAD_MITIGATION = [
     (lambda: hw.resource_report(ghz(2), brisbane(), seed=1, mode="fast"), "mode must be one of"),
     (lambda: hw.resource_report("ghz", brisbane(), seed=1), "circuit must be a qiskit"),
     (lambda: hw.resource_report(ghz(130), brisbane(), seed=1, mode="level1"), "mode='unrouted'"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("call, match", BAD_MITIGATION)
@@ -217,8 +222,10 @@ def test_wide_circuits_unrouted_and_repeated_blocks():
     assert "optimization_level=1" in auto.method and unrouted.error_source == "median"
     assert unrouted.qubits == 36 and unrouted.two_qubit_gates == 35 <= auto.two_qubit_gates
     target = brisbane().backend.target
-    med = {n: np.median([p.error for p in target[n].values() if p and p.error is not None])
-           for n in ("ecr", "sx", "x", "measure")}  # fmt: skip
+    med = {
+        n: np.median([p.error for p in target[n].values() if p and p.error is not None])
+        for n in ("ecr", "sx", "x", "measure")
+    }
     expected = np.prod([1 - med.get(i.operation.name, 0.0) for i in unrouted.circuit.data])
     assert unrouted.estimated_success == pytest.approx(expected, rel=1e-9)
     assert hw.resource_report(ghz(130), brisbane(), seed=1, mode="unrouted").qubits == 130

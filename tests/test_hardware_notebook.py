@@ -21,9 +21,15 @@ def test_book_with_a_fake_token_runs_notebook_08_on_the_emulation(monkeypatch, t
     log_file = tmp_path / "qiskit_ibm_runtime.log"
     for key in (*IBM_VARIABLES, "MPLBACKEND"):  # inline figures, as in the book
         monkeypatch.delenv(key, raising=False)
-    env = {"QISKIT_IBM_TOKEN": SECRET, "HOME": str(tmp_path / "home"), "NO_PROXY": "",
-           "QKINLIB_DATA_DIR": str(tmp_path / "data"), "QISKIT_IBM_RUNTIME_LOG_LEVEL": "DEBUG",
-           "QISKIT_IBM_RUNTIME_LOG_FILE": str(log_file), "no_proxy": ""}  # fmt: skip
+    env = {
+        "QISKIT_IBM_TOKEN": SECRET,
+        "HOME": str(tmp_path / "home"),
+        "NO_PROXY": "",
+        "QKINLIB_DATA_DIR": str(tmp_path / "data"),
+        "QISKIT_IBM_RUNTIME_LOG_LEVEL": "DEBUG",
+        "QISKIT_IBM_RUNTIME_LOG_FILE": str(log_file),
+        "no_proxy": "",
+    }
     env |= {
         k: "http://127.0.0.1:9" for k in ("HTTPS_PROXY", "HTTP_PROXY", "https_proxy", "http_proxy")
     }
@@ -31,12 +37,21 @@ def test_book_with_a_fake_token_runs_notebook_08_on_the_emulation(monkeypatch, t
         monkeypatch.setenv(key, value)
     (tmp_path / "toc.yml").write_text(TOC)
     build_log = tmp_path / "build.log"
-    command = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(ROOT), "--toc",
-               str(tmp_path / "toc.yml"), "--config", str(ROOT / "_config.yml"),
-               "--path-output", str(tmp_path / "book")]  # fmt: skip
+    command = [
+        str(Path(sys.executable).parent / "jupyter-book"),
+        "build",
+        str(ROOT),
+        "--toc",
+        str(tmp_path / "toc.yml"),
+        "--config",
+        str(ROOT / "_config.yml"),
+        "--path-output",
+        str(tmp_path / "book"),
+    ]
     with open(build_log, "w") as log:
-        done = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ),
-                              timeout=900)  # fmt: skip
+        done = subprocess.run(
+            command, stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ), timeout=900
+        )
     assert done.returncode == 0, build_log.read_text()[-3000:]
     page = (tmp_path / "book/_build/html/notebooks/08_hardware.html").read_text()
     # The real service was tried with the token, refused, and the emulation ran.

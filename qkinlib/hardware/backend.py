@@ -526,10 +526,18 @@ def _sample(isa, device, label, seed, shots, save, hardware_options=True):
     if device.is_hardware and hardware_options:
         options = {"dynamical_decoupling": "XpXm", "twirling_gates": True}
     record = SampleRun(
-        label, device.name, device.is_hardware, None, "submitted", shots, seed, options,
-        datetime.now(UTC).isoformat(timespec="seconds"), versions(),
+        label,
+        device.name,
+        device.is_hardware,
+        None,
+        "submitted",
+        shots,
+        seed,
+        options,
+        datetime.now(UTC).isoformat(timespec="seconds"),
+        versions(),
         tuple(CircuitCounts(c.name, _measured_qubits(c), {}) for c in isa),
-    )  # fmt: skip
+    )
     if device.is_hardware:
         # SamplerV2 is deprecated since qiskit-ibm-runtime 0.50 for a client-side sampler
         # with the same options; it is still the server-side primitive, so it is used.

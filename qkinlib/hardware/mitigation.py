@@ -439,9 +439,18 @@ def resource_report(
     }
     two_qubit = [i for i in gates if len(i.qubits) == 2]
     return ResourceReport(
-        circuit.name, device.name, method, circuit.num_qubits, len(active), len(two_qubit),
+        circuit.name,
+        device.name,
+        method,
+        circuit.num_qubits,
+        len(active),
+        len(two_qubit),
         transpiled.depth(lambda i: i.operation.name != "barrier"),
         transpiled.depth(lambda i: len(i.qubits) == 2 and i.operation.name != "barrier"),
-        dict(Counter(i.operation.name for i in gates)), math.exp(log_p), log_p / math.log(10),
-        "median" if medians is not None else "per-qubit", seconds, transpiled,
-    )  # fmt: skip
+        dict(Counter(i.operation.name for i in gates)),
+        math.exp(log_p),
+        log_p / math.log(10),
+        "median" if medians is not None else "per-qubit",
+        seconds,
+        transpiled,
+    )

@@ -156,9 +156,18 @@ def train(
         sq += np.mean(np.sum(r * r, axis=1)) / len(readouts)
     params = SurrogateParams(angles, *(tuple(r[i] for r in readouts) for i in (0, 1)))
     return TrainingResult(
-        model, params, history, float(np.sqrt(sq)), time.perf_counter() - t0,
-        steps, batch, learning_rate, seed, idx, test,
-    )  # fmt: skip
+        model,
+        params,
+        history,
+        float(np.sqrt(sq)),
+        time.perf_counter() - t0,
+        steps,
+        batch,
+        learning_rate,
+        seed,
+        idx,
+        test,
+    )
 
 
 def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arccos", path=None):
