@@ -1,8 +1,4 @@
-"""IBM Quantum hardware behind a token gate, or a noisy emulation of the same device on Aer.
-
-``backend``: the token (environment or saved Qiskit account), the device, sampling runs and
-their records; ``mitigation``: readout mitigation, Z-type observables, resource counts.
-"""
+"""IBM Quantum hardware behind a token gate, or a noisy emulation of the same device on Aer."""
 
 from .backend import Device, choose_device, emulated_device, load_runs, run_circuits
 from .mitigation import ResourceReport, calibrate, diagonal_moments, mitigate, resource_report

@@ -1,9 +1,7 @@
 """The device and its runs: IBM Quantum behind a token gate, else a noisy emulation on Aer.
 
-The token comes only from ``QISKIT_IBM_TOKEN`` or the saved Qiskit account and goes straight
-to ``QiskitRuntimeService``; every message, error, log record and file passes one
-redaction step, :func:`_redact`. Without a usable account: the fake-provider snapshot of the
-same backend (``FakeBrisbane``) on Aer. Runs are :class:`SampleRun` records (JSON files).
+The token (``QISKIT_IBM_TOKEN`` or the saved account) goes straight to
+``QiskitRuntimeService``; every message, error, log record and file passes :func:`_redact`.
 """
 
 from __future__ import annotations
@@ -44,20 +42,23 @@ HOW_TO_ENABLE += "QiskitRuntimeService.save_account()"
 _LABEL = r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}"
 _MALFORMED = re.compile(r"[\s\x00-\x1f\x7f]")
 _LOGGERS = ("qiskit_ibm_runtime", "urllib3", "requests", "ibm_cloud_sdk_core", "qkinlib")
-# fmt: off
 _NETWORK = {  # exception type (along the chain) -> what failed on the network
-    "NameResolutionError": "name resolution failed", "gaierror": "name resolution failed",
-    "ConnectionRefusedError": "connection refused", "NewConnectionError": "the connection failed",
-    "ConnectTimeout": "connection timed out", "ReadTimeout": "the service timed out",
-    "TimeoutError": "connection timed out", "ConnectTimeoutError": "connection timed out",
-    "ReadTimeoutError": "the service timed out", "timeout": "connection timed out",
-    "ConnectionError": "the connection failed", "MaxRetryError": "the connection failed",
+    "NameResolutionError": "name resolution failed",
+    "gaierror": "name resolution failed",
+    "ConnectionRefusedError": "connection refused",
+    "NewConnectionError": "the connection failed",
+    "ConnectTimeout": "connection timed out",
+    "ReadTimeout": "the service timed out",
+    "TimeoutError": "connection timed out",
+    "ConnectTimeoutError": "connection timed out",
+    "ReadTimeoutError": "the service timed out",
+    "timeout": "connection timed out",
+    "ConnectionError": "the connection failed",
+    "MaxRetryError": "the connection failed",
 }
-# fmt: on
 
 
-def _saved_accounts() -> list[dict]:
-    """Entries of the saved-account file, read directly (the library's reader creates it)."""
+def _saved_accounts() -> list[dict]:  # read directly: the library's reader creates the file
     try:
         from qiskit_ibm_runtime.accounts import management
 
@@ -71,9 +72,8 @@ def _saved_accounts() -> list[dict]:
 def _redact(message: str) -> str:
     """``message`` with every credential replaced by ``***``: the one redaction step.
 
-    Masked: the token variable (from 8 characters), any other ``QISKIT_IBM*`` value from 20
-    (a token in the wrong variable; a channel name stays readable), every saved token, each
-    also stripped and split at whitespace (copy-paste damage).
+    The token variable (from 8 characters), other ``QISKIT_IBM*`` values from 20 (channel
+    names stay), saved tokens; each also stripped and split at whitespace.
     """
     found = [
         (v, 8 if k == TOKEN_ENV else 20) for k, v in os.environ.items() if k[:10] == "QISKIT_IBM"
@@ -145,10 +145,8 @@ def _failure(exc: BaseException) -> str:
         if any(marker in k for k in kinds):
             host = re.search(r"host='([^']+)'", " ".join(str(e) for e in chain))
             kind = f"{kind} for {host.group(1)}" if host else kind
-            return (
-                f"could not connect: {kind}, a network failure (the token was not checked; "
-                f"{type(exc).__name__} <- {_one_line(chain[-1])})"
-            )
+            why = f"the token was not checked; {type(exc).__name__} <- {_one_line(chain[-1])}"
+            return f"could not connect: {kind}, a network failure ({why})"
     if re.search(r"401|403|[Uu]nauthori[sz]ed|[Ff]orbidden|token", str(exc)):
         return f"could not connect: the service rejected the token ({_one_line(exc)})"
     return f"could not connect ({_one_line(exc)})"
@@ -180,12 +178,10 @@ def _service():
             return None, f"{TOKEN_ENV} is malformed (it contains whitespace or control characters)"
         kwargs = {"token": token} | kwargs
         kwargs.setdefault("channel", CHANNELS[0])
-    for name in {
-        *_LOGGERS,
-        *(n for n in logging.Logger.manager.loggerDict if n.startswith(_LOGGERS)),
-    }:
-        if _log_filter not in logging.getLogger(name).filters:
-            logging.getLogger(name).addFilter(_log_filter)
+    known = [n for n in logging.Logger.manager.loggerDict if n.startswith(_LOGGERS)]
+    for logger in map(logging.getLogger, {*_LOGGERS, *known}):
+        if _log_filter not in logger.filters:
+            logger.addFilter(_log_filter)
     try:
         return QiskitRuntimeService(**kwargs), f"connected with the {source} credentials"
     except Exception as exc:  # the library raises many types; all mean "not usable"
@@ -194,11 +190,7 @@ def _service():
 
 @dataclass(frozen=True)
 class Device:
-    """A backend to transpile for and run on.
-
-    ``reason`` says how it was chosen; ``backend`` is the ``BackendV2`` (its ``target``
-    holds the gate and readout errors); ``simulator`` is the noisy ``AerSimulator`` of an
-    emulation, ``None`` on hardware.
+    """A backend to run on; ``simulator``: an emulation's noisy Aer, ``None`` on hardware.
 
     Examples
     --------
@@ -217,35 +209,26 @@ class Device:
     @_redacting
     def skipped(self, what: str) -> str:
         """The line a hardware-only step prints when it runs on an emulation instead."""
-        what = text(what, "what")
-        return _redact(
-            f"Skipped {what}: needs IBM Quantum hardware, not the {self.name} emulation; "
-            f"to run it, {HOW_TO_ENABLE}."
-        )
+        what = f"{text(what, 'what')}: needs IBM Quantum hardware, not the {self.name} emulation"
+        return _redact(f"Skipped {what}; to run it, {HOW_TO_ENABLE}.")
 
 
 def _fake_backend(name: str) -> BackendV2:
     """``"ibm_brisbane"`` or ``"fake_brisbane"`` -> ``FakeBrisbane()`` (or ``Fake...V2``)."""
     short = name.lower().removeprefix("ibm_").removeprefix("fake_").capitalize()
-    known = {
-        n: c
-        for n, c in vars(fake_provider).items()
-        if n.startswith("Fake") and isinstance(c, type) and issubclass(c, BackendV2)
-    }
+    known = {n: c for n, c in vars(fake_provider).items() if n.startswith("Fake")}
+    known = {n: c for n, c in known.items() if isinstance(c, type) and issubclass(c, BackendV2)}
     for candidate in (f"Fake{short}", f"Fake{short}V2"):
         if candidate in known:
             return known[candidate]()
     skip = ("FakeProvider", "FakeFractional")
     devices = {n[4:].removesuffix("V2").lower() for n in known if not n.startswith(skip)}
-    raise ValueError(
-        f"name={name!r} has no fake backend in qiskit_ibm_runtime.fake_provider; "
-        f"known devices: {', '.join(sorted(devices))}"
-    )
+    where = "qiskit_ibm_runtime.fake_provider; known devices"
+    raise ValueError(f"name={name!r} has no fake backend in {where}: {', '.join(sorted(devices))}")
 
 
 def _emulation(backend: BackendV2, simulator: AerSimulator | None = None, reason=None) -> Device:
-    # The noise model of a 127-qubit device takes ~2 s to build: once per Device.
-    sim = simulator if simulator is not None else AerSimulator.from_backend(backend)
+    sim = simulator if simulator is not None else AerSimulator.from_backend(backend)  # ~2 s
     reason = _redact(reason or f"noise model of {backend.name} on Aer")
     return Device(backend.name, False, backend.num_qubits, reason, backend, sim)
 
@@ -254,10 +237,9 @@ def _emulation(backend: BackendV2, simulator: AerSimulator | None = None, reason
 def emulated_device(
     backend: BackendV2 | str = DEFAULT_BACKEND, *, simulator: AerSimulator | None = None
 ) -> Device:
-    """A :class:`Device` that simulates ``backend`` with its own noise model on Aer.
+    """A :class:`Device` simulating ``backend`` (or a fake-provider name) with its noise.
 
-    ``backend`` is a ``BackendV2`` or a device name with a fake-provider snapshot
-    (``"ibm_brisbane"``); ``simulator`` replaces ``AerSimulator.from_backend(backend)``.
+    ``simulator`` replaces ``AerSimulator.from_backend(backend)``.
 
     Examples
     --------
@@ -275,12 +257,10 @@ def emulated_device(
 
 @_redacting
 def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool = True) -> Device:
-    """IBM Quantum hardware when an account is configured and usable, else its emulation.
+    """IBM Quantum backend ``name`` when an account is usable, else its emulation.
 
-    With a token (environment or saved account) the device is backend ``name`` (default
-    ``ibm_brisbane``; if the account lacks it, the least busy one with ``min_qubits``).
-    Without a usable account or service it is the emulation of the same backend, and a
-    printed line (``verbose``) says why. A ``name`` unknown there is a ``ValueError``.
+    Default ``ibm_brisbane`` (if the account lacks it: the least busy with ``min_qubits``);
+    ``verbose`` prints which and why. A ``name`` unknown to the account is a ``ValueError``.
 
     Examples
     --------
@@ -308,9 +288,8 @@ def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool
             if wanted in names:
                 backend, how = service.backend(wanted), f"{wanted} on the account"
             elif name is None:
-                backend = service.least_busy(
-                    min_num_qubits=min_qubits, operational=True, simulator=False
-                )
+                options = {"operational": True, "simulator": False}
+                backend = service.least_busy(min_num_qubits=min_qubits, **options)
                 how = f"{wanted} not on the account; least busy with >= {min_qubits} qubits"
             else:
                 backend = None
@@ -366,10 +345,9 @@ _NOT_COMPACTABLE = {"delay", "if_else", "for_loop", "while_loop", "switch_case",
 
 
 def _compact_simulation(device: Device, circuits: list) -> tuple[list, AerSimulator]:
-    """The circuits on only the qubits they touch, with those qubits' noise: same counts.
+    """The circuits on the qubits they touch, with their (local) noise: the same counts.
 
-    Converting a 127-qubit noise model costs ~1 s per run; noise is local, so the trimmed
-    model gives the full-device counts. Delays and control flow keep the full simulator.
+    Saves ~1 s converting a 127-qubit model; delays and control flow keep the full one.
     """
     sim = device.simulator
     noise = sim.options.noise_model
@@ -439,11 +417,7 @@ def versions() -> dict:
 
 @dataclass(frozen=True)
 class SampleRun:
-    """One sampler job and its record (never an account, instance or token).
-
-    ``job_id`` is ``None`` on an emulation; ``status`` is ``"done"``, or ``"submitted"``
-    while a hardware job waits; ``created`` is UTC, ISO 8601; ``path`` is the JSON record.
-    """
+    """One sampler job's record (no account, instance or token); ``created``: UTC ISO 8601."""
 
     label: str
     backend: str
@@ -459,13 +433,16 @@ class SampleRun:
     path: str | None = field(default=None, compare=False)
 
 
+def _records() -> Path:
+    root = os.environ.get(DATA_DIR_ENV)
+    return (Path(root) if root else Path(__file__).parents[2] / "data") / "hardware"
+
+
 def _save(run: SampleRun) -> SampleRun:
     """Write ``run`` as redacted JSON: to ``run.path``, else a new file in the data directory."""
     path = run.path
     if path is None:
-        root = os.environ.get(DATA_DIR_ENV)
-        directory = (Path(root) if root else Path(__file__).parents[2] / "data") / "hardware"
-        _refuse_secret(str(directory), DATA_DIR_ENV)
+        directory = Path(_refuse_secret(str(_records()), DATA_DIR_ENV))
         kind = "hardware" if run.is_hardware else "emulation"
         stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%fZ")
         path = str(directory / f"{run.label}__{kind}__{stamp}.json")
@@ -483,10 +460,9 @@ def _save(run: SampleRun) -> SampleRun:
 def load_runs(
     *, label: str | None = None, hardware: bool | None = None, done: bool = False
 ) -> list[SampleRun]:
-    """The saved records (oldest first), filtered by ``label``, ``hardware`` and ``done``.
+    """The saved records, oldest first, filtered (``done``: no ``"submitted"`` jobs).
 
-    Records live in ``$QKINLIB_DATA_DIR/hardware``, else ``<repository>/data/hardware``;
-    ``done=True`` leaves out hardware jobs still ``"submitted"``.
+    In ``$QKINLIB_DATA_DIR/hardware``, else ``<repository>/data/hardware``.
 
     Examples
     --------
@@ -502,10 +478,8 @@ def load_runs(
     label = None if label is None else text(label, "label")
     hardware = None if hardware is None else boolean(hardware, "hardware")
     done = boolean(done, "done")
-    root = os.environ.get(DATA_DIR_ENV)
-    directory = (Path(root) if root else Path(__file__).parents[2] / "data") / "hardware"
     runs = []
-    for path in sorted(directory.glob("*.json")):
+    for path in sorted(_records().glob("*.json")):
         try:
             record = json.loads(path.read_text(encoding="utf-8"))
             circuits = [
@@ -525,23 +499,12 @@ def _sample(isa, device, label, seed, shots, save, hardware_options=True):
     options = {"dynamical_decoupling": None, "twirling_gates": False}
     if device.is_hardware and hardware_options:
         options = {"dynamical_decoupling": "XpXm", "twirling_gates": True}
-    record = SampleRun(
-        label,
-        device.name,
-        device.is_hardware,
-        None,
-        "submitted",
-        shots,
-        seed,
-        options,
-        datetime.now(UTC).isoformat(timespec="seconds"),
-        versions(),
-        tuple(CircuitCounts(c.name, _measured_qubits(c), {}) for c in isa),
-    )
+    head = (label, device.name, device.is_hardware, None, "submitted", shots, seed, options)
+    created = datetime.now(UTC).isoformat(timespec="seconds")
+    empty = tuple(CircuitCounts(c.name, _measured_qubits(c), {}) for c in isa)
+    record = SampleRun(*head, created, versions(), empty)
     if device.is_hardware:
-        # SamplerV2 is deprecated since qiskit-ibm-runtime 0.50 for a client-side sampler
-        # with the same options; it is still the server-side primitive, so it is used.
-        with warnings.catch_warnings():
+        with warnings.catch_warnings():  # deprecated (0.50) but still the server-side primitive
             warnings.filterwarnings(
                 "ignore", "The SamplerV2 class is deprecated", DeprecationWarning
             )
@@ -592,21 +555,11 @@ def run_circuits(
 ) -> SampleRun:
     """Sample circuits on ``device``, with a record of the run.
 
-    On hardware: the IBM Runtime sampler with dynamical decoupling (``XpXm``) and gate
-    twirling. On an emulation: Aer's seeded sampler with the device's noise model.
-
-    Parameters
-    ----------
-    circuits : QuantumCircuit or list of QuantumCircuit
-        Each measured into one classical register; those without a ``layout`` are
-        transpiled first (preset pass manager, optimization level 3, ``seed``).
-    label : str
-        Record name (letters, digits, ``_.-``; at most 64 characters).
-    seed, shots : int
-        Transpiler and simulator seed; shots per circuit (1..10**6).
-    save : bool, optional
-        Write ``<label>__<kind>__<time>.json`` (see :func:`load_runs`); default: hardware
-        runs only, so re-executing the book does not pile up emulation records.
+    Hardware: the IBM Runtime sampler, ``XpXm`` dynamical decoupling and gate twirling;
+    emulation: Aer's seeded sampler. ``circuits``: one classical register each, transpiled
+    (level 3, ``seed``) unless they have a ``layout``; ``label``: ``_.-`` and alphanumerics,
+    at most 64; ``shots`` per circuit; ``save``: write ``<label>__<kind>__<time>.json``
+    (see :func:`load_runs`), by default hardware runs only.
 
     Examples
     --------

@@ -1,8 +1,7 @@
-"""What the device does to a circuit: readout mitigation, Z-type observables, resources.
+"""Readout mitigation, Z-type observables and resource counts of circuits on a device.
 
-Readout: the assignment matrix ``A[i, j] = P(read i | prepared j)`` (index bit ``b`` =
-classical bit ``b``) calibrated on the device, and least squares on the probability simplex.
-Resources: the circuit transpiled and counted, with an optimistic success estimate.
+Readout: ``A[i, j] = P(read i | prepared j)`` (bit ``b`` = classical bit ``b``), inverted by
+least squares on the probability simplex.
 """
 
 from __future__ import annotations
@@ -43,11 +42,10 @@ _NOT_GATES = {"barrier", "delay"}
 
 @dataclass(frozen=True)
 class AssignmentCalibration:
-    """A calibrated readout model of physical ``qubits`` (classical bit order).
+    """A readout model of physical ``qubits`` (classical bit order); columns sum to 1.
 
-    ``matrices``: ``"full"``, one ``(2**n, 2**n)`` matrix from all ``2**n`` basis states
-    (correlated errors); ``"tensored"``, ``n`` matrices ``(2, 2)`` (entry ``b`` for bit
-    ``b``) from the all-0 and all-1 states. Columns sum to 1.
+    ``"full"``: one ``(2**n, 2**n)`` matrix from all basis states (correlated errors);
+    ``"tensored"``: ``(2, 2)`` per bit (entry ``b``), from the all-0 and all-1 states.
     """
 
     backend: str
@@ -69,12 +67,8 @@ class AssignmentCalibration:
             return np.array([[m[1, 0], m[0, 1]] for m in self.matrices])
         A, n = self.matrices[0], len(self.qubits)
         one = [((np.arange(2**n) >> b) & 1).astype(bool) for b in range(n)]
-        return np.array(
-            [
-                [A[np.ix_(o, ~o)].sum(axis=0).mean(), A[np.ix_(~o, o)].sum(axis=0).mean()]
-                for o in one
-            ]
-        )
+        flips = [[A[np.ix_(o, ~o)].sum(0).mean(), A[np.ix_(~o, o)].sum(0).mean()] for o in one]
+        return np.array(flips)
 
 
 def _states(method: str, n: int):
@@ -107,12 +101,8 @@ def _from_run(run: SampleRun) -> AssignmentCalibration:
     if any(c.measured_qubits != qubits for c in run.circuits):
         raise ValueError("calibration circuits must all read the same physical qubits")
     probs = [c.probabilities() for c in run.circuits]
-    if method == "full":
-        return AssignmentCalibration(
-            run.backend, qubits, method, (np.column_stack(probs),), run.shots
-        )
-    mats = []
-    for b in range(len(qubits)):
+    mats = [np.column_stack(probs)] if method == "full" else []
+    for b in range(len(qubits) if method == "tensored" else 0):
         one = ((np.arange(2 ** len(qubits)) >> b) & 1).astype(bool)
         p10, p01 = probs[0][one].sum(), probs[1][~one].sum()  # read 1 | prep 0, read 0 | prep 1
         mats.append(np.array([[1 - p10, p01], [p10, 1 - p01]]))
@@ -132,16 +122,10 @@ def calibrate(
 ) -> AssignmentCalibration:
     """Measure the assignment matrix of physical ``qubits`` on ``device``.
 
-    Parameters
-    ----------
-    qubits : sequence of int
-        Distinct physical qubits in classical-bit order (at most 10), e.g.
-        ``run.circuits[0].measured_qubits``.
-    method : {"auto", "full", "tensored"}
-        ``"auto"``: full up to 4 bits, else tensored.
-    seed, shots, label, save
-        As for :func:`~qkinlib.hardware.run_circuits` (shots per calibration circuit); the
-        saved record of a hardware calibration can stand in for the calibration.
+    ``qubits``: distinct, in classical-bit order (at most 10), e.g.
+    ``run.circuits[0].measured_qubits``; ``method``: ``"full"``, ``"tensored"`` or ``"auto"``
+    (full up to 4 bits); the rest as for :func:`~qkinlib.hardware.run_circuits` (a saved
+    calibration record can stand in for the calibration).
 
     Examples
     --------
@@ -195,13 +179,9 @@ class MitigatedDistribution:
 def mitigate(counts, calibration) -> MitigatedDistribution:
     """Readout-mitigated distribution: least squares on the probability simplex (cvxpy).
 
-    Parameters
-    ----------
-    counts : CircuitCounts or array_like
-        A circuit's counts (read from the calibrated qubits), or counts or probabilities
-        ``(2**n,)`` indexed by ``int(bitstring, 2)``.
-    calibration : AssignmentCalibration or SampleRun
-        From :func:`calibrate`, or the saved record of a calibration run.
+    ``counts``: a ``CircuitCounts`` of the calibrated qubits, or counts or probabilities
+    ``(2**n,)`` indexed by ``int(bitstring, 2)``; ``calibration``: from :func:`calibrate`,
+    or the saved record of a calibration run.
 
     Examples
     --------
@@ -245,20 +225,15 @@ def mitigate(counts, calibration) -> MitigatedDistribution:
 
 @_redacting
 def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and single-shot variance of Z-type observables under an outcome distribution.
+    """Mean and single-shot variance ``(len(observables),)`` of Z-type observables.
 
-    ``distribution`` ``(2**n,)``: probabilities or counts, outcome bit ``b`` = qubit ``b``;
-    ``observables``: ``SparsePauliOp`` of ``I``/``Z`` strings on ``n <= 20`` qubits, real
-    coefficients. Returns ``mean, variance``, each ``(len(observables),)`` in the observables'
-    units (m, m^2 for the surrogate's position readout); a mean over ``s`` shots has
-    standard error ``sqrt(variance / s)``.
+    ``observables``: real ``I``/``Z`` ``SparsePauliOp`` s on ``n <= 20`` qubits;
+    ``distribution`` ``(2**n,)``: probabilities or counts, bit ``b`` = qubit ``b``.
 
     Examples
     --------
-    A Bell pair: the two qubits always agree, each alone is unbiased:
-
     >>> ops = [SparsePauliOp("ZZ"), SparsePauliOp("IZ")]
-    >>> mean, variance = diagonal_moments([0.5, 0, 0, 0.5], ops)
+    >>> mean, variance = diagonal_moments([0.5, 0, 0, 0.5], ops)  # a Bell pair
     >>> mean.tolist(), variance.tolist()
     ([1.0, 0.0], [0.0, 1.0])
     """
@@ -295,13 +270,9 @@ def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]
 
 @dataclass(frozen=True)
 class ResourceReport:
-    """Resources of one circuit after transpiling to a device.
+    """Resources of one circuit transpiled to a device; ``transpile_seconds``: wall time.
 
-    ``qubits`` are the qubits the transpiled circuit acts on; ``depth`` and
-    ``two_qubit_depth`` are critical paths (barriers excluded); ``operations`` counts
-    gates by name; ``estimated_success`` is ``prod (1 - error)`` (``log10_success`` stays
-    finite when it underflows); ``error_source`` is ``"per-qubit"`` or ``"median"``
-    (per gate type, unrouted mode); ``transpile_seconds`` is wall time (s).
+    Depths are critical paths without barriers; ``estimated_success = prod (1 - error)``.
     """
 
     name: str
@@ -325,10 +296,7 @@ class ResourceReport:
         return _measured_qubits(self.circuit)
 
     def repeated(self, times: int) -> ResourceReport:
-        """``times`` copies in sequence (e.g. ``K`` Grover iterations), extrapolated.
-
-        Counts, depth (an upper bound) and ``log10_success`` scale by ``times``.
-        """
+        """``times`` copies in sequence: counts, depth (upper bound), ``log10_success``."""
         times = integer(times, "times", low=1, high=10**12)
         log10_p = self.log10_success * times
         scaled = {
@@ -368,12 +336,10 @@ def resource_report(
 ) -> ResourceReport:
     """Transpile ``circuit`` for ``device`` and count its resources.
 
-    The success estimate is ``prod (1 - e)`` over the reported errors of the transpiled
-    instructions (measurements included): optimistic, without idle decoherence or crosstalk.
-    ``mode``: ``"level3"``/``"level1"``, the device's preset pass manager at that level with
-    per-qubit errors; ``"unrouted"``, native gates with all-to-all connectivity and median
-    errors per gate type (a lower bound for circuits too large to route); ``"auto"``, level 3
-    up to 16 qubits, else level 1.
+    Success ``prod (1 - e)`` over the instructions' errors (no idling, no crosstalk).
+    ``mode``: ``"level3"``/``"level1"``, the device's pass manager and per-qubit errors;
+    ``"unrouted"``, native gates, all-to-all, median errors (a lower bound); ``"auto"``:
+    level 3 up to 16 qubits, else level 1.
 
     Examples
     --------
@@ -419,10 +385,12 @@ def resource_report(
     seconds = time.perf_counter() - start
     log_p = 0.0
     gates = [i for i in transpiled.data if i.operation.name != "barrier"]
+    active = set()
     for i in gates:
         name = i.operation.name
         if name in _NOT_GATES:
             continue
+        active |= {transpiled.find_bit(q).index for q in i.qubits}
         if medians is not None:
             error = medians.get(name)
         else:
@@ -431,26 +399,11 @@ def resource_report(
             error = None if props is None else props.error
         if error:
             log_p += math.log1p(-min(error, 1.0 - 1e-300))
-    active = {
-        transpiled.find_bit(q).index
-        for i in gates
-        if i.operation.name not in _NOT_GATES
-        for q in i.qubits
-    }
-    two_qubit = [i for i in gates if len(i.qubits) == 2]
-    return ResourceReport(
-        circuit.name,
-        device.name,
-        method,
-        circuit.num_qubits,
-        len(active),
-        len(two_qubit),
-        transpiled.depth(lambda i: i.operation.name != "barrier"),
-        transpiled.depth(lambda i: len(i.qubits) == 2 and i.operation.name != "barrier"),
-        dict(Counter(i.operation.name for i in gates)),
-        math.exp(log_p),
-        log_p / math.log(10),
-        "median" if medians is not None else "per-qubit",
-        seconds,
-        transpiled,
-    )
+    two_qubit = sum(len(i.qubits) == 2 for i in gates)
+    head = (circuit.name, device.name, method, circuit.num_qubits, len(active), two_qubit)
+    depth = transpiled.depth(lambda i: i.operation.name != "barrier")
+    depth2 = transpiled.depth(lambda i: len(i.qubits) == 2 and i.operation.name != "barrier")
+    source = "median" if medians is not None else "per-qubit"
+    success = (math.exp(log_p), log_p / math.log(10), source)
+    ops = dict(Counter(i.operation.name for i in gates))
+    return ResourceReport(*head, depth, depth2, ops, *success, seconds, transpiled)
