@@ -8,6 +8,7 @@ import math
 import socket
 from contextlib import contextmanager
 from functools import lru_cache
+from unittest import mock
 
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import ZGate, grover_operator
@@ -72,11 +73,8 @@ class FakeService:
     least_busy = backend
 
 
-def raising(exc):
-    def construct(**kwargs):
-        raise exc
-
-    return construct
+def raising(exc) -> mock.Mock:
+    return mock.Mock(side_effect=exc)
 
 
 def isolate(monkeypatch, tmp_path, env, service=FakeService) -> list:

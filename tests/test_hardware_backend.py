@@ -1,8 +1,5 @@
-"""qkinlib.hardware.backend: the token gate, the device, sampling runs and their records.
-
-The runtime service is faked only at the name backend.py calls (its backend FakeManilaV2
-runs in local testing mode); sockets are refused. The token is put in every IBM variable,
-and every printed line, log record, warning, repr, traceback and file is searched for it."""
+"""qkinlib.hardware.backend: the token gate (service faked at the name backend.py calls,
+sockets refused; every output searched for the token), devices, runs and their records."""
 
 from __future__ import annotations
 
@@ -25,7 +22,7 @@ from qiskit.quantum_info import Statevector
 from qiskit_aer.primitives import SamplerV2
 from qiskit_ibm_runtime import QiskitRuntimeService
 from qiskit_ibm_runtime.accounts import management
-from qiskit_ibm_runtime.accounts.exceptions import InvalidAccountError
+from qiskit_ibm_runtime.accounts.exceptions import InvalidAccountError as IAE
 from qiskit_ibm_runtime.exceptions import IBMNotAuthorizedError
 
 from qkinlib import hardware as hw
@@ -35,94 +32,48 @@ TOKEN, INSTANCE, CHANNEL = B.TOKEN_ENV, B.INSTANCE_ENV, B.CHANNEL_ENV
 CRN = "crn:v1:bluemix:public:quantum-computing:us-east:a/0123abcd:4567-89ef::"
 
 
-REFUSED = InvalidAccountError("Please check that you are using a valid API token.")
+REFUSED = IAE("Please check that you are using a valid API token.")
 REFUSED.__cause__ = ConnectionRefusedError(111, "Connection refused")  # as the library wraps it
 HOST = "HTTPSConnectionPool(host='iam.cloud.ibm.com', port=443): "
-GATE = {  # env, service -> words in the connection line, hardware?, service kwargs
-    "nothing configured": ({}, hs.raising(AssertionError), [TOKEN, "emulation"], False, None),
-    "token": (
-        {TOKEN: SECRET},
-        hs.FakeService,
-        ["connected with the environment"],
-        True,
-        {"token": SECRET, "channel": "ibm_quantum_platform"},
-    ),
+NONE = hs.raising(AssertionError)  # the service is never built
+CONNECTED = {  # scenario -> the service's keyword arguments (the others run the emulation)
+    "token": {"token": SECRET, "channel": "ibm_quantum_platform"},
+    "token, instance, channel": {"token": SECRET, "instance": CRN, "channel": "ibm_cloud"},
+}
+GATE = {  # env, service -> words in the connection line
+    "nothing configured": ({}, NONE, [TOKEN, "emulation"]),
+    "token": ({TOKEN: SECRET}, hs.FakeService, ["connected with the environment"]),
     "token, instance, channel": (
         {TOKEN: SECRET, INSTANCE: CRN, CHANNEL: "ibm_cloud"},
         hs.FakeService,
         ["connected"],
-        True,
-        {"token": SECRET, "instance": CRN, "channel": "ibm_cloud"},
     ),
-    "trailing newline": (
-        {TOKEN: SECRET + "\n"},
-        hs.raising(AssertionError),
-        ["malformed", TOKEN],
-        False,
-        None,
-    ),
-    "split": (
-        {TOKEN: f" {SECRET[:10]} {SECRET[10:]}"},
-        hs.raising(AssertionError),
-        ["malformed"],
-        False,
-        None,
-    ),
-    "blank": ({TOKEN: "  "}, hs.raising(AssertionError), ["malformed"], False, None),
-    "bad channel": (
-        {TOKEN: SECRET, CHANNEL: "ibm_quantum"},
-        hs.raising(AssertionError),
-        [CHANNEL, *B.CHANNELS],
-        False,
-        None,
-    ),
-    "rejected": (
-        {TOKEN: SECRET},
-        hs.raising(InvalidAccountError("Please check the API token.")),
-        ["rejected the token", "InvalidAccountError"],
-        False,
-        None,
-    ),
-    "401": (
-        {TOKEN: SECRET},
-        hs.raising(IBMNotAuthorizedError("401 Client Error: Unauthorized")),
-        ["rejected the token"],
-        False,
-        None,
-    ),
-    "quotes the token": (
-        {TOKEN: SECRET},
-        hs.raising(InvalidAccountError(f"bad token '{SECRET}'")),
-        ["rejected the token"],
-        False,
-        None,
-    ),
+    "trailing newline": ({TOKEN: SECRET + "\n"}, NONE, ["malformed", TOKEN]),
+    "split": ({TOKEN: f" {SECRET[:10]} {SECRET[10:]}"}, NONE, ["malformed"]),
+    "blank": ({TOKEN: "  "}, NONE, ["malformed"]),
+    "bad channel": ({TOKEN: SECRET, CHANNEL: "ibm_quantum"}, NONE, [CHANNEL, *B.CHANNELS]),
+}
+FAILS = {  # the token set, the service raising -> words in the connection line
+    "rejected": (IAE("Please check the API token."), ["rejected the token", "InvalidAccountError"]),
+    "401": (IBMNotAuthorizedError("401 Client Error: Unauthorized"), ["rejected the token"]),
+    "quotes the token": (IAE(f"bad token '{SECRET}'"), ["rejected the token"]),
     "timeout": (
-        {TOKEN: SECRET},
-        hs.raising(requests.exceptions.ConnectTimeout(HOST + "timed out")),
+        requests.exceptions.ConnectTimeout(HOST + "timed out"),
         ["connection timed out for iam.cloud.ibm.com", "network"],
-        False,
-        None,
     ),
     "unreachable": (
-        {TOKEN: SECRET},
-        hs.raising(requests.exceptions.ConnectionError(HOST + "no")),
+        requests.exceptions.ConnectionError(HOST + "no"),
         ["the connection failed for iam.cloud.ibm.com"],
-        False,
-        None,
     ),
-    "refused under the library": (
-        {TOKEN: SECRET},
-        hs.raising(REFUSED),
-        ["connection refused", "not checked"],
-        False,
-        None,
-    ),
+    "refused under the library": (REFUSED, ["connection refused", "not checked"]),
 }
+GATE |= {k: ({TOKEN: SECRET}, hs.raising(e), w) for k, (e, w) in FAILS.items()}
 
 
-@pytest.mark.parametrize("env, service, words, hardware, kwargs", GATE.values(), ids=GATE.keys())
-def test_the_token_gate(env, service, words, hardware, kwargs, monkeypatch, tmp_path, capfd):
+@pytest.mark.parametrize("key", GATE)
+def test_the_token_gate(key, monkeypatch, tmp_path, capfd):
+    (env, service, words), kwargs = GATE[key], CONNECTED.get(key)
+    hardware = kwargs is not None
     attempts = hs.isolate(monkeypatch, tmp_path, env, service)
     with hs.log_capture() as logs:
         device = hw.choose_device("fake_manila", min_qubits=2)  # the fake account's backend
@@ -221,29 +172,17 @@ def test_the_hardware_branch_runs_with_its_options_and_records(monkeypatch, tmp_
     assert sum(run.circuits[0].counts.values()) == 2000
 
 
-def test_a_failing_service_falls_back_and_a_missing_name_is_an_error(monkeypatch, tmp_path):
-    class Unreachable(hs.FakeService):
-        def backends(self, **kwargs):
-            raise requests.exceptions.ConnectionError("Max retries exceeded")
-
-    hs.isolate(monkeypatch, tmp_path, {TOKEN: SECRET}, Unreachable)
-    device = hw.choose_device("ibm_manila", verbose=False)
-    assert not device.is_hardware and "ConnectionError" in device.reason
-    hs.isolate(monkeypatch, tmp_path, {TOKEN: SECRET})
-    with pytest.raises(ValueError, match="ibm_torino.*available: fake_manila"):
-        hw.choose_device("ibm_torino", verbose=False)
+class Unreachable(hs.FakeService):
+    def backends(self, **kwargs):
+        raise requests.exceptions.ConnectionError("Max retries exceeded")
 
 
 OFFLINE = "from qkinlib import hardware as hw; hw.choose_device('ibm_manila')"
+UNSHARE = shutil.which("unshare") and shutil.which("ip")
+UNSHARE = UNSHARE and subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode == 0
 
 
-def _unshare_works() -> bool:
-    if shutil.which("unshare") is None or shutil.which("ip") is None:
-        return False
-    return subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode == 0
-
-
-@pytest.mark.skipif(not _unshare_works(), reason="needs unshare -n (a network namespace)")
+@pytest.mark.skipif(not UNSHARE, reason="needs unshare -n (a network namespace)")
 @pytest.mark.parametrize("key", ["token", "swapped with the channel"])
 def test_truly_offline_the_outage_is_reported_and_nothing_leaks(key, tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith("QISKIT")} | SCENARIOS[key]
@@ -260,7 +199,13 @@ def test_truly_offline_the_outage_is_reported_and_nothing_leaks(key, tmp_path):
         assert f"{CHANNEL} is not one of" in done.stdout
 
 
-def test_devices_by_name(monkeypatch, tmp_path):
+def test_devices_by_name_and_a_failing_or_missing_service_backend(monkeypatch, tmp_path):
+    hs.isolate(monkeypatch, tmp_path, {TOKEN: SECRET}, Unreachable)
+    device = hw.choose_device("ibm_manila", verbose=False)
+    assert not device.is_hardware and "ConnectionError" in device.reason
+    hs.isolate(monkeypatch, tmp_path, {TOKEN: SECRET})
+    with pytest.raises(ValueError, match="ibm_torino.*available: fake_manila"):
+        hw.choose_device("ibm_torino", verbose=False)
     assert brisbane().name == "fake_brisbane" and brisbane().num_qubits == 127
     with pytest.raises(ValueError, match="name='ibm_nowhere'.*known devices:.*brisbane"):
         hw.emulated_device("ibm_nowhere")
@@ -274,7 +219,7 @@ def test_devices_by_name(monkeypatch, tmp_path):
         hw.choose_device("ibm_manila", min_qubits=6)
 
 
-def test_grover_on_the_emulation_finds_the_marked_state():
+def test_grover_on_the_emulation_and_seeded_runs_with_the_measured_layout():
     qc, textbook = grover(3, 0b101)
     ideal = Statevector(qc.remove_final_measurements(inplace=False)).probabilities()
     assert ideal[0b101] == pytest.approx(textbook, abs=1e-9)
@@ -282,6 +227,11 @@ def test_grover_on_the_emulation_finds_the_marked_state():
     assert sum(counts.counts.values()) == 3000
     assert max(counts.counts, key=counts.counts.get) == "101"
     assert 1 / 8 < counts.probabilities()[0b101] < ideal[0b101]  # noise costs, marked dominates
+    a, b, c = [hw.run_circuits(ghz(3), brisbane(), label="g", seed=s) for s in (3, 3, 4)]
+    assert a.circuits == b.circuits and a.circuits != c.circuits
+    assert sorted(sorted(a.circuits[0].counts, key=a.circuits[0].counts.get)[-2:]) == ["000", "111"]
+    report = hw.resource_report(ghz(4), brisbane(), seed=2)
+    assert report.measured_qubits == tuple(report.circuit.layout.final_index_layout())
 
 
 def test_the_compact_simulation_gives_the_full_device_counts():
@@ -297,14 +247,6 @@ def test_the_compact_simulation_gives_the_full_device_counts():
     delayed = isa[1].copy()
     delayed.delay(100, 0)  # per-device relaxation noise: no trimming
     assert B._compact_simulation(device, [delayed]) == ([delayed], device.simulator)
-
-
-def test_seeded_runs_and_the_measured_layout():
-    a, b, c = [hw.run_circuits(ghz(3), brisbane(), label="g", seed=s) for s in (3, 3, 4)]
-    assert a.circuits == b.circuits and a.circuits != c.circuits
-    assert sorted(sorted(a.circuits[0].counts, key=a.circuits[0].counts.get)[-2:]) == ["000", "111"]
-    report = hw.resource_report(ghz(4), brisbane(), seed=2)
-    assert report.measured_qubits == tuple(report.circuit.layout.final_index_layout())
 
 
 def test_records_are_saved_filtered_and_read_back(monkeypatch, tmp_path):

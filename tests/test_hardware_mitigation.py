@@ -1,6 +1,5 @@
-"""qkinlib.hardware.mitigation: readout calibration and mitigation (against known confusion
-matrices and SciPy's NNLS), Z-type observables (against Qiskit's Statevector and the
-surrogate's numpy path), resource reports (against direct counts on the transpiled circuit)."""
+"""qkinlib.hardware.mitigation against known confusion matrices, SciPy's NNLS, Statevector,
+the surrogate's numpy path and direct counts on the transpiled circuit."""
 
 from __future__ import annotations
 
@@ -112,13 +111,11 @@ def test_a_saved_calibration_record_stands_in_for_the_calibration(monkeypatch, t
 
 
 CAL = AssignmentCalibration("synthetic", (0, 1, 2), "full", (TRUE,), 1)
+UNFINISHED = SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())
 BAD_MITIGATION = [
     (lambda: hw.mitigate(CircuitCounts("c", (0, 1, 5), {"000": 3}), CAL), "calibrate the qubits"),
     (lambda: hw.mitigate(np.ones(4), CAL), "shape"),
-    (
-        lambda: hw.mitigate(np.ones(8), SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())),
-        "calibration must be a finished run",
-    ),
+    (lambda: hw.mitigate(np.ones(8), UNFINISHED), "calibration must be a finished run"),
     (lambda: hw.calibrate(brisbane(), [0, 0], seed=1), "distinct physical qubits"),
     (lambda: hw.calibrate(brisbane(), range(11), seed=1), "at most 10"),
     (lambda: hw.calibrate(brisbane(), [0, 1], seed=1, method="inverse"), "method"),
@@ -174,9 +171,8 @@ def test_the_surrogate_readout_gives_its_numpy_positions_and_shot_noise():
     counts = sim.run(transpile(qc, sim, seed_transpiler=9), shots=20000).result().get_counts()
     p = CircuitCounts(qc.name, tuple(range(qc.num_qubits)), counts).probabilities()
     sigma = np.sqrt(variance / 20000)  # the shot noise of each mean
-    assert np.all(sigma > 0) and np.all(
-        abs(hw.diagonal_moments(p, observables)[0] - exact) < 5 * sigma
-    )
+    assert np.all(sigma > 0)
+    assert np.all(abs(hw.diagonal_moments(p, observables)[0] - exact) < 5 * sigma)
 
 
 def layered_depth(circuit: QuantumCircuit, counts) -> int:
@@ -198,18 +194,16 @@ def test_report_equals_direct_counts_on_the_transpiled_circuit(mode):
     assert f"optimization_level={mode[-1]}" in report.method and report.logical_qubits == 3
     gates = [i for i in t.data if i.operation.name != "barrier"]
     assert report.qubits == len({t.find_bit(q).index for i in gates for q in i.qubits}) >= 3
-    assert (
-        report.two_qubit_gates == sum(len(i.qubits) == 2 for i in gates) == report.operations["ecr"]
-    )
+    assert report.two_qubit_gates == sum(len(i.qubits) == 2 for i in gates)
+    assert report.two_qubit_gates == report.operations["ecr"]
     assert report.depth == layered_depth(t, lambda i: i.operation.name != "barrier")
     assert report.two_qubit_depth == layered_depth(t, lambda i: len(i.qubits) == 2 and i in gates)
     p = 1.0  # prod(1 - e) from the BackendProperties (the calibration file, not the Target)
     for i in gates:
         qubits = [t.find_bit(q).index for q in i.qubits]
         name = i.operation.name
-        p *= 1 - (
-            props.readout_error(qubits[0]) if name == "measure" else props.gate_error(name, qubits)
-        )
+        measured = name == "measure"
+        p *= 1 - (props.readout_error(qubits[0]) if measured else props.gate_error(name, qubits))
     assert report.estimated_success == pytest.approx(p, rel=1e-9)
     assert report.log10_success == pytest.approx(math.log10(p), rel=1e-9)
     again = hw.resource_report(qc, brisbane(), seed=4, mode=mode)
@@ -222,10 +216,8 @@ def test_wide_circuits_unrouted_and_repeated_blocks():
     assert "optimization_level=1" in auto.method and unrouted.error_source == "median"
     assert unrouted.qubits == 36 and unrouted.two_qubit_gates == 35 <= auto.two_qubit_gates
     target = brisbane().backend.target
-    med = {
-        n: np.median([p.error for p in target[n].values() if p and p.error is not None])
-        for n in ("ecr", "sx", "x", "measure")
-    }
+    errors = {n: [p.error for p in target[n].values() if p and p.error is not None] for n in target}
+    med = {n: np.median(errors[n]) for n in ("ecr", "sx", "x", "measure")}
     expected = np.prod([1 - med.get(i.operation.name, 0.0) for i in unrouted.circuit.data])
     assert unrouted.estimated_success == pytest.approx(expected, rel=1e-9)
     assert hw.resource_report(ghz(130), brisbane(), seed=1, mode="unrouted").qubits == 130

@@ -166,8 +166,7 @@ def _service():
     channel = os.environ.get(CHANNEL_ENV) or None
     instance_name = os.environ.get(INSTANCE_ENV) or None
     if channel is not None and channel not in CHANNELS:
-        why = f"{CHANNEL_ENV} is not one of {', '.join(CHANNELS)} (its value is not shown)"
-        return None, why
+        return None, f"{CHANNEL_ENV} is not one of {', '.join(CHANNELS)} (its value is not shown)"
     if instance_name is not None and _MALFORMED.search(instance_name):
         return None, f"{INSTANCE_ENV} is malformed (whitespace or control characters)"
     kwargs = {"channel": channel} if channel else {}
@@ -305,9 +304,8 @@ def choose_device(name: str | None = None, *, min_qubits: int = 1, verbose: bool
             device = Device(backend.name, True, backend.num_qubits, how, backend)
     device = device or _emulation(_fake_backend(wanted))
     if device.num_qubits < min_qubits:
-        raise ValueError(
-            f"min_qubits={min_qubits} exceeds the {device.num_qubits} qubits of {device.name}"
-        )
+        has = f"the {device.num_qubits} qubits of {device.name}"
+        raise ValueError(f"min_qubits={min_qubits} exceeds {has}")
     if verbose:
         kind = "hardware" if device.is_hardware else "emulation"
         print(_redact(f"{message}\nDevice: {device.name} ({kind}: {device.reason})"))
@@ -334,9 +332,8 @@ def _transpile(circuits: list, device: Device, seed: int, level: int = 3) -> lis
     """The device's preset pass manager, seeded: ISA circuits with ``.layout`` set."""
     widest = max(c.num_qubits for c in circuits)
     if widest > device.num_qubits:
-        raise ValueError(
-            f"a circuit has {widest} qubits, more than the {device.num_qubits} of {device.name}"
-        )
+        has = f"the {device.num_qubits} of {device.name}"
+        raise ValueError(f"a circuit has {widest} qubits, more than {has}")
     pm = generate_preset_pass_manager(level, backend=device.backend, seed_transpiler=seed)
     return [c if c.layout is not None else pm.run(c) for c in circuits]
 
@@ -496,6 +493,7 @@ def load_runs(
 
 def _sample(isa, device, label, seed, shots, save, hardware_options=True):
     """Sample transpiled circuits; a hardware job's id is saved before waiting for it."""
+    save = device.is_hardware if save is None else save
     options = {"dynamical_decoupling": None, "twirling_gates": False}
     if device.is_hardware and hardware_options:
         options = {"dynamical_decoupling": "XpXm", "twirling_gates": True}
@@ -564,9 +562,7 @@ def run_circuits(
     Examples
     --------
     >>> bell = QuantumCircuit(2, 2, name="bell")
-    >>> _ = bell.h(0)
-    >>> _ = bell.cx(0, 1)
-    >>> _ = bell.measure([0, 1], [0, 1])
+    >>> _ = bell.h(0), bell.cx(0, 1), bell.measure([0, 1], [0, 1])
     >>> run = run_circuits(bell, emulated_device("fake_manila"), label="bell", seed=7, shots=1000)
     >>> run.status, run.is_hardware, run.path, run.job_id
     ('done', False, None, None)
@@ -589,5 +585,4 @@ def run_circuits(
                 f"circuit {c.name!r} was transpiled for a {c.num_qubits}-qubit device, "
                 f"not {device.name} ({device.num_qubits} qubits); pass the logical circuit"
             )
-    save = device.is_hardware if save is None else save
     return _sample(isa, device, label, seed, shots, save)

@@ -84,8 +84,7 @@ def _calibration_circuits(num_qubits: int, qubits: tuple, method: str) -> list[Q
             if (j >> b) & 1:
                 qc.x(q)
         qc.barrier(qubits)
-        for b, q in enumerate(qubits):
-            qc.measure(q, b)
+        qc.measure(list(qubits), range(len(qubits)))
         circuits.append(qc)
     return circuits
 
@@ -148,7 +147,6 @@ def calibrate(
     seed, shots, save = _check_run(label, seed, shots, save)
     # Level 0 keeps the trivial layout: virtual qubit k is physical qubit k.
     isa = _transpile(_calibration_circuits(n, qubits, method), device, seed, level=0)
-    save = device.is_hardware if save is None else save
     run = _sample(isa, device, label, seed, shots, save, hardware_options=False)
     return _from_run(run)
 
@@ -245,10 +243,8 @@ def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]
         instance(op, f"observables[{i}]", SparsePauliOp, "SparsePauliOp")
     p = array(distribution, "distribution", ndim=1, low=0.0)
     if p.size < 2 or p.size & (p.size - 1) or p.size > 2**20 or p.sum() <= 0:
-        raise ValueError(
-            f"distribution must be a vector of length 2**n (n <= 20) with a positive total, "
-            f"got shape {p.shape}"
-        )
+        what = "a vector of length 2**n (n <= 20) with a positive total"
+        raise ValueError(f"distribution must be {what}, got shape {p.shape}")
     n = p.size.bit_length() - 1
     if any(op.num_qubits != n for op in ops):
         raise ValueError(f"observables must act on {n} qubits (the distribution has 2**{n})")
@@ -299,18 +295,12 @@ class ResourceReport:
         """``times`` copies in sequence: counts, depth (upper bound), ``log10_success``."""
         times = integer(times, "times", low=1, high=10**12)
         log10_p = self.log10_success * times
-        scaled = {
-            k: getattr(self, k) * times for k in ("two_qubit_gates", "depth", "two_qubit_depth")
-        }
-        return replace(
-            self,
-            name=f"{self.name} x{times}",
-            method=f"{self.method}; one copy counted, x{times} extrapolated",
-            operations={k: v * times for k, v in self.operations.items()},
-            estimated_success=10.0**log10_p,
-            log10_success=log10_p,
-            **scaled,
-        )
+        scaled = {k: getattr(self, k) * times for k in ("two_qubit_gates", "depth")}
+        scaled |= {"two_qubit_depth": self.two_qubit_depth * times, "log10_success": log10_p}
+        scaled |= {"estimated_success": 10.0**log10_p, "name": f"{self.name} x{times}"}
+        ops = {k: v * times for k, v in self.operations.items()}
+        method = f"{self.method}; one copy counted, x{times} extrapolated"
+        return replace(self, method=method, operations=ops, **scaled)
 
     def to_arrays(self) -> dict:
         """The report as numpy arrays (the circuit as QPY bytes), for :mod:`qkinlib.cache`."""
@@ -345,9 +335,7 @@ def resource_report(
     --------
     >>> from qkinlib.hardware import emulated_device
     >>> bell = QuantumCircuit(2, 2, name="bell")
-    >>> _ = bell.h(0)
-    >>> _ = bell.cx(0, 1)
-    >>> _ = bell.measure([0, 1], [0, 1])
+    >>> _ = bell.h(0), bell.cx(0, 1), bell.measure([0, 1], [0, 1])
     >>> report = resource_report(bell, emulated_device("fake_manila"), seed=7)
     >>> report.qubits, report.two_qubit_gates, 0.5 < report.estimated_success < 1.0
     (2, 1, True)
@@ -361,10 +349,8 @@ def resource_report(
     if mode == "auto":
         mode = "level3" if circuit.num_qubits <= AUTO_LEVEL3_MAX_QUBITS else "level1"
     if mode != "unrouted" and circuit.num_qubits > device.num_qubits:
-        raise ValueError(
-            f"circuit has {circuit.num_qubits} qubits, more than the {device.num_qubits} "
-            f"of {device.name}; use mode='unrouted' for a connectivity-free estimate"
-        )
+        more = f"more than the {device.num_qubits} of {device.name}"
+        raise ValueError(f"circuit has {circuit.num_qubits} qubits, {more}; use mode='unrouted'")
     target = device.backend.target
     start = time.perf_counter()
     medians = None
