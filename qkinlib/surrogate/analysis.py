@@ -1,7 +1,6 @@
 """A trained surrogate against the analytic model: whole-grid sweeps, errors, oracles, spectra.
 
-Fourier view (Schuld, Sweke & Meyer 2021): ``K_i`` uploads ``RY(phi_i)`` give frequencies
-``|omega_i| <= K_i``; with arccos lengths planar FK is such a polynomial (degree 1).
+Fourier view (Schuld, Sweke & Meyer 2021): ``K_i`` uploads of ``phi_i`` give ``|omega_i| <= K_i``.
 """
 
 from __future__ import annotations
@@ -94,11 +93,9 @@ def _require_sweep(case, model, params) -> None:
     if case.grid.size <= 1 << 22:
         return
     rate = budget.measured_rate(lambda: _predict(case, model, params, 0, 4096), 4096)
-    budget.require_time(
-        case.grid.size / rate,
-        f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points",
-        hint="use fewer qubits per parameter or evaluate held-out points with accuracy()",
-    )
+    what = f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points"
+    hint = "use fewer qubits per parameter or evaluate held-out points with accuracy()"
+    budget.require_time(case.grid.size / rate, what, hint=hint)
 
 
 def _sweep(case, model, params, chunk_size, cost: bool) -> np.ndarray:
@@ -119,8 +116,6 @@ def predict_grid(
 ) -> np.ndarray:
     """The surrogate's end effector for every grid configuration, ``(2**N, arms, 2)`` m.
 
-    Evaluated in batches of ``chunk_size`` grid points; beyond the time budget, refused.
-
     Examples
     --------
     >>> from qkinlib import cases
@@ -137,8 +132,6 @@ def surrogate_cost(
     case: Case, model: SurrogateModel, params: SurrogateParams, *, chunk_size: int = CHUNK
 ) -> np.ndarray:
     """The cost Hamiltonian diagonal (m^2, ``(2**N,)``) with the surrogate in place of FK.
-
-    ``case.cost_from_positions`` of :func:`predict_grid`, in batches: the oracle's input.
 
     Examples
     --------
@@ -191,8 +184,8 @@ def oracle_confusion(
 ) -> OracleConfusion:
     """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
 
-    ``epsilon`` (m^2) defaults to ``case.epsilon``; the grid is swept in blocks of
-    ``chunk_size`` by ``qkinlib.sweep.imap_blocks`` on ``executor`` (``None``: here).
+    ``epsilon`` (m^2) defaults to ``case.epsilon``; blocks of ``chunk_size`` run on
+    ``executor`` (``None``: here).
 
     Examples
     --------
@@ -219,9 +212,8 @@ def oracle_confusion(
 class SpectrumComparison:
     """One arm's exact Fourier coefficients ``(F, 2)`` (m) of the model and of FK.
 
-    ``p(phi) = Re sum_j c[j] exp(i frequencies[j] . phi)``; the distance is the RMS
-    position difference over the torus of encoded angles, ``leakage`` its part outside
-    the FK support; supports count coefficients above 1e-9 m.
+    ``p(phi) = Re sum_j c[j] exp(i frequencies[j] . phi)``; the distance is RMS over the
+    torus, ``leakage`` its part outside the FK support (coefficients above 1e-9 m).
     """
 
     frequencies: np.ndarray
@@ -235,10 +227,7 @@ class SpectrumComparison:
 
 @dataclass(frozen=True, eq=False)
 class FourierAnalysis:
-    """Least-squares floor (m, pooled) of the model's spectrum; per arm spectra vs FK.
-
-    ``spectra`` is ``None`` for linear lengths (FK is then no finite Fourier series).
-    """
+    """Least-squares floor (m) of the model's spectrum; per arm spectra (linear lengths: None)."""
 
     features: tuple[int, ...]
     train_rmse: float
@@ -246,14 +235,13 @@ class FourierAnalysis:
     spectra: tuple[SpectrumComparison, ...] | None
 
 
-def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
-    """``K_i``: the ``RY`` uploads of each input the arm reads (ascending input order)."""
-    uploads = model.arms[arm].uploads
-    return tuple(sum(u.count(i) for u in uploads) for i in _inputs(model, arm))
-
-
 def _inputs(model: SurrogateModel, arm: int) -> list[int]:
     return sorted({i for ups in model.arms[arm].uploads for i in ups})
+
+
+def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
+    """``K_i``: the ``RY`` uploads of each input the arm reads (ascending input order)."""
+    return tuple(sum(u.count(i) for u in model.arms[arm].uploads) for i in _inputs(model, arm))
 
 
 def _series(function, model: SurrogateModel, arm: int):
@@ -303,9 +291,8 @@ def fourier_analysis(
 ) -> FourierAnalysis:
     """The Fourier view of a trained ``model``: least-squares floor and spectra against FK.
 
-    The floor fits every arm's ``(x, y)`` by linear least squares on the model's own
-    Fourier features at ``train_indices`` (and scores it on ``test_indices``): every model
-    of this spectrum is such a combination, so none does better on those points.
+    The floor: least squares on the model's own Fourier features at ``train_indices``
+    (scored on ``test_indices``); no model of this spectrum does better there.
 
     Examples
     --------

@@ -1,8 +1,7 @@
 """The circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2), and its kin.
 
-Per arm: ``RY`` uploads of each link's absolute angle (two wires per link) and of each
-``arccos``-encoded length, ``layers`` of ``RY`` and a ``CRY`` ring, ``Z``/``ZZ`` readout and
-an affine map to ``(x, y)`` m. Also the Fig. 3 ansatz, the Qiskit export, a learned ``A``.
+Per arm: ``RY`` uploads of absolute link angles (two wires each) and encoded lengths,
+``layers`` of ``RY`` and a ``CRY`` ring, ``Z``/``ZZ`` readout, an affine map to ``(x, y)`` m.
 """
 
 from __future__ import annotations
@@ -78,10 +77,7 @@ class ArmCircuit:
 
 @dataclass(frozen=True, eq=False)
 class SurrogateParams:
-    """Per arm: circuit ``angles`` (rad), readout ``weights`` ``(2, K)`` and ``bias`` (m).
-
-    Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``.
-    """
+    """Per arm: ``angles`` (rad); position ``weights[a] @ expectations + bias[a]`` (m)."""
 
     angles: tuple[np.ndarray, ...]
     weights: tuple[np.ndarray, ...]
@@ -321,9 +317,8 @@ _Y = np.array([[0, -1j], [1j, 0]])
 class PaperAnsatz(_Readout):
     """The paper's Fig. 3 circuit ``|psi_k'> = U(theta)|k>`` on the ``num_qubits`` grid qubits.
 
-    ``layers`` times ``RX`` then ``RY`` on every qubit and a ``CNOT`` ring; the readout of
-    :class:`SurrogateModel` (every ``Z_q``, ``Z_p Z_q``). It sees ``k`` only as bits.
-    Adjoint gradients: ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
+    ``layers`` times ``RX``, ``RY`` on every qubit and a ``CNOT`` ring; the readout of
+    :class:`SurrogateModel`. Adjoint gradients ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
     """
 
     case_name: str
@@ -461,10 +456,9 @@ def build_model(
 ):
     """The surrogate circuit family for ``case`` (its arms are :class:`PlanarArm` s).
 
-    ``layers``: trainable layers; ``length_encoding``: ``"arccos"`` (FK exactly in the
-    spectrum) or ``"linear"``; ``circuit``: ``"kinematic"`` (a :class:`SurrogateModel`,
-    at most 8 layers, 10 wires per arm and 24 in all) or ``"fig3"`` (the paper's generic
-    :class:`PaperAnsatz`, at most 32 layers and 12 grid qubits).
+    ``length_encoding``: ``"arccos"`` (FK exactly in the spectrum) or ``"linear"``;
+    ``circuit``: ``"kinematic"`` (:class:`SurrogateModel`, <= 8 layers, 10 wires per arm,
+    24 in all) or ``"fig3"`` (:class:`PaperAnsatz`, <= 32 layers and 12 grid qubits).
 
     Examples
     --------
@@ -570,8 +564,6 @@ def append_trained_layers(qc, arm: ArmCircuit, angles, offset: int) -> None:
 
 def to_qiskit(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
     """The trained circuit (inputs free) and its readout observables in Qiskit.
-
-    ``.bound(grid, value)`` of the result binds one configuration (what hardware runs).
 
     Examples
     --------
@@ -681,9 +673,8 @@ def learn_state_preparation(
 ) -> LearnedStatePreparation:
     """Train ``A = prod RY(beta_q)`` on ``cost`` ``(2**N,)`` (grid index order) by Adam.
 
-    Minimizes ``F = E_A[cost] / T - H(A)`` (the product distribution nearest
-    ``exp(-cost / T)``); lower ``temperature`` (cost units) concentrates ``A`` on low cost.
-    Starts at ``beta = pi/2`` plus ``N(0, 0.01)`` noise from ``seed``.
+    Minimizes ``F = E_A[cost] / T - H(A)`` from ``beta = pi/2 + N(0, 0.01)`` (``seed``);
+    lower ``temperature`` (cost units) concentrates ``A`` on low cost.
 
     Examples
     --------

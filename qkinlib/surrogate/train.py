@@ -76,8 +76,7 @@ def _require_training(model, points: int, steps: int, batch: int) -> None:
     what = f"training on train_size={points} configurations"
     require_memory(points * (4 * 8 * widest + 16 * 8 + 64), what)
     seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
-    what = f"training with steps={steps} on {points} configurations"
-    budget.require_time(seconds, what)
+    budget.require_time(seconds, f"training with steps={steps} on {points} configurations")
 
 
 def train(
@@ -93,13 +92,10 @@ def train(
     learning_rate: float = 0.05,
     init_scale: float = 0.1,
 ) -> TrainingResult:
-    """Train ``model`` (of :func:`build_model` for ``case``) against analytic FK.
+    """Train ``model`` (of :func:`build_model` for ``case``) against analytic FK by Adam.
 
-    It trains on ``train_size`` random grid points (at most the grid less ``test_size``)
-    and holds out ``test_size`` others (``result.test_indices``), or trains on
-    ``indices``. ``seed`` seeds the points, the initial angles ``N(0, init_scale)`` rad
-    and the Adam mini-batches of ``batch_size``. Beyond memory or the time budget of
-    :mod:`qkinlib.budget`, refused before it starts.
+    On ``train_size`` random grid points, ``test_size`` others held out, or on ``indices``;
+    ``seed`` seeds the points, the angles ``N(0, init_scale)`` rad and the mini-batches.
 
     Examples
     --------
@@ -151,31 +147,17 @@ def train(
         x -= rate * (m / (1 - 0.9 ** (s + 1))) / (np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8)
     angles = model._unflatten(x)
     readouts = [_readout(e, y[:, a]) for a, e in enumerate(model._features(angles, phi))]
-    sq = 0.0
-    for _, _, r in readouts:
-        sq += np.mean(np.sum(r * r, axis=1)) / len(readouts)
+    sq = sum(np.mean(np.sum(r * r, axis=1)) / len(readouts) for _, _, r in readouts)
     params = SurrogateParams(angles, *(tuple(r[i] for r in readouts) for i in (0, 1)))
-    return TrainingResult(
-        model,
-        params,
-        history,
-        float(np.sqrt(sq)),
-        time.perf_counter() - t0,
-        steps,
-        batch,
-        learning_rate,
-        seed,
-        idx,
-        test,
-    )
+    run = (time.perf_counter() - t0, steps, batch, learning_rate, seed, idx, test)
+    return TrainingResult(model, params, history, float(np.sqrt(sq)), *run)
 
 
 def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arccos", path=None):
     """``(model, params)`` for ``case`` from its parameter file (``ValueError`` if absent).
 
-    ``path`` defaults to the shipped ``params/<case.name>.npz`` (the model is continuous,
-    so they serve any grid with the same bounds); ``layers`` and ``length_encoding`` as
-    in :func:`build_model`, matching the stored model.
+    ``path`` defaults to the shipped ``params/<case.name>.npz`` (any grid with the same
+    bounds); ``layers`` and ``length_encoding`` as in :func:`build_model`.
 
     Examples
     --------
