@@ -1,8 +1,4 @@
-"""The QML surrogate of forward kinematics (Section III.B.2).
-
-:func:`load_pretrained` reads parameters shipped in ``params/`` (from
-``benchmarks/surrogate_accuracy.py --write-params``); they serve every resolution of a case.
-"""
+"""The QML surrogate of forward kinematics (Section III.B.2); pretrained ``params/`` shipped."""
 
 from .analysis import accuracy, fourier_analysis, oracle_confusion, predict_grid, surrogate_cost
 from .model import (

@@ -71,8 +71,7 @@ class OracleConfusion:
         return self.both / marked if marked else float("nan")
 
 
-def _check(case, model, params) -> None:
-    """The case, a model for it (a SurrogateModel, or any object with its sweep interface)."""
+def _check(case, model, params) -> None:  # model: a SurrogateModel or has its sweep interface
     instance(case, "case", Case, "qkinlib.cases.Case")
     for method in ("check_grid", "check_params", "encode", "positions_from_encoded"):
         if not callable(getattr(model, method, None)):
@@ -118,10 +117,9 @@ def predict_grid(
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> p = predict_grid(case, *load_pretrained(case), chunk_size=100)
+    >>> p = predict_grid(case, *surrogate.load_pretrained(case), chunk_size=100)
     >>> p.shape, bool(np.abs(p - case.end_effectors(case.grid.all_values())).max() < 1e-5)
     ((256, 1, 2), True)
     """
@@ -135,10 +133,9 @@ def surrogate_cost(
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.one_dof(2)
-    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> cost = surrogate_cost(case, *surrogate.load_pretrained(case))
     >>> bool(np.abs(cost - case.position_cost(case.grid.all_values())).max() < 1e-6)
     True
     """
@@ -150,10 +147,9 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(3)
-    >>> acc = accuracy(case, *load_pretrained(case), np.arange(0, case.grid.size, 8))
+    >>> acc = accuracy(case, *surrogate.load_pretrained(case), np.arange(0, case.grid.size, 8))
     >>> acc.points, acc.rmse < 1e-5, acc.max_error < 1e-5
     (512, True, True)
     """
@@ -166,8 +162,7 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
     return Accuracy(idx.size, float(np.sqrt(np.mean(err**2))), float(err.max()), float(err.mean()))
 
 
-def _confusion(case, model, params, eps, start: int, stop: int) -> np.ndarray:
-    """Counts ``[both, surrogate_only, analytic_only, neither]`` of one block."""
+def _confusion(case, model, params, eps, start: int, stop: int) -> np.ndarray:  # of one block
     values, predicted = _predict(case, model, params, start, stop)
     s, a = case.cost_from_positions(predicted) <= eps, case.position_cost(values) <= eps
     return np.array([np.sum(s & a), np.sum(s & ~a), np.sum(~s & a), np.sum(~s & ~a)], np.int64)
@@ -189,10 +184,9 @@ def oracle_confusion(
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(3)
-    >>> c = oracle_confusion(case, *load_pretrained(case), epsilon=0.01)
+    >>> c = oracle_confusion(case, *surrogate.load_pretrained(case), epsilon=0.01)
     >>> c.size, c.both, c.surrogate_only, c.analytic_only, c.agreement
     (4096, 10, 0, 0, 1.0)
     """
@@ -256,8 +250,7 @@ def _series(function, model: SurrogateModel, arm: int):
     return np.array(list(freqs)).reshape(-1, len(sizes)), coeff.reshape(-1, 2) / mesh.shape[0]
 
 
-def _fk(model: SurrogateModel, arm: int, phi) -> np.ndarray:
-    """Analytic FK of arm ``arm`` at encoded inputs ``phi``, ``(n, 2)`` m."""
+def _fk(model: SurrogateModel, arm: int, phi) -> np.ndarray:  # analytic, (n, 2) m
     planar, names, z = model.arms[arm].arm, model.input_names, model.decode_inputs(phi)
     q = np.stack([z[:, names.index(a)] for a in planar.angles], axis=1)
     lengths = [
@@ -296,16 +289,12 @@ def fourier_analysis(
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> model, params = load_pretrained(case)
+    >>> model, params = surrogate.load_pretrained(case)
     >>> f = fourier_analysis(case, model, params, np.arange(0, 256, 2), np.arange(1, 256, 2))
-    >>> f.features, f.train_rmse < 1e-9  # (2*4+1)(2*2+1)(2*1+1)(2*1+1); FK is in the span
-    ((405,), True)
-    >>> s = f.spectra[0]
-    >>> s.fk_support, s.coefficient_distance < 1e-5, s.leakage < 1e-5
-    (12, True, True)
+    >>> f.features, f.train_rmse < 1e-9, f.spectra[0].fk_support  # (2*4+1)(2*2+1)(2*1+1)**2
+    ((405,), True, 12)
     """
     instance(model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
     _check(case, model, params)

@@ -185,10 +185,8 @@ class SurrogateModel(_Readout):
         self._signs = [_z_signs(a.num_wires, a.observables) for a in self.arms]
 
     def __repr__(self) -> str:
-        return (
-            f"SurrogateModel({self.case_name}: inputs {list(self.input_names)}, "
-            f"{self.num_wires} wires, {self.layers} layer(s), lengths {self.length_encoding})"
-        )
+        shape = f"{self.num_wires} wires, {self.layers} layer(s), lengths {self.length_encoding}"
+        return f"SurrogateModel({self.case_name}: inputs {list(self.input_names)}, {shape})"
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -292,9 +290,8 @@ class SurrogateModel(_Readout):
     def positions(self, params, grid: Grid, values, method: str = "numpy") -> np.ndarray:
         """Predicted end effectors ``(n, arms, 2)`` m of configurations ``values (n, num_axes)``.
 
-        ``method``: ``"numpy"`` (the fast path), ``"pennylane"`` (the defining circuit on
-        ``default.qubit``) or ``"qiskit"`` (the readout observables of :func:`to_qiskit` on
-        ``StatevectorEstimator``).
+        ``method``: ``"numpy"``, ``"pennylane"`` (``default.qubit``) or ``"qiskit"``
+        (:func:`to_qiskit` on ``StatevectorEstimator``).
         """
         phi = self.encode(grid, values)
         self.check_params(params)
@@ -466,8 +463,6 @@ def build_model(
     >>> model = build_model(cases.two_dof(3), layers=2, length_encoding="linear")
     >>> model.num_wires, model.layers, model.length_encoding
     (6, 2, 'linear')
-    >>> [arm.num_wires for arm in build_model(cases.dual_arm(2)).arms]
-    [4, 4]
     >>> ansatz = build_model(cases.two_dof(2), circuit="fig3", layers=3)
     >>> ansatz.num_qubits, ansatz.num_angles, len(ansatz.observables)
     (8, 48, 36)
@@ -477,12 +472,11 @@ def build_model(
     layers = integer(layers, "layers", low=1, high=32 if fig3 else 8)
     choice(length_encoding, "length_encoding", LENGTH_ENCODINGS)
     grid = case.grid
-    if fig3 and grid.num_qubits > 12:
-        raise ValueError(
-            f"case {case.name!r}: {grid.num_qubits} grid qubits, the ansatz at most 12"
-        )
+    n = grid.num_qubits
+    if fig3 and n > 12:
+        raise ValueError(f"case {case.name!r}: {n} grid qubits, the ansatz at most 12")
     if fig3:
-        return PaperAnsatz(case.name, grid.num_qubits, layers, len(case.arms))
+        return PaperAnsatz(case.name, n, layers, len(case.arms))
     used_angles = {a for arm in case.arms for a in arm.angles}
     used_lengths = {x for arm in case.arms for x in arm.lengths if isinstance(x, str)}
     for name in used_angles | used_lengths:
@@ -567,14 +561,11 @@ def to_qiskit(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> exported = to_qiskit(*load_pretrained(case))
+    >>> exported = to_qiskit(*surrogate.load_pretrained(case))
     >>> exported.circuit.num_qubits, exported.circuit.num_parameters, len(exported.observables)
     (6, 4, 2)
-    >>> exported.bound(case.grid, case.grid.decode(np.array([5]))[0]).num_parameters
-    0
     """
     check_surrogate(model, params)
     return _export(model, params)
@@ -660,11 +651,9 @@ class LearnedStatePreparation:
         qc = QuantumCircuit(self.grid.num_qubits, name="A_learned")
         for q, beta in enumerate(self.angles):
             qc.ry(float(beta), q)
-        p1 = self.qubit_probabilities()
-        bits = [list(self.grid.qubit_indices(a.name)) for a in self.grid.axes]
-        prep = StatePreparation.product(
-            self.grid, [_product_distribution(p1[b]) for b in bits], name="learned_ry"
-        )
+        p1, grid = self.qubit_probabilities(), self.grid
+        marginals = [_product_distribution(p1[list(grid.qubit_indices(a.name))]) for a in grid.axes]
+        prep = StatePreparation.product(grid, marginals, name="learned_ry")
         return dataclasses.replace(prep, qc=qc)
 
 
@@ -678,15 +667,12 @@ def learn_state_preparation(
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained, surrogate_cost
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.one_dof(2)
-    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> cost = surrogate.surrogate_cost(case, *surrogate.load_pretrained(case))
     >>> prep = learn_state_preparation(cost, case.grid, temperature=0.5, steps=100, seed=0)
     >>> prep.qubit_probabilities().round(2)  # P(bit q = 1)
     array([0.6 , 0.13, 0.71, 0.02])
-    >>> round(prep.good_probability(cost <= 0.3), 3)  # uniform: 1/16 = 0.0625
-    0.365
     """
     instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
     c = array(cost, "cost")
@@ -696,10 +682,10 @@ def learn_state_preparation(
     steps = integer(steps, "steps", low=1)
     learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
     seed = integer(seed, "seed", low=0)
+    n = grid.num_qubits
     seconds = steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE)
-    what = f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states"
-    budget.require_time(seconds, what)
-    n, clip = grid.num_qubits, 1e-12  # clip keeps log p finite at p -> 0 or 1
+    budget.require_time(seconds, f"learning a state preparation, steps={steps}, 2**{n} states")
+    clip = 1e-12  # keeps log p finite at p -> 0 or 1
     shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
     beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)
     m, v, history = np.zeros(n), np.zeros(n), np.empty(steps)

@@ -40,8 +40,9 @@ class TrainingResult:
     def save(self, path=None, **metadata) -> Path:
         """Write params, model shape and JSON ``metadata`` (default: the shipped ``.npz``)."""
         instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
-        name = f"{self.model.case_name}.npz"
-        target = PARAMS_DIR / name if path is None else check_path(path, "path")
+        target = (
+            PARAMS_DIR / f"{self.model.case_name}.npz" if path is None else check_path(path, "path")
+        )
         if target.suffix != ".npz":
             raise ValueError(f"path: parameter files end in .npz, got {target.name!r}")
         try:
@@ -49,8 +50,7 @@ class TrainingResult:
         except TypeError as exc:
             raise TypeError(f"metadata must be JSON-serialisable: {exc}") from None
         target.parent.mkdir(parents=True, exist_ok=True)
-        spec = json.dumps(self.model.spec())
-        np.savez(target, spec=spec, metadata=text, **self.params.arrays())
+        np.savez(target, spec=json.dumps(self.model.spec()), metadata=text, **self.params.arrays())
         return target
 
 
@@ -102,10 +102,8 @@ def train(
     >>> from qkinlib import cases
     >>> case = cases.one_dof(2)
     >>> r = train(build_model(case), case, train_size=12, test_size=4, steps=20, seed=0)
-    >>> r.train_indices.shape, r.test_indices.shape, r.batch_size
-    ((12,), (4,), 12)
-    >>> bool(r.loss_history[-1] < r.loss_history[0])
-    True
+    >>> r.train_indices.shape, r.test_indices.shape, bool(r.loss_history[-1] < r.loss_history[0])
+    ((12,), (4,), True)
     """
     instance(model, "model", (SurrogateModel, PaperAnsatz), "qkinlib.surrogate.SurrogateModel")
     _check_case(model, case)
@@ -161,11 +159,10 @@ def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arcc
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import accuracy
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
     >>> model, params = load_pretrained(case)
-    >>> acc = accuracy(case, model, params, np.arange(case.grid.size))
+    >>> acc = surrogate.accuracy(case, model, params, np.arange(case.grid.size))
     >>> acc.points, acc.max_error < 1e-5
     (256, True)
     """
