@@ -40,9 +40,8 @@ class TrainingResult:
     def save(self, path=None, **metadata) -> Path:
         """Write params, model shape and JSON ``metadata`` (default: the shipped ``.npz``)."""
         instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
-        target = (
-            PARAMS_DIR / f"{self.model.case_name}.npz" if path is None else check_path(path, "path")
-        )
+        default = PARAMS_DIR / f"{self.model.case_name}.npz"
+        target = default if path is None else check_path(path, "path")
         if target.suffix != ".npz":
             raise ValueError(f"path: parameter files end in .npz, got {target.name!r}")
         try:
@@ -130,15 +129,12 @@ def train(
     rng = np.random.default_rng(seed)
     start = model._init(rng, init_scale)
 
-    def loss_grad(x):
-        pick = rng.choice(len(idx), size=batch, replace=False)
-        return model._loss_grad(x, phi[pick], y[pick])
-
     t0 = time.perf_counter()
     x = np.concatenate([t.ravel() for t in start.angles])
     m, v, history = np.zeros_like(x), np.zeros_like(x), np.empty(steps)
     for s in range(steps):  # Adam, the step cosine-decayed from lr to lr / 100
-        history[s], g = loss_grad(x)
+        pick = rng.choice(len(idx), size=batch, replace=False)
+        history[s], g = model._loss_grad(x, phi[pick], y[pick])
         m = 0.9 * m + (1 - 0.9) * g
         v = 0.999 * v + (1 - 0.999) * g * g
         rate = learning_rate * (0.01 + 0.99 * 0.5 * (1 + np.cos(np.pi * s / steps)))
