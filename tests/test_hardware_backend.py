@@ -157,7 +157,18 @@ def test_no_path_emits_the_token(env, monkeypatch, tmp_path, capfd):
     assert_no_secret(texts)
 
 
-def test_the_hardware_branch_runs_with_its_options_and_records(monkeypatch, tmp_path):
+def test_records_and_the_hardware_branch_with_its_options(monkeypatch, tmp_path):
+    monkeypatch.setenv(B.DATA_DIR_ENV, str(tmp_path))
+    hw.run_circuits(ghz(2), brisbane(), label="bell", seed=1, shots=100)
+    assert not (tmp_path / "hardware").exists()  # emulation runs are not saved by default
+    run = hw.run_circuits(ghz(2), brisbane(), label="bell", seed=1, shots=500, save=True)
+    (path,) = (tmp_path / "hardware").glob("*.json")
+    assert path.name.startswith("bell__emulation__") and hw.load_runs() == [run]
+    assert set(json.loads(path.read_text())) == {f.name for f in fields(run)} - {"path"}
+    pending = B._save(replace(run, path=None, is_hardware=True, job_id="j", status="submitted"))
+    assert hw.load_runs(hardware=True) == [pending] and hw.load_runs(hardware=True, done=True) == []
+    (tmp_path / "hardware" / "other.json").write_text("[]")  # not a record: skipped
+    assert hw.load_runs(label="bell", hardware=False) == [run] and hw.load_runs(label="x") == []
     hs.isolate(monkeypatch, tmp_path, {TOKEN: SECRET})
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -219,7 +230,7 @@ def test_devices_by_name_and_a_failing_or_missing_service_backend(monkeypatch, t
         hw.choose_device("ibm_manila", min_qubits=6)
 
 
-def test_grover_on_the_emulation_and_seeded_runs_with_the_measured_layout():
+def test_grover_seeded_runs_the_measured_layout_and_the_compact_simulation():
     qc, textbook = grover(3, 0b101)
     ideal = Statevector(qc.remove_final_measurements(inplace=False)).probabilities()
     assert ideal[0b101] == pytest.approx(textbook, abs=1e-9)
@@ -232,9 +243,6 @@ def test_grover_on_the_emulation_and_seeded_runs_with_the_measured_layout():
     assert sorted(sorted(a.circuits[0].counts, key=a.circuits[0].counts.get)[-2:]) == ["000", "111"]
     report = hw.resource_report(ghz(4), brisbane(), seed=2)
     assert report.measured_qubits == tuple(report.circuit.layout.final_index_layout())
-
-
-def test_the_compact_simulation_gives_the_full_device_counts():
     device = brisbane()
     isa = B._transpile([grover(3, 0b110)[0], ghz(4)], device, seed=5)
     compact, simulator = B._compact_simulation(device, isa)
@@ -247,20 +255,6 @@ def test_the_compact_simulation_gives_the_full_device_counts():
     delayed = isa[1].copy()
     delayed.delay(100, 0)  # per-device relaxation noise: no trimming
     assert B._compact_simulation(device, [delayed]) == ([delayed], device.simulator)
-
-
-def test_records_are_saved_filtered_and_read_back(monkeypatch, tmp_path):
-    monkeypatch.setenv(B.DATA_DIR_ENV, str(tmp_path))
-    hw.run_circuits(ghz(2), brisbane(), label="bell", seed=1, shots=100)
-    assert not (tmp_path / "hardware").exists()  # emulation runs are not saved by default
-    run = hw.run_circuits(ghz(2), brisbane(), label="bell", seed=1, shots=500, save=True)
-    (path,) = (tmp_path / "hardware").glob("*.json")
-    assert path.name.startswith("bell__emulation__") and hw.load_runs() == [run]
-    assert set(json.loads(path.read_text())) == {f.name for f in fields(run)} - {"path"}
-    pending = B._save(replace(run, path=None, is_hardware=True, job_id="j", status="submitted"))
-    assert hw.load_runs(hardware=True) == [pending] and hw.load_runs(hardware=True, done=True) == []
-    (tmp_path / "hardware" / "other.json").write_text("[]")  # not a record: skipped
-    assert hw.load_runs(label="bell", hardware=False) == [run] and hw.load_runs(label="x") == []
 
 
 TWO_REGISTERS = QuantumCircuit(QuantumRegister(2), ClassicalRegister(1), ClassicalRegister(1))

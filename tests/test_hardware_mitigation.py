@@ -23,11 +23,8 @@ from qkinlib.hardware.backend import CircuitCounts, SampleRun
 from qkinlib.hardware.mitigation import AssignmentCalibration, _from_run
 
 # P(read | prepared) per qubit, rows = prepared 0/1, columns = read 0/1 (Aer's convention).
-READOUT = {
-    0: [[0.95, 0.05], [0.10, 0.90]],
-    1: [[0.98, 0.02], [0.07, 0.93]],
-    2: [[0.90, 0.10], [0.04, 0.96]],
-}
+P = [0.95, 0.05, 0.10, 0.90, 0.98, 0.02, 0.07, 0.93, 0.90, 0.10, 0.04, 0.96]
+READOUT = dict(enumerate(np.reshape(P, (3, 2, 2)).tolist()))
 TRUE = reduce(np.kron, [np.array(READOUT[q]).T for q in (2, 1, 0)])  # A[read, prep], bit 0 right
 
 
@@ -35,19 +32,8 @@ def synthetic_device() -> hw.Device:
     noise = NoiseModel()
     for q, probs in READOUT.items():
         noise.add_readout_error(ReadoutError(probs), [q])
-    return hw.emulated_device(
-        GenericBackendV2(3, seed=1), simulator=AerSimulator(noise_model=noise)
-    )
-
-
-@pytest.mark.parametrize("method", ["full", "tensored"])
-def test_calibration_recovers_a_known_confusion_matrix(method):
-    cal = hw.calibrate(synthetic_device(), [0, 1, 2], seed=3, shots=20000, method=method)
-    assert cal.method == method and cal.qubits == (0, 1, 2)
-    np.testing.assert_allclose(cal.matrix().sum(axis=0), 1.0, atol=1e-12)
-    np.testing.assert_allclose(cal.matrix(), TRUE, atol=0.011)  # 5 sigma at 20000 shots
-    expected = [[READOUT[q][0][1], READOUT[q][1][0]] for q in (0, 1, 2)]
-    np.testing.assert_allclose(cal.readout_errors(), expected, atol=0.011)
+    simulator = AerSimulator(noise_model=noise)
+    return hw.emulated_device(GenericBackendV2(3, seed=1), simulator=simulator)
 
 
 def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:
@@ -61,7 +47,14 @@ def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:
     return SampleRun("cal", "synthetic", False, None, "done", shots, 0, {}, "", {}, tuple(circuits))
 
 
-def test_full_calibration_captures_correlated_readout_that_tensored_misses():
+def test_calibration_recovers_known_and_correlated_readout_and_matches_nnls():
+    for method in ("full", "tensored"):
+        cal = hw.calibrate(synthetic_device(), [0, 1, 2], seed=3, shots=20000, method=method)
+        assert cal.method == method and cal.qubits == (0, 1, 2)
+        np.testing.assert_allclose(cal.matrix().sum(axis=0), 1.0, atol=1e-12)
+        np.testing.assert_allclose(cal.matrix(), TRUE, atol=0.011)  # 5 sigma at 20000 shots
+        expected = [[READOUT[q][0][1], READOUT[q][1][0]] for q in (0, 1, 2)]
+        np.testing.assert_allclose(cal.readout_errors(), expected, atol=0.011)
     # Qubits 0 and 1 flip together (P(read 11 | prepared 00) = 0.1), never one alone.
     correlated = np.eye(4) * 0.9
     correlated[0, 3] = correlated[3, 0] = correlated[1, 2] = correlated[2, 1] = 0.1
@@ -70,9 +63,6 @@ def test_full_calibration_captures_correlated_readout_that_tensored_misses():
     np.testing.assert_allclose(full.matrix(), correlated, atol=0.011)
     np.testing.assert_allclose(tensored.readout_errors(), 0.1, atol=0.011)  # marginals agree
     assert np.abs(tensored.matrix() - correlated).max() > 0.05  # the product model cannot
-
-
-def test_mitigation_inverts_an_exact_model_and_matches_nnls():
     cal = AssignmentCalibration("synthetic", (0, 1, 2), "full", (TRUE,), 1)
     p_true = np.array([0.5, 0, 0, 0, 0, 0.1, 0, 0.4])
     result = hw.mitigate(TRUE @ p_true, cal)
@@ -89,7 +79,7 @@ def test_mitigation_inverts_an_exact_model_and_matches_nnls():
     assert np.linalg.solve(A, q).min() < 0  # unconstrained inversion leaves the simplex
 
 
-def test_mitigation_brings_ghz_counts_closer_to_the_ideal_on_fakebrisbane():
+def test_mitigation_on_fakebrisbane_and_a_saved_calibration_record(monkeypatch, tmp_path):
     run = hw.run_circuits(ghz(3), brisbane(), label="ghz3", seed=21, shots=8000)
     ideal = np.zeros(8)
     ideal[[0, 7]] = 0.5
@@ -98,9 +88,6 @@ def test_mitigation_brings_ghz_counts_closer_to_the_ideal_on_fakebrisbane():
         result = hw.mitigate(run.circuits[0], cal)
         assert result.distance(ideal) < result.distance(ideal, mitigated=False)
         assert result.probability([0, 7]) > result.probability([0, 7], mitigated=False)
-
-
-def test_a_saved_calibration_record_stands_in_for_the_calibration(monkeypatch, tmp_path):
     monkeypatch.setenv("QKINLIB_DATA_DIR", str(tmp_path))
     cal = hw.calibrate(synthetic_device(), [2, 0], seed=9, shots=2000, label="cal-a", save=True)
     (record,) = hw.load_runs(label="cal-a")
@@ -138,7 +125,7 @@ def test_bad_inputs_are_clear_errors(call, match):
         call()
 
 
-def test_moments_equal_statevector_ones_and_follow_the_bit_order():
+def test_moments_equal_statevector_ones_and_the_surrogate_readout():
     rng = np.random.default_rng(3)
     state = random_statevector(16, seed=11)
     labels = [["".join(rng.choice(["I", "Z"], 4)) for _ in range(4)] for _ in range(5)]
@@ -152,9 +139,6 @@ def test_moments_equal_statevector_ones_and_follow_the_bit_order():
     flipped = [0, 1, 0, 0, 0, 0, 0, 0]  # only qubit 0 is 1: "001"
     z = [SparsePauliOp(s) for s in ("IIZ", "ZII", "IZZ")]
     assert hw.diagonal_moments(flipped, z)[0].tolist() == [-1.0, 1.0, -1.0]
-
-
-def test_the_surrogate_readout_gives_its_numpy_positions_and_shot_noise():
     case = make_case("dual_arm", 3)  # two arms: readout on both wire blocks
     model, grid = S.build_model(case), case.grid
     params = random_params(model, seed=4)

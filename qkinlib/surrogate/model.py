@@ -206,14 +206,11 @@ class SurrogateModel(_Readout):
 
     def spec(self) -> dict:
         """A JSON-able description of the model's shape (stored with its parameters)."""
-        return {
-            "case": self.case_name,
-            "inputs": [[s.name, s.kind, s.low, s.high] for s in self.inputs],
-            "layers": self.layers,
-            "length_encoding": self.length_encoding,
-            "wires_per_arm": [a.num_wires for a in self.arms],
-            "shapes": {k: list(v) for k, v in self.param_shapes().items()},
-        }
+        inputs = [[s.name, s.kind, s.low, s.high] for s in self.inputs]
+        spec = {"case": self.case_name, "inputs": inputs, "layers": self.layers}
+        spec |= {"length_encoding": self.length_encoding}
+        spec |= {"wires_per_arm": [a.num_wires for a in self.arms]}
+        return spec | {"shapes": {k: list(v) for k, v in self.param_shapes().items()}}
 
     def check_grid(self, grid) -> None:
         """``ValueError`` unless ``grid`` has every input axis with the model's bounds."""
