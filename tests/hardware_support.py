@@ -110,8 +110,7 @@ def assert_no_secret(texts):
 @contextmanager
 def log_capture():
     """Every record of the relevant loggers at DEBUG, into the ``StringIO`` it yields."""
-    stream = io.StringIO()
-    handler = logging.StreamHandler(stream)
+    handler = logging.StreamHandler(stream := io.StringIO())
     saved = [(logging.getLogger(n), logging.getLogger(n).level) for n in LOGGERS]
     for logger, _ in saved:
         logger.setLevel(logging.DEBUG)
