@@ -177,10 +177,9 @@ def oracle_confusion(
     chunk_size: int = CHUNK,
     executor: Executor | None = None,
 ) -> OracleConfusion:
-    """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
+    """The surrogate's and the analytic oracle ``cost <= epsilon`` (m^2) on every grid point.
 
-    ``epsilon`` (m^2) defaults to ``case.epsilon``; blocks of ``chunk_size`` run on
-    ``executor`` (``None``: here).
+    ``epsilon`` defaults to ``case.epsilon``; blocks run on ``executor`` (``None``: here).
 
     Examples
     --------

@@ -26,10 +26,7 @@ METHODS = ("numpy", "pennylane", "qiskit")
 
 
 def encode_length(length, low: float, high: float, encoding: str = "arccos") -> np.ndarray:
-    """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``, ``low < high`` (m).
-
-    ``"arccos"``: ``cos`` of the angle is affine in the length; ``"linear"``: the angle is.
-    """
+    """Link length (m) -> upload angle (rad) in ``[0, pi]``, ``cos`` or itself affine in it."""
     length = array(length, "length", unit="m")
     low, high = real(low, "low", unit="m"), real(high, "high", unit="m")
     if not low < high:
@@ -311,8 +308,7 @@ _Y = np.array([[0, -1j], [1j, 0]])
 class PaperAnsatz(_Readout):
     """The paper's Fig. 3 circuit ``|psi_k'> = U(theta)|k>`` on the ``num_qubits`` grid qubits.
 
-    ``layers`` times ``RX``, ``RY`` on every qubit and a ``CNOT`` ring; the readout of
-    :class:`SurrogateModel`. Adjoint gradients ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
+    ``layers`` times ``RX``, ``RY`` on every qubit and a ``CNOT`` ring; adjoint gradients.
     """
 
     case_name: str
