@@ -24,8 +24,7 @@ LOGGERS = ("", "qiskit_ibm_runtime", "ibm-cloud-sdk-core", "urllib3", "requests"
 
 
 @lru_cache(maxsize=1)
-def brisbane() -> hw.Device:
-    """The FakeBrisbane emulation (its noise model takes ~2 s to build: once per run)."""
+def brisbane() -> hw.Device:  # its noise model takes ~2 s to build: once per run
     return hw.emulated_device("ibm_brisbane")
 
 
@@ -38,8 +37,7 @@ def ghz(n: int) -> QuantumCircuit:
     return qc
 
 
-def grover(n: int, marked: int) -> tuple[QuantumCircuit, float]:
-    """Grover circuit marking ``marked`` (optimal iterations) and its textbook success."""
+def grover(n: int, marked: int) -> tuple[QuantumCircuit, float]:  # and its textbook success
     oracle = QuantumCircuit(n)
     zeros = [q for q in range(n) if not (marked >> q) & 1]
     oracle.x(zeros) if zeros else None

@@ -36,6 +36,7 @@ REFUSED = IAE("Please check that you are using a valid API token.")
 REFUSED.__cause__ = ConnectionRefusedError(111, "Connection refused")  # as the library wraps it
 HOST = "HTTPSConnectionPool(host='iam.cloud.ibm.com', port=443): "
 NONE = hs.raising(AssertionError)  # the service is never built
+EVERY = {TOKEN: SECRET, INSTANCE: CRN, CHANNEL: "ibm_cloud"}
 CONNECTED = {  # scenario -> the service's keyword arguments (the others run the emulation)
     "token": {"token": SECRET, "channel": "ibm_quantum_platform"},
     "token, instance, channel": {"token": SECRET, "instance": CRN, "channel": "ibm_cloud"},
@@ -43,11 +44,7 @@ CONNECTED = {  # scenario -> the service's keyword arguments (the others run the
 GATE = {  # env, service -> words in the connection line
     "nothing configured": ({}, NONE, [TOKEN, "emulation"]),
     "token": ({TOKEN: SECRET}, hs.FakeService, ["connected with the environment"]),
-    "token, instance, channel": (
-        {TOKEN: SECRET, INSTANCE: CRN, CHANNEL: "ibm_cloud"},
-        hs.FakeService,
-        ["connected"],
-    ),
+    "token, instance, channel": (EVERY, hs.FakeService, ["connected"]),
     "trailing newline": ({TOKEN: SECRET + "\n"}, NONE, ["malformed", TOKEN]),
     "split": ({TOKEN: f" {SECRET[:10]} {SECRET[10:]}"}, NONE, ["malformed"]),
     "blank": ({TOKEN: "  "}, NONE, ["malformed"]),

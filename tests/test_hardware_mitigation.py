@@ -36,8 +36,7 @@ def synthetic_device() -> hw.Device:
     return hw.emulated_device(GenericBackendV2(3, seed=1), simulator=simulator)
 
 
-def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:
-    """A calibration record whose counts are drawn from the readout model ``A[read, prep]``."""
+def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:  # from A[read, prep]
     n = int(np.log2(A.shape[0]))
     circuits = []
     for j in range(2**n) if method == "full" else (0, 2**n - 1):
@@ -159,8 +158,7 @@ def test_moments_equal_statevector_ones_and_the_surrogate_readout():
     assert np.all(abs(hw.diagonal_moments(p, observables)[0] - exact) < 5 * sigma)
 
 
-def layered_depth(circuit: QuantumCircuit, counts) -> int:
-    """Longest path over qubit and clbit wires; ``counts(instr)`` says whether a step adds 1."""
+def layered_depth(circuit: QuantumCircuit, counts) -> int:  # longest path; counts(i): adds 1?
     level, deepest = {}, 0
     for instr in circuit.data:
         wires = list(instr.qubits) + list(instr.clbits)

@@ -406,10 +406,8 @@ def versions() -> dict:
     >>> sorted(versions())
     ['qiskit', 'qiskit-aer', 'qiskit-ibm-runtime']
     """
-    return {
-        m.__name__.replace("_", "-"): m.__version__
-        for m in (qiskit, qiskit_aer, qiskit_ibm_runtime)
-    }
+    modules = (qiskit, qiskit_aer, qiskit_ibm_runtime)
+    return {m.__name__.replace("_", "-"): m.__version__ for m in modules}
 
 
 @dataclass(frozen=True)

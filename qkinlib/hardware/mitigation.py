@@ -350,7 +350,8 @@ def resource_report(
         mode = "level3" if circuit.num_qubits <= AUTO_LEVEL3_MAX_QUBITS else "level1"
     if mode != "unrouted" and circuit.num_qubits > device.num_qubits:
         more = f"more than the {device.num_qubits} of {device.name}"
-        raise ValueError(f"circuit has {circuit.num_qubits} qubits, {more}; use mode='unrouted'")
+        use = "use mode='unrouted' for a connectivity-free estimate"
+        raise ValueError(f"circuit has {circuit.num_qubits} qubits, {more}; {use}")
     target = device.backend.target
     start = time.perf_counter()
     medians = None

@@ -677,7 +677,8 @@ def learn_state_preparation(
     seed = integer(seed, "seed", low=0)
     n = grid.num_qubits
     seconds = steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE)
-    budget.require_time(seconds, f"learning a state preparation, steps={steps}, 2**{n} states")
+    what = f"learning a state preparation with steps={steps} over 2**{n} states"
+    budget.require_time(seconds, what)
     clip = 1e-12  # keeps log p finite at p -> 0 or 1
     shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
     beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)
