@@ -8,6 +8,7 @@ import math
 import socket
 from contextlib import contextmanager
 from functools import lru_cache
+from unittest import mock
 
 from qiskit import QuantumCircuit
 from qiskit.circuit.library import ZGate, grover_operator
@@ -23,8 +24,7 @@ LOGGERS = ("", "qiskit_ibm_runtime", "ibm-cloud-sdk-core", "urllib3", "requests"
 
 
 @lru_cache(maxsize=1)
-def brisbane() -> hw.Device:
-    """The FakeBrisbane emulation (its noise model takes ~2 s to build: once per run)."""
+def brisbane() -> hw.Device:  # its noise model takes ~2 s to build: once per run
     return hw.emulated_device("ibm_brisbane")
 
 
@@ -37,8 +37,7 @@ def ghz(n: int) -> QuantumCircuit:
     return qc
 
 
-def grover(n: int, marked: int) -> tuple[QuantumCircuit, float]:
-    """Grover circuit marking ``marked`` (optimal iterations) and its textbook success."""
+def grover(n: int, marked: int) -> tuple[QuantumCircuit, float]:  # and its textbook success
     oracle = QuantumCircuit(n)
     zeros = [q for q in range(n) if not (marked >> q) & 1]
     oracle.x(zeros) if zeros else None
@@ -72,11 +71,8 @@ class FakeService:
     least_busy = backend
 
 
-def raising(exc):
-    def construct(**kwargs):
-        raise exc
-
-    return construct
+def raising(exc) -> mock.Mock:
+    return mock.Mock(side_effect=exc)
 
 
 def isolate(monkeypatch, tmp_path, env, service=FakeService) -> list:
@@ -112,8 +108,7 @@ def assert_no_secret(texts):
 @contextmanager
 def log_capture():
     """Every record of the relevant loggers at DEBUG, into the ``StringIO`` it yields."""
-    stream = io.StringIO()
-    handler = logging.StreamHandler(stream)
+    handler = logging.StreamHandler(stream := io.StringIO())
     saved = [(logging.getLogger(n), logging.getLogger(n).level) for n in LOGGERS]
     for logger, _ in saved:
         logger.setLevel(logging.DEBUG)

@@ -1,6 +1,5 @@
-"""qkinlib.hardware.mitigation: readout calibration and mitigation (against known confusion
-matrices and SciPy's NNLS), Z-type observables (against Qiskit's Statevector and the
-surrogate's numpy path), resource reports (against direct counts on the transpiled circuit)."""
+"""qkinlib.hardware.mitigation against known confusion matrices, SciPy's NNLS, Statevector,
+the surrogate's numpy path and direct counts on the transpiled circuit."""
 
 from __future__ import annotations
 
@@ -24,8 +23,8 @@ from qkinlib.hardware.backend import CircuitCounts, SampleRun
 from qkinlib.hardware.mitigation import AssignmentCalibration, _from_run
 
 # P(read | prepared) per qubit, rows = prepared 0/1, columns = read 0/1 (Aer's convention).
-READOUT = {0: [[0.95, 0.05], [0.10, 0.90]], 1: [[0.98, 0.02], [0.07, 0.93]],
-           2: [[0.90, 0.10], [0.04, 0.96]]}  # fmt: skip
+P = [0.95, 0.05, 0.10, 0.90, 0.98, 0.02, 0.07, 0.93, 0.90, 0.10, 0.04, 0.96]
+READOUT = dict(enumerate(np.reshape(P, (3, 2, 2)).tolist()))
 TRUE = reduce(np.kron, [np.array(READOUT[q]).T for q in (2, 1, 0)])  # A[read, prep], bit 0 right
 
 
@@ -33,23 +32,11 @@ def synthetic_device() -> hw.Device:
     noise = NoiseModel()
     for q, probs in READOUT.items():
         noise.add_readout_error(ReadoutError(probs), [q])
-    return hw.emulated_device(
-        GenericBackendV2(3, seed=1), simulator=AerSimulator(noise_model=noise)
-    )
+    simulator = AerSimulator(noise_model=noise)
+    return hw.emulated_device(GenericBackendV2(3, seed=1), simulator=simulator)
 
 
-@pytest.mark.parametrize("method", ["full", "tensored"])
-def test_calibration_recovers_a_known_confusion_matrix(method):
-    cal = hw.calibrate(synthetic_device(), [0, 1, 2], seed=3, shots=20000, method=method)
-    assert cal.method == method and cal.qubits == (0, 1, 2)
-    np.testing.assert_allclose(cal.matrix().sum(axis=0), 1.0, atol=1e-12)
-    np.testing.assert_allclose(cal.matrix(), TRUE, atol=0.011)  # 5 sigma at 20000 shots
-    expected = [[READOUT[q][0][1], READOUT[q][1][0]] for q in (0, 1, 2)]
-    np.testing.assert_allclose(cal.readout_errors(), expected, atol=0.011)
-
-
-def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:
-    """A calibration record whose counts are drawn from the readout model ``A[read, prep]``."""
+def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:  # from A[read, prep]
     n = int(np.log2(A.shape[0]))
     circuits = []
     for j in range(2**n) if method == "full" else (0, 2**n - 1):
@@ -59,7 +46,14 @@ def sampled_run(A: np.ndarray, method: str, rng, shots=20000) -> SampleRun:
     return SampleRun("cal", "synthetic", False, None, "done", shots, 0, {}, "", {}, tuple(circuits))
 
 
-def test_full_calibration_captures_correlated_readout_that_tensored_misses():
+def test_calibration_recovers_known_and_correlated_readout_and_matches_nnls():
+    for method in ("full", "tensored"):
+        cal = hw.calibrate(synthetic_device(), [0, 1, 2], seed=3, shots=20000, method=method)
+        assert cal.method == method and cal.qubits == (0, 1, 2)
+        np.testing.assert_allclose(cal.matrix().sum(axis=0), 1.0, atol=1e-12)
+        np.testing.assert_allclose(cal.matrix(), TRUE, atol=0.011)  # 5 sigma at 20000 shots
+        expected = [[READOUT[q][0][1], READOUT[q][1][0]] for q in (0, 1, 2)]
+        np.testing.assert_allclose(cal.readout_errors(), expected, atol=0.011)
     # Qubits 0 and 1 flip together (P(read 11 | prepared 00) = 0.1), never one alone.
     correlated = np.eye(4) * 0.9
     correlated[0, 3] = correlated[3, 0] = correlated[1, 2] = correlated[2, 1] = 0.1
@@ -68,9 +62,6 @@ def test_full_calibration_captures_correlated_readout_that_tensored_misses():
     np.testing.assert_allclose(full.matrix(), correlated, atol=0.011)
     np.testing.assert_allclose(tensored.readout_errors(), 0.1, atol=0.011)  # marginals agree
     assert np.abs(tensored.matrix() - correlated).max() > 0.05  # the product model cannot
-
-
-def test_mitigation_inverts_an_exact_model_and_matches_nnls():
     cal = AssignmentCalibration("synthetic", (0, 1, 2), "full", (TRUE,), 1)
     p_true = np.array([0.5, 0, 0, 0, 0, 0.1, 0, 0.4])
     result = hw.mitigate(TRUE @ p_true, cal)
@@ -87,7 +78,7 @@ def test_mitigation_inverts_an_exact_model_and_matches_nnls():
     assert np.linalg.solve(A, q).min() < 0  # unconstrained inversion leaves the simplex
 
 
-def test_mitigation_brings_ghz_counts_closer_to_the_ideal_on_fakebrisbane():
+def test_mitigation_on_fakebrisbane_and_a_saved_calibration_record(monkeypatch, tmp_path):
     run = hw.run_circuits(ghz(3), brisbane(), label="ghz3", seed=21, shots=8000)
     ideal = np.zeros(8)
     ideal[[0, 7]] = 0.5
@@ -96,9 +87,6 @@ def test_mitigation_brings_ghz_counts_closer_to_the_ideal_on_fakebrisbane():
         result = hw.mitigate(run.circuits[0], cal)
         assert result.distance(ideal) < result.distance(ideal, mitigated=False)
         assert result.probability([0, 7]) > result.probability([0, 7], mitigated=False)
-
-
-def test_a_saved_calibration_record_stands_in_for_the_calibration(monkeypatch, tmp_path):
     monkeypatch.setenv("QKINLIB_DATA_DIR", str(tmp_path))
     cal = hw.calibrate(synthetic_device(), [2, 0], seed=9, shots=2000, label="cal-a", save=True)
     (record,) = hw.load_runs(label="cal-a")
@@ -109,11 +97,11 @@ def test_a_saved_calibration_record_stands_in_for_the_calibration(monkeypatch, t
 
 
 CAL = AssignmentCalibration("synthetic", (0, 1, 2), "full", (TRUE,), 1)
+UNFINISHED = SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())
 BAD_MITIGATION = [
     (lambda: hw.mitigate(CircuitCounts("c", (0, 1, 5), {"000": 3}), CAL), "calibrate the qubits"),
     (lambda: hw.mitigate(np.ones(4), CAL), "shape"),
-    (lambda: hw.mitigate(np.ones(8), SampleRun("x", "b", 0, None, "done", 1, 0, {}, "", {}, ())),
-     "calibration must be a finished run"),
+    (lambda: hw.mitigate(np.ones(8), UNFINISHED), "calibration must be a finished run"),
     (lambda: hw.calibrate(brisbane(), [0, 0], seed=1), "distinct physical qubits"),
     (lambda: hw.calibrate(brisbane(), range(11), seed=1), "at most 10"),
     (lambda: hw.calibrate(brisbane(), [0, 1], seed=1, method="inverse"), "method"),
@@ -127,7 +115,7 @@ BAD_MITIGATION = [
     (lambda: hw.resource_report(ghz(2), brisbane(), seed=1, mode="fast"), "mode must be one of"),
     (lambda: hw.resource_report("ghz", brisbane(), seed=1), "circuit must be a qiskit"),
     (lambda: hw.resource_report(ghz(130), brisbane(), seed=1, mode="level1"), "mode='unrouted'"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("call, match", BAD_MITIGATION)
@@ -136,7 +124,7 @@ def test_bad_inputs_are_clear_errors(call, match):
         call()
 
 
-def test_moments_equal_statevector_ones_and_follow_the_bit_order():
+def test_moments_equal_statevector_ones_and_the_surrogate_readout():
     rng = np.random.default_rng(3)
     state = random_statevector(16, seed=11)
     labels = [["".join(rng.choice(["I", "Z"], 4)) for _ in range(4)] for _ in range(5)]
@@ -150,9 +138,6 @@ def test_moments_equal_statevector_ones_and_follow_the_bit_order():
     flipped = [0, 1, 0, 0, 0, 0, 0, 0]  # only qubit 0 is 1: "001"
     z = [SparsePauliOp(s) for s in ("IIZ", "ZII", "IZZ")]
     assert hw.diagonal_moments(flipped, z)[0].tolist() == [-1.0, 1.0, -1.0]
-
-
-def test_the_surrogate_readout_gives_its_numpy_positions_and_shot_noise():
     case = make_case("dual_arm", 3)  # two arms: readout on both wire blocks
     model, grid = S.build_model(case), case.grid
     params = random_params(model, seed=4)
@@ -169,13 +154,11 @@ def test_the_surrogate_readout_gives_its_numpy_positions_and_shot_noise():
     counts = sim.run(transpile(qc, sim, seed_transpiler=9), shots=20000).result().get_counts()
     p = CircuitCounts(qc.name, tuple(range(qc.num_qubits)), counts).probabilities()
     sigma = np.sqrt(variance / 20000)  # the shot noise of each mean
-    assert np.all(sigma > 0) and np.all(
-        abs(hw.diagonal_moments(p, observables)[0] - exact) < 5 * sigma
-    )
+    assert np.all(sigma > 0)
+    assert np.all(abs(hw.diagonal_moments(p, observables)[0] - exact) < 5 * sigma)
 
 
-def layered_depth(circuit: QuantumCircuit, counts) -> int:
-    """Longest path over qubit and clbit wires; ``counts(instr)`` says whether a step adds 1."""
+def layered_depth(circuit: QuantumCircuit, counts) -> int:  # longest path; counts(i): adds 1?
     level, deepest = {}, 0
     for instr in circuit.data:
         wires = list(instr.qubits) + list(instr.clbits)
@@ -193,18 +176,16 @@ def test_report_equals_direct_counts_on_the_transpiled_circuit(mode):
     assert f"optimization_level={mode[-1]}" in report.method and report.logical_qubits == 3
     gates = [i for i in t.data if i.operation.name != "barrier"]
     assert report.qubits == len({t.find_bit(q).index for i in gates for q in i.qubits}) >= 3
-    assert (
-        report.two_qubit_gates == sum(len(i.qubits) == 2 for i in gates) == report.operations["ecr"]
-    )
+    assert report.two_qubit_gates == sum(len(i.qubits) == 2 for i in gates)
+    assert report.two_qubit_gates == report.operations["ecr"]
     assert report.depth == layered_depth(t, lambda i: i.operation.name != "barrier")
     assert report.two_qubit_depth == layered_depth(t, lambda i: len(i.qubits) == 2 and i in gates)
     p = 1.0  # prod(1 - e) from the BackendProperties (the calibration file, not the Target)
     for i in gates:
         qubits = [t.find_bit(q).index for q in i.qubits]
         name = i.operation.name
-        p *= 1 - (
-            props.readout_error(qubits[0]) if name == "measure" else props.gate_error(name, qubits)
-        )
+        measured = name == "measure"
+        p *= 1 - (props.readout_error(qubits[0]) if measured else props.gate_error(name, qubits))
     assert report.estimated_success == pytest.approx(p, rel=1e-9)
     assert report.log10_success == pytest.approx(math.log10(p), rel=1e-9)
     again = hw.resource_report(qc, brisbane(), seed=4, mode=mode)
@@ -217,8 +198,8 @@ def test_wide_circuits_unrouted_and_repeated_blocks():
     assert "optimization_level=1" in auto.method and unrouted.error_source == "median"
     assert unrouted.qubits == 36 and unrouted.two_qubit_gates == 35 <= auto.two_qubit_gates
     target = brisbane().backend.target
-    med = {n: np.median([p.error for p in target[n].values() if p and p.error is not None])
-           for n in ("ecr", "sx", "x", "measure")}  # fmt: skip
+    errors = {n: [p.error for p in target[n].values() if p and p.error is not None] for n in target}
+    med = {n: np.median(errors[n]) for n in ("ecr", "sx", "x", "measure")}
     expected = np.prod([1 - med.get(i.operation.name, 0.0) for i in unrouted.circuit.data])
     assert unrouted.estimated_success == pytest.approx(expected, rel=1e-9)
     assert hw.resource_report(ghz(130), brisbane(), seed=1, mode="unrouted").qubits == 130

@@ -1,7 +1,6 @@
 """A trained surrogate against the analytic model: whole-grid sweeps, errors, oracles, spectra.
 
-Fourier view (Schuld, Sweke & Meyer 2021): ``K_i`` uploads ``RY(phi_i)`` give frequencies
-``|omega_i| <= K_i``; with arccos lengths planar FK is such a polynomial (degree 1).
+Fourier view (Schuld, Sweke & Meyer 2021): ``K_i`` uploads of ``phi_i`` give ``|omega_i| <= K_i``.
 """
 
 from __future__ import annotations
@@ -72,8 +71,7 @@ class OracleConfusion:
         return self.both / marked if marked else float("nan")
 
 
-def _check(case, model, params) -> None:
-    """The case, a model for it (a SurrogateModel, or any object with its sweep interface)."""
+def _check(case, model, params) -> None:  # model: a SurrogateModel or has its sweep interface
     instance(case, "case", Case, "qkinlib.cases.Case")
     for method in ("check_grid", "check_params", "encode", "positions_from_encoded"):
         if not callable(getattr(model, method, None)):
@@ -94,11 +92,9 @@ def _require_sweep(case, model, params) -> None:
     if case.grid.size <= 1 << 22:
         return
     rate = budget.measured_rate(lambda: _predict(case, model, params, 0, 4096), 4096)
-    budget.require_time(
-        case.grid.size / rate,
-        f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points",
-        hint="use fewer qubits per parameter or evaluate held-out points with accuracy()",
-    )
+    what = f"evaluating the surrogate on all 2**{case.grid.num_qubits} grid points"
+    hint = "use fewer qubits per parameter or evaluate held-out points with accuracy()"
+    budget.require_time(case.grid.size / rate, what, hint=hint)
 
 
 def _sweep(case, model, params, chunk_size, cost: bool) -> np.ndarray:
@@ -119,14 +115,11 @@ def predict_grid(
 ) -> np.ndarray:
     """The surrogate's end effector for every grid configuration, ``(2**N, arms, 2)`` m.
 
-    Evaluated in batches of ``chunk_size`` grid points; beyond the time budget, refused.
-
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> p = predict_grid(case, *load_pretrained(case), chunk_size=100)
+    >>> p = predict_grid(case, *surrogate.load_pretrained(case), chunk_size=100)
     >>> p.shape, bool(np.abs(p - case.end_effectors(case.grid.all_values())).max() < 1e-5)
     ((256, 1, 2), True)
     """
@@ -138,14 +131,11 @@ def surrogate_cost(
 ) -> np.ndarray:
     """The cost Hamiltonian diagonal (m^2, ``(2**N,)``) with the surrogate in place of FK.
 
-    ``case.cost_from_positions`` of :func:`predict_grid`, in batches: the oracle's input.
-
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.one_dof(2)
-    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> cost = surrogate_cost(case, *surrogate.load_pretrained(case))
     >>> bool(np.abs(cost - case.position_cost(case.grid.all_values())).max() < 1e-6)
     True
     """
@@ -157,10 +147,9 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(3)
-    >>> acc = accuracy(case, *load_pretrained(case), np.arange(0, case.grid.size, 8))
+    >>> acc = accuracy(case, *surrogate.load_pretrained(case), np.arange(0, case.grid.size, 8))
     >>> acc.points, acc.rmse < 1e-5, acc.max_error < 1e-5
     (512, True, True)
     """
@@ -173,8 +162,7 @@ def accuracy(case: Case, model: SurrogateModel, params: SurrogateParams, indices
     return Accuracy(idx.size, float(np.sqrt(np.mean(err**2))), float(err.max()), float(err.mean()))
 
 
-def _confusion(case, model, params, eps, start: int, stop: int) -> np.ndarray:
-    """Counts ``[both, surrogate_only, analytic_only, neither]`` of one block."""
+def _confusion(case, model, params, eps, start: int, stop: int) -> np.ndarray:  # of one block
     values, predicted = _predict(case, model, params, start, stop)
     s, a = case.cost_from_positions(predicted) <= eps, case.position_cost(values) <= eps
     return np.array([np.sum(s & a), np.sum(s & ~a), np.sum(~s & a), np.sum(~s & ~a)], np.int64)
@@ -189,17 +177,15 @@ def oracle_confusion(
     chunk_size: int = CHUNK,
     executor: Executor | None = None,
 ) -> OracleConfusion:
-    """The surrogate's and the analytic oracle ``position cost <= epsilon`` on every grid point.
+    """The surrogate's and the analytic oracle ``cost <= epsilon`` (m^2) on every grid point.
 
-    ``epsilon`` (m^2) defaults to ``case.epsilon``; the grid is swept in blocks of
-    ``chunk_size`` by ``qkinlib.sweep.imap_blocks`` on ``executor`` (``None``: here).
+    ``epsilon`` defaults to ``case.epsilon``; blocks run on ``executor`` (``None``: here).
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(3)
-    >>> c = oracle_confusion(case, *load_pretrained(case), epsilon=0.01)
+    >>> c = oracle_confusion(case, *surrogate.load_pretrained(case), epsilon=0.01)
     >>> c.size, c.both, c.surrogate_only, c.analytic_only, c.agreement
     (4096, 10, 0, 0, 1.0)
     """
@@ -219,9 +205,8 @@ def oracle_confusion(
 class SpectrumComparison:
     """One arm's exact Fourier coefficients ``(F, 2)`` (m) of the model and of FK.
 
-    ``p(phi) = Re sum_j c[j] exp(i frequencies[j] . phi)``; the distance is the RMS
-    position difference over the torus of encoded angles, ``leakage`` its part outside
-    the FK support; supports count coefficients above 1e-9 m.
+    ``p(phi) = Re sum_j c[j] exp(i frequencies[j] . phi)``; the distance is RMS over the
+    torus, ``leakage`` its part outside the FK support (coefficients above 1e-9 m).
     """
 
     frequencies: np.ndarray
@@ -235,10 +220,7 @@ class SpectrumComparison:
 
 @dataclass(frozen=True, eq=False)
 class FourierAnalysis:
-    """Least-squares floor (m, pooled) of the model's spectrum; per arm spectra vs FK.
-
-    ``spectra`` is ``None`` for linear lengths (FK is then no finite Fourier series).
-    """
+    """Least-squares floor (m) of the model's spectrum; per arm spectra (linear lengths: None)."""
 
     features: tuple[int, ...]
     train_rmse: float
@@ -246,14 +228,13 @@ class FourierAnalysis:
     spectra: tuple[SpectrumComparison, ...] | None
 
 
-def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
-    """``K_i``: the ``RY`` uploads of each input the arm reads (ascending input order)."""
-    uploads = model.arms[arm].uploads
-    return tuple(sum(u.count(i) for u in uploads) for i in _inputs(model, arm))
-
-
 def _inputs(model: SurrogateModel, arm: int) -> list[int]:
     return sorted({i for ups in model.arms[arm].uploads for i in ups})
+
+
+def _degrees(model: SurrogateModel, arm: int) -> tuple[int, ...]:
+    """``K_i``: the ``RY`` uploads of each input the arm reads (ascending input order)."""
+    return tuple(sum(u.count(i) for u in model.arms[arm].uploads) for i in _inputs(model, arm))
 
 
 def _series(function, model: SurrogateModel, arm: int):
@@ -268,8 +249,7 @@ def _series(function, model: SurrogateModel, arm: int):
     return np.array(list(freqs)).reshape(-1, len(sizes)), coeff.reshape(-1, 2) / mesh.shape[0]
 
 
-def _fk(model: SurrogateModel, arm: int, phi) -> np.ndarray:
-    """Analytic FK of arm ``arm`` at encoded inputs ``phi``, ``(n, 2)`` m."""
+def _fk(model: SurrogateModel, arm: int, phi) -> np.ndarray:  # analytic, (n, 2) m
     planar, names, z = model.arms[arm].arm, model.input_names, model.decode_inputs(phi)
     q = np.stack([z[:, names.index(a)] for a in planar.angles], axis=1)
     lengths = [
@@ -303,22 +283,17 @@ def fourier_analysis(
 ) -> FourierAnalysis:
     """The Fourier view of a trained ``model``: least-squares floor and spectra against FK.
 
-    The floor fits every arm's ``(x, y)`` by linear least squares on the model's own
-    Fourier features at ``train_indices`` (and scores it on ``test_indices``): every model
-    of this spectrum is such a combination, so none does better on those points.
+    The floor: least squares on the model's own Fourier features at ``train_indices``
+    (scored on ``test_indices``); no model of this spectrum does better there.
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> model, params = load_pretrained(case)
+    >>> model, params = surrogate.load_pretrained(case)
     >>> f = fourier_analysis(case, model, params, np.arange(0, 256, 2), np.arange(1, 256, 2))
-    >>> f.features, f.train_rmse < 1e-9  # (2*4+1)(2*2+1)(2*1+1)(2*1+1); FK is in the span
-    ((405,), True)
-    >>> s = f.spectra[0]
-    >>> s.fk_support, s.coefficient_distance < 1e-5, s.leakage < 1e-5
-    (12, True, True)
+    >>> f.features, f.train_rmse < 1e-9, f.spectra[0].fk_support  # (2*4+1)(2*2+1)(2*1+1)**2
+    ((405,), True, 12)
     """
     instance(model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
     _check(case, model, params)

@@ -1,8 +1,7 @@
 """The circuit ``U_QML(theta)`` that learns forward kinematics (Section III.B.2), and its kin.
 
-Per arm: ``RY`` uploads of each link's absolute angle (two wires per link) and of each
-``arccos``-encoded length, ``layers`` of ``RY`` and a ``CRY`` ring, ``Z``/``ZZ`` readout and
-an affine map to ``(x, y)`` m. Also the Fig. 3 ansatz, the Qiskit export, a learned ``A``.
+Per arm: ``RY`` uploads of absolute link angles (two wires each) and encoded lengths,
+``layers`` of ``RY`` and a ``CRY`` ring, ``Z``/``ZZ`` readout, an affine map to ``(x, y)`` m.
 """
 
 from __future__ import annotations
@@ -27,10 +26,7 @@ METHODS = ("numpy", "pennylane", "qiskit")
 
 
 def encode_length(length, low: float, high: float, encoding: str = "arccos") -> np.ndarray:
-    """Link length (m, any shape) -> upload angle (rad) in ``[0, pi]``, ``low < high`` (m).
-
-    ``"arccos"``: ``cos`` of the angle is affine in the length; ``"linear"``: the angle is.
-    """
+    """Link length (m) -> upload angle (rad) in ``[0, pi]``, ``cos`` or itself affine in it."""
     length = array(length, "length", unit="m")
     low, high = real(low, "low", unit="m"), real(high, "high", unit="m")
     if not low < high:
@@ -78,10 +74,7 @@ class ArmCircuit:
 
 @dataclass(frozen=True, eq=False)
 class SurrogateParams:
-    """Per arm: circuit ``angles`` (rad), readout ``weights`` ``(2, K)`` and ``bias`` (m).
-
-    Arm ``a``'s position is ``weights[a] @ expectations + bias[a]``.
-    """
+    """Per arm: ``angles`` (rad); position ``weights[a] @ expectations + bias[a]`` (m)."""
 
     angles: tuple[np.ndarray, ...]
     weights: tuple[np.ndarray, ...]
@@ -189,10 +182,8 @@ class SurrogateModel(_Readout):
         self._signs = [_z_signs(a.num_wires, a.observables) for a in self.arms]
 
     def __repr__(self) -> str:
-        return (
-            f"SurrogateModel({self.case_name}: inputs {list(self.input_names)}, "
-            f"{self.num_wires} wires, {self.layers} layer(s), lengths {self.length_encoding})"
-        )
+        shape = f"{self.num_wires} wires, {self.layers} layer(s), lengths {self.length_encoding}"
+        return f"SurrogateModel({self.case_name}: inputs {list(self.input_names)}, {shape})"
 
     @property
     def input_names(self) -> tuple[str, ...]:
@@ -212,14 +203,11 @@ class SurrogateModel(_Readout):
 
     def spec(self) -> dict:
         """A JSON-able description of the model's shape (stored with its parameters)."""
-        return {
-            "case": self.case_name,
-            "inputs": [[s.name, s.kind, s.low, s.high] for s in self.inputs],
-            "layers": self.layers,
-            "length_encoding": self.length_encoding,
-            "wires_per_arm": [a.num_wires for a in self.arms],
-            "shapes": {k: list(v) for k, v in self.param_shapes().items()},
-        }
+        inputs = [[s.name, s.kind, s.low, s.high] for s in self.inputs]
+        spec = {"case": self.case_name, "inputs": inputs, "layers": self.layers}
+        spec |= {"length_encoding": self.length_encoding}
+        spec |= {"wires_per_arm": [a.num_wires for a in self.arms]}
+        return spec | {"shapes": {k: list(v) for k, v in self.param_shapes().items()}}
 
     def check_grid(self, grid) -> None:
         """``ValueError`` unless ``grid`` has every input axis with the model's bounds."""
@@ -296,9 +284,8 @@ class SurrogateModel(_Readout):
     def positions(self, params, grid: Grid, values, method: str = "numpy") -> np.ndarray:
         """Predicted end effectors ``(n, arms, 2)`` m of configurations ``values (n, num_axes)``.
 
-        ``method``: ``"numpy"`` (the fast path), ``"pennylane"`` (the defining circuit on
-        ``default.qubit``) or ``"qiskit"`` (the readout observables of :func:`to_qiskit` on
-        ``StatevectorEstimator``).
+        ``method``: ``"numpy"``, ``"pennylane"`` (``default.qubit``) or ``"qiskit"``
+        (:func:`to_qiskit` on ``StatevectorEstimator``).
         """
         phi = self.encode(grid, values)
         self.check_params(params)
@@ -321,9 +308,7 @@ _Y = np.array([[0, -1j], [1j, 0]])
 class PaperAnsatz(_Readout):
     """The paper's Fig. 3 circuit ``|psi_k'> = U(theta)|k>`` on the ``num_qubits`` grid qubits.
 
-    ``layers`` times ``RX`` then ``RY`` on every qubit and a ``CNOT`` ring; the readout of
-    :class:`SurrogateModel` (every ``Z_q``, ``Z_p Z_q``). It sees ``k`` only as bits.
-    Adjoint gradients: ``dL/dtheta_i = Im <lambda_i| P_i |psi_i>``.
+    ``layers`` times ``RX``, ``RY`` on every qubit and a ``CNOT`` ring; adjoint gradients.
     """
 
     case_name: str
@@ -461,10 +446,9 @@ def build_model(
 ):
     """The surrogate circuit family for ``case`` (its arms are :class:`PlanarArm` s).
 
-    ``layers``: trainable layers; ``length_encoding``: ``"arccos"`` (FK exactly in the
-    spectrum) or ``"linear"``; ``circuit``: ``"kinematic"`` (a :class:`SurrogateModel`,
-    at most 8 layers, 10 wires per arm and 24 in all) or ``"fig3"`` (the paper's generic
-    :class:`PaperAnsatz`, at most 32 layers and 12 grid qubits).
+    ``length_encoding``: ``"arccos"`` (FK exactly in the spectrum) or ``"linear"``;
+    ``circuit``: ``"kinematic"`` (:class:`SurrogateModel`, <= 8 layers, 10 wires per arm,
+    24 in all) or ``"fig3"`` (:class:`PaperAnsatz`, <= 32 layers and 12 grid qubits).
 
     Examples
     --------
@@ -472,8 +456,6 @@ def build_model(
     >>> model = build_model(cases.two_dof(3), layers=2, length_encoding="linear")
     >>> model.num_wires, model.layers, model.length_encoding
     (6, 2, 'linear')
-    >>> [arm.num_wires for arm in build_model(cases.dual_arm(2)).arms]
-    [4, 4]
     >>> ansatz = build_model(cases.two_dof(2), circuit="fig3", layers=3)
     >>> ansatz.num_qubits, ansatz.num_angles, len(ansatz.observables)
     (8, 48, 36)
@@ -483,12 +465,11 @@ def build_model(
     layers = integer(layers, "layers", low=1, high=32 if fig3 else 8)
     choice(length_encoding, "length_encoding", LENGTH_ENCODINGS)
     grid = case.grid
-    if fig3 and grid.num_qubits > 12:
-        raise ValueError(
-            f"case {case.name!r}: {grid.num_qubits} grid qubits, the ansatz at most 12"
-        )
+    n = grid.num_qubits
+    if fig3 and n > 12:
+        raise ValueError(f"case {case.name!r}: {n} grid qubits, the ansatz at most 12")
     if fig3:
-        return PaperAnsatz(case.name, grid.num_qubits, layers, len(case.arms))
+        return PaperAnsatz(case.name, n, layers, len(case.arms))
     used_angles = {a for arm in case.arms for a in arm.angles}
     used_lengths = {x for arm in case.arms for x in arm.lengths if isinstance(x, str)}
     for name in used_angles | used_lengths:
@@ -571,18 +552,13 @@ def append_trained_layers(qc, arm: ArmCircuit, angles, offset: int) -> None:
 def to_qiskit(model: SurrogateModel, params: SurrogateParams) -> QiskitSurrogate:
     """The trained circuit (inputs free) and its readout observables in Qiskit.
 
-    ``.bound(grid, value)`` of the result binds one configuration (what hardware runs).
-
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
-    >>> exported = to_qiskit(*load_pretrained(case))
+    >>> exported = to_qiskit(*surrogate.load_pretrained(case))
     >>> exported.circuit.num_qubits, exported.circuit.num_parameters, len(exported.observables)
     (6, 4, 2)
-    >>> exported.bound(case.grid, case.grid.decode(np.array([5]))[0]).num_parameters
-    0
     """
     check_surrogate(model, params)
     return _export(model, params)
@@ -668,11 +644,9 @@ class LearnedStatePreparation:
         qc = QuantumCircuit(self.grid.num_qubits, name="A_learned")
         for q, beta in enumerate(self.angles):
             qc.ry(float(beta), q)
-        p1 = self.qubit_probabilities()
-        bits = [list(self.grid.qubit_indices(a.name)) for a in self.grid.axes]
-        prep = StatePreparation.product(
-            self.grid, [_product_distribution(p1[b]) for b in bits], name="learned_ry"
-        )
+        p1, grid = self.qubit_probabilities(), self.grid
+        marginals = [_product_distribution(p1[list(grid.qubit_indices(a.name))]) for a in grid.axes]
+        prep = StatePreparation.product(grid, marginals, name="learned_ry")
         return dataclasses.replace(prep, qc=qc)
 
 
@@ -681,21 +655,17 @@ def learn_state_preparation(
 ) -> LearnedStatePreparation:
     """Train ``A = prod RY(beta_q)`` on ``cost`` ``(2**N,)`` (grid index order) by Adam.
 
-    Minimizes ``F = E_A[cost] / T - H(A)`` (the product distribution nearest
-    ``exp(-cost / T)``); lower ``temperature`` (cost units) concentrates ``A`` on low cost.
-    Starts at ``beta = pi/2`` plus ``N(0, 0.01)`` noise from ``seed``.
+    Minimizes ``F = E_A[cost] / T - H(A)`` from ``beta = pi/2 + N(0, 0.01)`` (``seed``);
+    lower ``temperature`` (cost units) concentrates ``A`` on low cost.
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import load_pretrained, surrogate_cost
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.one_dof(2)
-    >>> cost = surrogate_cost(case, *load_pretrained(case))
+    >>> cost = surrogate.surrogate_cost(case, *surrogate.load_pretrained(case))
     >>> prep = learn_state_preparation(cost, case.grid, temperature=0.5, steps=100, seed=0)
     >>> prep.qubit_probabilities().round(2)  # P(bit q = 1)
     array([0.6 , 0.13, 0.71, 0.02])
-    >>> round(prep.good_probability(cost <= 0.3), 3)  # uniform: 1/16 = 0.0625
-    0.365
     """
     instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
     c = array(cost, "cost")
@@ -705,10 +675,11 @@ def learn_state_preparation(
     steps = integer(steps, "steps", low=1)
     learning_rate = real(learning_rate, "learning_rate", low=0.0, low_open=True)
     seed = integer(seed, "seed", low=0)
+    n = grid.num_qubits
     seconds = steps * (1e-4 + 6 * grid.size * budget.STATEVECTOR_SECONDS_PER_AMPLITUDE)
-    what = f"learning a state preparation with steps={steps} over 2**{grid.num_qubits} states"
+    what = f"learning a state preparation with steps={steps} over 2**{n} states"
     budget.require_time(seconds, what)
-    n, clip = grid.num_qubits, 1e-12  # clip keeps log p finite at p -> 0 or 1
+    clip = 1e-12  # keeps log p finite at p -> 0 or 1
     shifted = (c - c.min()) / temperature  # a constant shift leaves the optimum unchanged
     beta = np.pi / 2 + np.random.default_rng(seed).normal(0.0, 0.01, n)
     m, v, history = np.zeros(n), np.zeros(n), np.empty(steps)

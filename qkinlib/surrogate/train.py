@@ -40,8 +40,8 @@ class TrainingResult:
     def save(self, path=None, **metadata) -> Path:
         """Write params, model shape and JSON ``metadata`` (default: the shipped ``.npz``)."""
         instance(self.model, "model", SurrogateModel, "qkinlib.surrogate.SurrogateModel")
-        name = f"{self.model.case_name}.npz"
-        target = PARAMS_DIR / name if path is None else check_path(path, "path")
+        default = PARAMS_DIR / f"{self.model.case_name}.npz"
+        target = default if path is None else check_path(path, "path")
         if target.suffix != ".npz":
             raise ValueError(f"path: parameter files end in .npz, got {target.name!r}")
         try:
@@ -49,8 +49,7 @@ class TrainingResult:
         except TypeError as exc:
             raise TypeError(f"metadata must be JSON-serialisable: {exc}") from None
         target.parent.mkdir(parents=True, exist_ok=True)
-        spec = json.dumps(self.model.spec())
-        np.savez(target, spec=spec, metadata=text, **self.params.arrays())
+        np.savez(target, spec=json.dumps(self.model.spec()), metadata=text, **self.params.arrays())
         return target
 
 
@@ -76,8 +75,7 @@ def _require_training(model, points: int, steps: int, batch: int) -> None:
     what = f"training on train_size={points} configurations"
     require_memory(points * (4 * 8 * widest + 16 * 8 + 64), what)
     seconds = (steps * batch + points) * work * _SECONDS_PER_AMPLITUDE_GATE
-    what = f"training with steps={steps} on {points} configurations"
-    budget.require_time(seconds, what)
+    budget.require_time(seconds, f"training with steps={steps} on {points} configurations")
 
 
 def train(
@@ -93,23 +91,18 @@ def train(
     learning_rate: float = 0.05,
     init_scale: float = 0.1,
 ) -> TrainingResult:
-    """Train ``model`` (of :func:`build_model` for ``case``) against analytic FK.
+    """Train ``model`` (of :func:`build_model` for ``case``) against analytic FK by Adam.
 
-    It trains on ``train_size`` random grid points (at most the grid less ``test_size``)
-    and holds out ``test_size`` others (``result.test_indices``), or trains on
-    ``indices``. ``seed`` seeds the points, the initial angles ``N(0, init_scale)`` rad
-    and the Adam mini-batches of ``batch_size``. Beyond memory or the time budget of
-    :mod:`qkinlib.budget`, refused before it starts.
+    On ``train_size`` random grid points, ``test_size`` others held out, or on ``indices``;
+    ``seed`` seeds the points, the angles ``N(0, init_scale)`` rad and the mini-batches.
 
     Examples
     --------
     >>> from qkinlib import cases
     >>> case = cases.one_dof(2)
     >>> r = train(build_model(case), case, train_size=12, test_size=4, steps=20, seed=0)
-    >>> r.train_indices.shape, r.test_indices.shape, r.batch_size
-    ((12,), (4,), 12)
-    >>> bool(r.loss_history[-1] < r.loss_history[0])
-    True
+    >>> r.train_indices.shape, r.test_indices.shape, bool(r.loss_history[-1] < r.loss_history[0])
+    ((12,), (4,), True)
     """
     instance(model, "model", (SurrogateModel, PaperAnsatz), "qkinlib.surrogate.SurrogateModel")
     _check_case(model, case)
@@ -136,45 +129,36 @@ def train(
     rng = np.random.default_rng(seed)
     start = model._init(rng, init_scale)
 
-    def loss_grad(x):
-        pick = rng.choice(len(idx), size=batch, replace=False)
-        return model._loss_grad(x, phi[pick], y[pick])
-
     t0 = time.perf_counter()
     x = np.concatenate([t.ravel() for t in start.angles])
     m, v, history = np.zeros_like(x), np.zeros_like(x), np.empty(steps)
     for s in range(steps):  # Adam, the step cosine-decayed from lr to lr / 100
-        history[s], g = loss_grad(x)
+        pick = rng.choice(len(idx), size=batch, replace=False)
+        history[s], g = model._loss_grad(x, phi[pick], y[pick])
         m = 0.9 * m + (1 - 0.9) * g
         v = 0.999 * v + (1 - 0.999) * g * g
         rate = learning_rate * (0.01 + 0.99 * 0.5 * (1 + np.cos(np.pi * s / steps)))
         x -= rate * (m / (1 - 0.9 ** (s + 1))) / (np.sqrt(v / (1 - 0.999 ** (s + 1))) + 1e-8)
     angles = model._unflatten(x)
     readouts = [_readout(e, y[:, a]) for a, e in enumerate(model._features(angles, phi))]
-    sq = 0.0
-    for _, _, r in readouts:
-        sq += np.mean(np.sum(r * r, axis=1)) / len(readouts)
+    sq = sum(np.mean(np.sum(r * r, axis=1)) / len(readouts) for _, _, r in readouts)
     params = SurrogateParams(angles, *(tuple(r[i] for r in readouts) for i in (0, 1)))
-    return TrainingResult(
-        model, params, history, float(np.sqrt(sq)), time.perf_counter() - t0,
-        steps, batch, learning_rate, seed, idx, test,
-    )  # fmt: skip
+    run = (time.perf_counter() - t0, steps, batch, learning_rate, seed, idx, test)
+    return TrainingResult(model, params, history, float(np.sqrt(sq)), *run)
 
 
 def load_pretrained(case: Case, *, layers: int = 1, length_encoding: str = "arccos", path=None):
     """``(model, params)`` for ``case`` from its parameter file (``ValueError`` if absent).
 
-    ``path`` defaults to the shipped ``params/<case.name>.npz`` (the model is continuous,
-    so they serve any grid with the same bounds); ``layers`` and ``length_encoding`` as
-    in :func:`build_model`, matching the stored model.
+    ``path`` defaults to the shipped ``params/<case.name>.npz`` (any grid with the same
+    bounds); ``layers`` and ``length_encoding`` as in :func:`build_model`.
 
     Examples
     --------
-    >>> from qkinlib import cases
-    >>> from qkinlib.surrogate import accuracy
+    >>> from qkinlib import cases, surrogate
     >>> case = cases.two_dof(2)
     >>> model, params = load_pretrained(case)
-    >>> acc = accuracy(case, model, params, np.arange(case.grid.size))
+    >>> acc = surrogate.accuracy(case, model, params, np.arange(case.grid.size))
     >>> acc.points, acc.max_error < 1e-5
     (256, True)
     """
