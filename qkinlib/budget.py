@@ -184,7 +184,7 @@ def memory_budget_bytes() -> int:
 
 
 def require_memory(nbytes: int, what: str) -> None:
-    """Refuse, before allocating, a request of ``nbytes`` beyond :func:`memory_budget_bytes`.
+    """Refuse, before allocating, a request of ``nbytes`` beyond ``memory_budget_bytes()``.
 
     Examples
     --------

@@ -48,7 +48,7 @@ _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 
 
 def apply_style() -> None:
-    """Set :data:`STYLE`; in a Jupyter kernel on a non-interactive backend, figures inline.
+    """Set the book's ``STYLE``; in a Jupyter kernel on a non-interactive backend, figures inline.
 
     Examples
     --------
