@@ -28,8 +28,22 @@ from .readout import (
 )
 
 __all__ = [
-    "decompose_case", "compile_case", "compile_model", "register_surrogate", "readout_oracle",
-    "check_readout_oracle", "amplified_success", "small_instance", "GateCounts", "resources",
-    "precision_plan", "tolerable_failure", "oracle_costs", "fault_tolerant_estimate",
-    "format_duration", "solution_times", "crossover", "summarize",
-]  # fmt: skip
+    "decompose_case",
+    "compile_case",
+    "compile_model",
+    "register_surrogate",
+    "readout_oracle",
+    "check_readout_oracle",
+    "amplified_success",
+    "small_instance",
+    "GateCounts",
+    "resources",
+    "precision_plan",
+    "tolerable_failure",
+    "oracle_costs",
+    "fault_tolerant_estimate",
+    "format_duration",
+    "solution_times",
+    "crossover",
+    "summarize",
+]

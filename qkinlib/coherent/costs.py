@@ -31,8 +31,17 @@ from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 
 FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
 BASIS = ("cx", "rz", "sx", "x")  # the logical basis of resources()
-QUBIT_MODELS = tuple(f"qubit_{m}_e{e}" for m, e in (("gate_ns", 3), ("gate_ns", 4),
-                     ("gate_us", 3), ("gate_us", 4), ("maj_ns", 4), ("maj_ns", 6)))  # fmt: skip
+QUBIT_MODELS = tuple(
+    f"qubit_{m}_e{e}"
+    for m, e in (
+        ("gate_ns", 3),
+        ("gate_ns", 4),
+        ("gate_us", 3),
+        ("gate_us", 4),
+        ("maj_ns", 4),
+        ("maj_ns", 6),
+    )
+)
 ARITHMETIC = "arithmetic"
 _QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
 
@@ -113,9 +122,14 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
         for q in qs:
             depth[q], rdepth[q] = d, r
     return GateCounts(
-        tc.num_qubits, totals["toffoli"], totals["t"], totals["rotation"], max(rdepth, default=0),
-        max(depth, default=0), totals["clifford"],
-    )  # fmt: skip
+        tc.num_qubits,
+        totals["toffoli"],
+        totals["t"],
+        totals["rotation"],
+        max(rdepth, default=0),
+        max(depth, default=0),
+        totals["clifford"],
+    )
 
 
 @cache
@@ -275,9 +289,13 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
     tA = transpile(compiled.state_preparation(), **kwargs)
     tQ = transpile(compiled.grover_operator(), **kwargs)
     return Resources(
-        compiled.num_qubits, int(tA.num_nonlocal_gates()), int(tA.depth()),
-        int(tQ.num_nonlocal_gates()), int(tQ.depth()), how,
-    )  # fmt: skip
+        compiled.num_qubits,
+        int(tA.num_nonlocal_gates()),
+        int(tA.depth()),
+        int(tQ.num_nonlocal_gates()),
+        int(tQ.depth()),
+        how,
+    )
 
 
 @dataclass(frozen=True)
@@ -301,8 +319,14 @@ class PrecisionPlan:
 
     def row(self) -> dict:
         """The plan as a table row."""
-        values = (self.readout_scale, 1e3 * self.error_per_coordinate, self.precision_bits,
-                  self.precision, self.repetitions, self.failure_per_query)  # fmt: skip
+        values = (
+            self.readout_scale,
+            1e3 * self.error_per_coordinate,
+            self.precision_bits,
+            self.precision,
+            self.repetitions,
+            self.failure_per_query,
+        )
         return dict(zip(("R (m)", "η (mm)", "n", "t", "r", "failure / query"), values))
 
 
@@ -424,11 +448,31 @@ class OracleCost:
     def row(self) -> dict:
         """One call's logical counts, and the whole search's non-Clifford gates."""
         c = self.call
-        keys = ("case", "oracle", "qubits", "Toffoli", "T", "rotations", "rotation depth", "depth",
-                "non-Clifford / iteration", "K", "non-Clifford, all K")  # fmt: skip
+        keys = (
+            "case",
+            "oracle",
+            "qubits",
+            "Toffoli",
+            "T",
+            "rotations",
+            "rotation depth",
+            "depth",
+            "non-Clifford / iteration",
+            "K",
+            "non-Clifford, all K",
+        )
         per_search = (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
-        values = (self.case, self.oracle, c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth,
-                  c.depth, *per_search)  # fmt: skip
+        values = (
+            self.case,
+            self.oracle,
+            c.qubits,
+            c.toffoli,
+            c.t,
+            c.rotations,
+            c.rotation_depth,
+            c.depth,
+            *per_search,
+        )
         return dict(zip(keys, values))
 
 
@@ -468,8 +512,9 @@ def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
 
     def row(name, call, num_qubits, **extra):
         iteration = call + _zero_reflection(num_qubits, n)
-        return OracleCost(name, case.name, n, K, call, iteration, _layer(n) + iteration.times(K),
-                          **extra)  # fmt: skip
+        return OracleCost(
+            name, case.name, n, K, call, iteration, _layer(n) + iteration.times(K), **extra
+        )
 
     rows = []
     if surrogate is not None:
@@ -567,10 +612,13 @@ def _estimate(counts: GateCounts, qubit_model: str, budget: float) -> FaultToler
         return FaultTolerantEstimate(str(result["status"]))
     pc, br = result["physicalCounts"], result["physicalCounts"]["breakdown"]
     return FaultTolerantEstimate(
-        "success", int(pc["physicalQubits"]),
-        int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9,
-        int(br["algorithmicLogicalQubits"]), int(br["numTfactories"]),
-    )  # fmt: skip
+        "success",
+        int(pc["physicalQubits"]),
+        int(result["logicalQubit"]["codeDistance"]),
+        float(pc["runtime"]) * 1e-9,
+        int(br["algorithmicLogicalQubits"]),
+        int(br["numTfactories"]),
+    )
 
 
 @dataclass(frozen=True)
@@ -585,9 +633,13 @@ class SolutionTime:
 
 
 def solution_times(
-    qubits=(5, 6, 7), *, marked=None, qubit_model="qubit_gate_ns_e3", costs=None,
+    qubits=(5, 6, 7),
+    *,
+    marked=None,
+    qubit_model="qubit_gate_ns_e3",
+    costs=None,
     surrogate=load_pretrained,
-) -> tuple[SolutionTime, ...]:  # fmt: skip
+) -> tuple[SolutionTime, ...]:
     """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
 
     Classical baselines are timed here; Grover rows are fault-tolerant run times of ``K``

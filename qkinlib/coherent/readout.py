@@ -360,7 +360,7 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
     return ReadoutOracle(
         case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits
-    )  # fmt: skip
+    )
 
 
 def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
@@ -508,10 +508,19 @@ def check_readout_oracle(
         phase, garbage = real_phase.astype(complex), 1.0 - real_phase**2
     p_marked = np.clip((1.0 - phase.real) / 2.0, 0.0, 1.0)
     return OracleCheck(
-        t, method, qubits, ideal, phase, spec.predicted_phase(positions), garbage, K,
-        _amplified(p_marked, ideal < 0, K), _amplified((ideal < 0).astype(float), ideal < 0, K),
-        simulated, time.perf_counter() - start,
-    )  # fmt: skip
+        t,
+        method,
+        qubits,
+        ideal,
+        phase,
+        spec.predicted_phase(positions),
+        garbage,
+        K,
+        _amplified(p_marked, ideal < 0, K),
+        _amplified((ideal < 0).astype(float), ideal < 0, K),
+        simulated,
+        time.perf_counter() - start,
+    )
 
 
 def small_instance(tolerance: float = 0.3) -> Case:
