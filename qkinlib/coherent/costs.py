@@ -1,9 +1,7 @@
 """What the oracles cost: gate counts, resource rows, fault-tolerant estimates, verdict.
 
-Circuits are counted in Clifford + T + Toffoli + ``rz`` without optimization, so that a
-composition's counts are its parts' sums (depths add: an upper bound); rows at the
-paper's scale are sums and multiples of counted parts, which the tests check against
-whole circuits. Microsoft's estimator (``qdk``, offline) prices the counts physically.
+Counts are in Clifford + T + Toffoli + ``rz`` without optimization, so a composition's counts
+are its parts' sums (depths add: an upper bound); ``qdk``'s estimator prices them physically.
 """
 
 from __future__ import annotations
@@ -32,15 +30,7 @@ from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
 BASIS = ("cx", "rz", "sx", "x")  # the logical basis of resources()
 QUBIT_MODELS = tuple(
-    f"qubit_{m}_e{e}"
-    for m, e in (
-        ("gate_ns", 3),
-        ("gate_ns", 4),
-        ("gate_us", 3),
-        ("gate_us", 4),
-        ("maj_ns", 4),
-        ("maj_ns", 6),
-    )
+    f"qubit_{m}" for m in "gate_ns_e3 gate_ns_e4 gate_us_e3 gate_us_e4 maj_ns_e4 maj_ns_e6".split()
 )
 ARITHMETIC = "arithmetic"
 _QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
@@ -50,8 +40,7 @@ _QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
 class GateCounts:
     """Logical counts: ``ccx``, ``T``/``T^dagger``, other ``rz``, Cliffords; depths.
 
-    ``rotation_depth`` is the longest chain of rotations; ``a + b`` composes
-    sequentially, ``a.times(k)`` repeats.
+    ``rotation_depth``: the longest chain of rotations; ``a + b`` is sequential composition.
 
     Examples
     --------
@@ -104,7 +93,7 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
                 "one clean ancilla so that it is counted in Toffoli/T form"
             )
     tc = transpile(circuit, basis_gates=list(FT_BASIS), optimization_level=0)
-    totals = dict.fromkeys(("toffoli", "t", "rotation", "clifford"), 0)
+    totals = dict.fromkeys(("toffoli", "t", "rotations", "clifford"), 0)
     depth, rdepth = [0] * tc.num_qubits, [0] * tc.num_qubits
     for inst in tc.data:
         if inst.operation.name == "barrier":
@@ -114,21 +103,16 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
             kind = "toffoli" if name == "ccx" else "t"
         elif name == "rz":  # pi/2 multiples: Clifford; odd pi/4 multiples: T
             a = float(inst.operation.params[0]) / (math.pi / 4)
-            kind = ("t" if round(a) % 2 else "clifford") if abs(a - round(a)) < 1e-9 else "rotation"
+            kind = "rotations" if abs(a - round(a)) >= 1e-9 else ("clifford", "t")[round(a) % 2]
         totals[kind] += 1
         qs = [tc.find_bit(q).index for q in inst.qubits]
         d = max(depth[q] for q in qs) + 1
-        r = max(rdepth[q] for q in qs) + (kind == "rotation")
+        r = max(rdepth[q] for q in qs) + (kind == "rotations")
         for q in qs:
             depth[q], rdepth[q] = d, r
+    clifford = totals.pop("clifford")
     return GateCounts(
-        tc.num_qubits,
-        totals["toffoli"],
-        totals["t"],
-        totals["rotation"],
-        max(rdepth, default=0),
-        max(depth, default=0),
-        totals["clifford"],
+        tc.num_qubits, **totals, rotation_depth=max(rdepth), depth=max(depth), clifford=clifford
     )
 
 
@@ -168,10 +152,7 @@ def _iqft(width: int) -> GateCounts:
 
 
 def _table_counts(n: int, m: int) -> GateCounts:
-    """A table lookup by unary iteration (Babbush et al. 2018): ``n`` keys, ``m`` marks.
-
-    ``2 (2**n - 2)`` Toffolis (``n - 1`` ancillas) whatever the data; every gate in a layer.
-    """
+    """Unary-iteration lookup (Babbush et al. 2018): ``2 (2**n - 2)`` Toffolis, ``n-1`` ancillas."""
     toffoli, clifford = 2 * (2**n - 2), 3 * (2**n - 2) + 2 + m
     return GateCounts(2 * n - 1, toffoli, 0, 0, 0, toffoli + clifford, clifford)
 
@@ -179,7 +160,7 @@ def _table_counts(n: int, m: int) -> GateCounts:
 def _majority(r: int) -> QuantumCircuit:
     """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1.
 
-    Then a ``c``-bit counter started at ``2**(c-1) - (r+1)/2``, one clean ancilla.
+    A ``c``-bit counter started at ``2**(c-1) - (r+1)/2``, then one clean ancilla.
     """
     c = max(1, math.ceil(math.log2((r + 1) / 2)) + 1)
     counter, ancilla = list(range(r, r + c)), r + c
@@ -191,13 +172,9 @@ def _majority(r: int) -> QuantumCircuit:
             adds.h(counter[i])
             _mcz(adds, [j, *counter[:i], counter[i]], ancilla)
             adds.h(counter[i])
-    qc = QuantumCircuit(r + c + 1, name="majority")
-    qc.compose(init, inplace=True)
-    qc.compose(adds, inplace=True)
+    qc = init.compose(adds)
     qc.z(counter[-1])
-    qc.compose(adds.inverse(), inplace=True)
-    qc.compose(init, inplace=True)
-    return qc
+    return qc.compose(adds.inverse()).compose(init)
 
 
 def _one_mark(n: int) -> QuantumCircuit:
@@ -225,12 +202,21 @@ class Resources:
         return self.a_two_qubit + iterations * self.q_two_qubit
 
 
+def _parts(compiled: CompiledCost) -> Counter:
+    """How many diagonals (by width), modular adders and ``QFT^-1`` the arithmetic ``A`` has."""
+    n, b = compiled.decomposition.qubits, compiled.value_qubits
+    parts = Counter({("iqft", b): 1})
+    for piece in compiled.decomposition.pieces:
+        parts[("diagonal", n + len(piece.controls) + 1)] += b
+    registers = {p.register for p in compiled.decomposition.pieces}
+    parts[("adder", n)] += sum(2 * (len(r) - 1) for r in registers)
+    return parts
+
+
 @cache
 def _basis_counts(kind: str, w: int) -> tuple[int, int]:
-    qc = QuantumCircuit(2 * w if kind == "adder" else w)
-    if kind == "diagonal":
-        qc = _generic_diagonal(w)
-    elif kind == "adder":
+    qc = _generic_diagonal(w) if kind == "diagonal" else QuantumCircuit(w + w * (kind == "adder"))
+    if kind == "adder":
         qc.append(ModularAdderGate(w), range(2 * w))
     elif kind == "iqft":
         qc.append(QFTGate(w).inverse(), range(w))
@@ -247,10 +233,9 @@ def _basis_counts(kind: str, w: int) -> tuple[int, int]:
 def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> Resources:
     """Two-qubit gates and depths of the arithmetic oracle's ``A`` and ``Q`` (basis ``BASIS``).
 
-    By default one representative of each part (a diagonal of a given width, a modular
-    adder, the inverse QFT, the reflection) is transpiled all-to-all and the counts are
-    added (depths: an upper bound), which reaches the paper's scale. ``whole=True`` or a
-    ``backend`` (a ``BackendV2``) transpiles the whole circuits instead.
+    By default each part (diagonals, adders, ``QFT^-1``, reflection) is transpiled once and
+    the counts added (depths: an upper bound), reaching the paper's scale; ``whole=True`` or
+    a ``backend`` (``BackendV2``) transpiles the whole circuits.
 
     Examples
     --------
@@ -267,20 +252,12 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
         instance(backend, "backend", BackendV2, "qiskit BackendV2")
     seed = integer(seed, "seed", low=0)
     if backend is None and not whole:
-        n, b = compiled.decomposition.qubits, compiled.value_qubits
-        parts: Counter = Counter()
-        for piece in compiled.decomposition.pieces:
-            parts[("diagonal", n + len(piece.controls) + 1)] += b
-        registers = {p.register for p in compiled.decomposition.pieces}
-        parts[("adder", n)] += sum(2 * (len(r) - 1) for r in registers)
-        parts[("iqft", b)] += 1
-        a2 = sum(k * _basis_counts(kind, w)[0] for (kind, w), k in parts.items())
-        ad = sum(k * _basis_counts(kind, w)[1] for (kind, w), k in parts.items()) + 1  # + H
-        r2, rd = _basis_counts("reflection", compiled.num_qubits)
-        q = compiled.num_qubits
-        return Resources(
-            q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, "composition of synthesized parts"
-        )
+        parts = _parts(compiled).items()
+        a2 = sum(k * _basis_counts(kind, w)[0] for (kind, w), k in parts)
+        ad = sum(k * _basis_counts(kind, w)[1] for (kind, w), k in parts) + 1  # + H
+        r2, rd = _basis_counts("reflection", q := compiled.num_qubits)
+        how = "composition of synthesized parts"
+        return Resources(q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, how)
     kwargs = dict(optimization_level=1, seed_transpiler=seed)
     if backend is None:
         kwargs["basis_gates"], how = list(BASIS), "whole circuit, all-to-all"
@@ -288,22 +265,13 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
         kwargs["backend"], how = backend, f"whole circuit on {getattr(backend, 'name', backend)}"
     tA = transpile(compiled.state_preparation(), **kwargs)
     tQ = transpile(compiled.grover_operator(), **kwargs)
-    return Resources(
-        compiled.num_qubits,
-        int(tA.num_nonlocal_gates()),
-        int(tA.depth()),
-        int(tQ.num_nonlocal_gates()),
-        int(tQ.depth()),
-        how,
-    )
+    counts = (tA.num_nonlocal_gates(), tA.depth(), tQ.num_nonlocal_gates(), tQ.depth())
+    return Resources(compiled.num_qubits, *map(int, counts), how)
 
 
 @dataclass(frozen=True)
 class PrecisionPlan:
-    """Precision ``t = precision_bits + extra_bits`` and ``repetitions`` of the QML readout.
-
-    ``readout_scale`` ``R`` and ``error_per_coordinate`` ``eta`` in m.
-    """
+    """``t = precision_bits + extra_bits``, ``repetitions`` of the QML readout; ``R``, ``eta`` m."""
 
     readout_scale: float
     error_per_coordinate: float
@@ -319,21 +287,13 @@ class PrecisionPlan:
 
     def row(self) -> dict:
         """The plan as a table row."""
-        values = (
-            self.readout_scale,
-            1e3 * self.error_per_coordinate,
-            self.precision_bits,
-            self.precision,
-            self.repetitions,
-            self.failure_per_query,
-        )
+        values = (self.readout_scale, 1e3 * self.error_per_coordinate, self.precision_bits)
+        values += (self.precision, self.repetitions, self.failure_per_query)
         return dict(zip(("R (m)", "η (mm)", "n", "t", "r", "failure / query"), values))
 
 
 def tolerable_failure(iterations: int) -> float:
     """Failure per query ``d = (0.1 / (4 K))**2``: ``K`` iterations lose at most 0.1 success.
-
-    An oracle erring with probability ``d`` moves each query's output by ``2 sqrt(d)``.
 
     Examples
     --------
@@ -351,10 +311,9 @@ def _nc_failure(extra_bits: int) -> float:
 def precision_plan(case: Case, model, params, *, failure_per_query=None) -> PrecisionPlan:
     """``t`` (and repetitions) for the readout oracle to resolve ``case.tolerance``.
 
-    ``eta = tolerance / (2 sqrt(2))`` per coordinate (half the tolerance per arm) and
-    ``n = ceil(log2(pi R / eta))`` bits. Without ``failure_per_query``: one estimate, the
-    fewest extra bits with failure per query ``<= 1/4``; with it, the cheapest odd
-    majority of ``r`` estimates (Hoeffding bound ``exp(-2 r (1/2 - q)**2)``) reaching it.
+    ``eta = tolerance / (2 sqrt(2))`` per coordinate, ``n = ceil(log2(pi R / eta))`` bits.
+    Without ``failure_per_query``: one estimate, the fewest extra bits failing ``<= 1/4``;
+    with it, the cheapest odd majority of ``r`` (Hoeffding: ``exp(-2 r (1/2 - q)**2)``).
 
     Examples
     --------
@@ -377,8 +336,7 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
     readouts = 2 * len(model.arms)
     if target is None:
         p = next(p for p in range(2, 40) if readouts * _nc_failure(p) <= 0.25)
-        q = _nc_failure(p)
-        return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * q))
+        return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * _nc_failure(p)))
     best = None
     for p in range(2, 16):
         q = readouts * _nc_failure(p)
@@ -393,10 +351,9 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
 
 
 def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> GateCounts:
-    """One call of the readout oracle; ``r > 1`` estimates combined by majority.
+    """One call of the readout oracle: ``2 V + Z``, or ``2 r V + majority(r)`` (``r`` estimates).
 
-    ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``; one estimate:
-    ``2 V + Z``, a majority ``2 r V + majority(r)`` on ``r`` copies of the ancillas.
+    ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``.
     """
     spec = _readout_oracle(case, model, params, precision)
     t, V = spec.precision, GateCounts(0, 0, 0, 0, 0, 0, 0)
@@ -418,15 +375,13 @@ def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> Ga
 
 
 def _arithmetic_counts(compiled: CompiledCost) -> GateCounts:
-    """Compute ``v`` (H, ``b`` diagonals per piece, CDKM adders, offset, QFT^-1), Z, undo."""
-    n, b = compiled.decomposition.qubits, compiled.value_qubits
-    compute = _layer(b)
-    for piece in compiled.decomposition.pieces:
-        compute = compute + _diagonal(n + len(piece.controls) + 1).times(b)
-    adders = sum(2 * (len(reg) - 1) for reg in {p.register for p in compiled.decomposition.pieces})
-    if adders:
-        compute = compute + _count(adder_ripple_c04(n, kind="fixed")).times(adders)
-    compute = compute + _layer(b) + _iqft(b)
+    """Compute ``v`` (H, diagonals, CDKM adders, offset, ``QFT^-1``), ``Z``, uncompute."""
+    compute = _layer(compiled.value_qubits).times(2)
+    for (kind, w), k in _parts(compiled).items():
+        if kind == "adder" and k:
+            compute = compute + _count(adder_ripple_c04(w, kind="fixed")).times(k)
+        elif kind != "adder":
+            compute = compute + (_diagonal(w) if kind == "diagonal" else _iqft(w)).times(k)
     return replace(compute.times(2) + _CLIFFORD, qubits=compiled.num_qubits + 1)
 
 
@@ -447,33 +402,12 @@ class OracleCost:
 
     def row(self) -> dict:
         """One call's logical counts, and the whole search's non-Clifford gates."""
+        keys = ("qubits", "Toffoli", "T", "rotations", "rotation depth", "depth")
+        keys += ("non-Clifford / iteration", "K", "non-Clifford, all K")
         c = self.call
-        keys = (
-            "case",
-            "oracle",
-            "qubits",
-            "Toffoli",
-            "T",
-            "rotations",
-            "rotation depth",
-            "depth",
-            "non-Clifford / iteration",
-            "K",
-            "non-Clifford, all K",
-        )
-        per_search = (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
-        values = (
-            self.case,
-            self.oracle,
-            c.qubits,
-            c.toffoli,
-            c.t,
-            c.rotations,
-            c.rotation_depth,
-            c.depth,
-            *per_search,
-        )
-        return dict(zip(keys, values))
+        values = (c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth, c.depth)
+        values += (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
+        return {"case": self.case, "oracle": self.oracle} | dict(zip(keys, values))
 
 
 def oracle_costs(case: Case, model=None, params=None, *, marked=None) -> tuple[OracleCost, ...]:
@@ -510,11 +444,10 @@ def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
     m = marked_set(case, case.epsilon).count if marked is None else marked
     K = max(1, optimal_iterations(case.grid.size, m))
 
-    def row(name, call, num_qubits, **extra):
+    def row(name, call, num_qubits, *extra):
         iteration = call + _zero_reflection(num_qubits, n)
-        return OracleCost(
-            name, case.name, n, K, call, iteration, _layer(n) + iteration.times(K), **extra
-        )
+        total = _layer(n) + iteration.times(K)
+        return OracleCost(name, case.name, n, K, call, iteration, total, *extra)
 
     rows = []
     if surrogate is not None:
@@ -522,9 +455,8 @@ def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
             plan = _plan(case, *surrogate, target)
             call = _qml_counts(case, *surrogate, plan.precision, plan.repetitions)
             name = "QML readout, " + ("one estimate" if plan.repetitions == 1 else "majority")
-            extra = dict(precision=plan.precision, repetitions=plan.repetitions)
-            extra["failure_per_query"] = plan.failure_per_query
-            rows.append(row(name, call, call.qubits - 1, **extra))
+            extra = (plan.precision, plan.repetitions, plan.failure_per_query)
+            rows.append(row(name, call, call.qubits - 1, *extra))
     rows.append(row(ARITHMETIC, _arithmetic_counts(compiled), compiled.num_qubits))
     rows.append(row("table lookup", _table_counts(n, m), n))
     rows.append(row("minimal", _count(_one_mark(n)), n))
@@ -611,14 +543,10 @@ def _estimate(counts: GateCounts, qubit_model: str, budget: float) -> FaultToler
     if result["status"] != "success":
         return FaultTolerantEstimate(str(result["status"]))
     pc, br = result["physicalCounts"], result["physicalCounts"]["breakdown"]
-    return FaultTolerantEstimate(
-        "success",
-        int(pc["physicalQubits"]),
-        int(result["logicalQubit"]["codeDistance"]),
-        float(pc["runtime"]) * 1e-9,
-        int(br["algorithmicLogicalQubits"]),
-        int(br["numTfactories"]),
-    )
+    distance, runtime = int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9
+    logical, factories = int(br["algorithmicLogicalQubits"]), int(br["numTfactories"])
+    fields = (int(pc["physicalQubits"]), distance, runtime, logical, factories)
+    return FaultTolerantEstimate("success", *fields)
 
 
 @dataclass(frozen=True)
@@ -642,10 +570,10 @@ def solution_times(
 ) -> tuple[SolutionTime, ...]:
     """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
 
-    Classical baselines are timed here; Grover rows are fault-tolerant run times of ``K``
-    iterations with each oracle of :func:`oracle_costs`. Dicts by qubits per parameter:
-    ``marked`` (``m``, counted when absent), ``costs`` (computed ``(OracleCost,
-    FaultTolerantEstimate)`` pairs). ``surrogate(case) -> (model, params)`` or ``None``.
+    Classical baselines are timed; Grover rows are fault-tolerant run times of ``K``
+    iterations with each oracle of :func:`oracle_costs`. By qubits per parameter: ``marked``
+    (``m``, counted when absent), ``costs`` (``(OracleCost, FaultTolerantEstimate)`` pairs).
+    ``surrogate(case) -> (model, params)`` or ``None``.
 
     Examples
     --------
@@ -665,8 +593,7 @@ def solution_times(
             fitted = None if surrogate is None else surrogate(case)
             if fitted is not None:
                 check_surrogate(*fitted, case)
-            m = (marked or {}).get(n)
-            rows = _oracle_costs(case, fitted, m)
+            rows = _oracle_costs(case, fitted, (marked or {}).get(n))
             pairs = [(r, _estimate(r.total, qubit_model, 0.01)) for r in rows]
         N = case.grid.num_qubits
         for row, est in pairs:

@@ -1,10 +1,8 @@
-"""The QML oracle: the trained surrogate on ``|k>`` and a coherent readout of its cost.
+"""The QML oracle: the surrogate driven by the key register, its cost read out coherently.
 
-``U_QML``'s data uploads are controlled by the key bits, so ``U_QML = sum_k |k><k| (x) U_k``.
-Each readout (arm, coordinate) is estimated by phase estimation of ``Q_r = -A_r S_0 A_r^dagger
-S_flag`` (Brassard et al. 2002); capped tables of the squared errors go into a value register
-whose sign bit is the oracle ``O = V^dagger Z V``, leaving garbage ``1 - alpha_k**2``.
-Qubits: key (Grid bit order), per readout wires, flag and phases, then the value register.
+``U_QML = sum_k |k><k| (x) U_k``; each readout (arm, coordinate) is a phase estimation of
+``Q_r = -A_r S_0 A_r^dagger S_flag`` (Brassard et al. 2002), capped tables of the squared errors
+fill a value register whose sign bit is the oracle ``O = V^dagger Z V``.
 """
 
 from __future__ import annotations
@@ -71,10 +69,7 @@ def _arm_block(case: Case, model: SurrogateModel, params: SurrogateParams, arm: 
 
 
 def _diagonals(model: SurrogateModel, params: SurrogateParams) -> tuple[np.ndarray, ...]:
-    """Each arm's readout ``(x, y)`` per basis state of its wires, ``(2, 2**w)`` m.
-
-    Read from the exported ``SparsePauliOp`` s, independently of the model's fast path.
-    """
+    """Each arm's readout ``(x, y)`` per basis state of its wires, ``(2, 2**w)`` m (exported)."""
     observables = to_qiskit(model, params).observables
     out = []
     for a, arm in enumerate(model.arms):
@@ -214,17 +209,13 @@ class ReadoutOracle:
     def marked_probability(self, positions=None, distributions=None) -> np.ndarray:
         """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` (m).
 
-        Or from per-readout outcome distributions (each ``(n, 2**t)``): independent given
-        ``k``, so the capped sum's distribution is their convolution.
+        Or from per-readout outcome distributions (each ``(n, 2**t)``, independent given k).
         """
         if distributions is None:
             p = np.asarray(positions, dtype=float)
-            t = 1 << self.precision
+            a = [ro.probability(p[:, ro.arm, ro.coordinate]) for ro in self.readouts]
             distributions = [
-                phase_rows(
-                    np.arcsin(np.sqrt(ro.probability(p[:, ro.arm, ro.coordinate]))) / np.pi, t
-                )
-                for ro in self.readouts
+                phase_rows(np.arcsin(np.sqrt(x)) / np.pi, 1 << self.precision) for x in a
             ]
         cap = self.threshold + 1
         n = np.shape(distributions[0])[0]
@@ -366,9 +357,8 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
 def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
     """Success of ``K`` iterations with a reflection oracle ``O = 1 - 2 Pi``.
 
-    With ``p_k = <k,0| Pi |k,0>`` and ``a = mean(p_k) = sin**2 theta`` the key reads ``k``
-    with probability ``sin**2((2K+1) theta) p_k / (M a) + cos**2((2K+1) theta)
-    (1 - p_k) / (M (1 - a))``, summed here over the ideal marked set.
+    With ``p_k = <k,0| Pi |k,0>``, ``a = mean(p_k) = sin**2 theta``: the sum over the ideal
+    marked set of ``s p_k / (M a) + (1 - s) (1 - p_k) / (M (1 - a))``, ``s = sin**2((2K+1) theta)``.
 
     Examples
     --------
@@ -377,10 +367,6 @@ def amplified_success(marked_probability, ideal_marked, iterations: int) -> floa
     1.0
     """
     K = integer(iterations, "iterations", low=0)
-    return _amplified(marked_probability, ideal_marked, K)
-
-
-def _amplified(marked_probability, ideal_marked, K: int) -> float:
     p = np.clip(np.asarray(marked_probability, dtype=float), 0.0, 1.0)
     good = np.asarray(ideal_marked, dtype=bool)
     M, a = p.size, float(p.mean())
@@ -516,8 +502,8 @@ def check_readout_oracle(
         spec.predicted_phase(positions),
         garbage,
         K,
-        _amplified(p_marked, ideal < 0, K),
-        _amplified((ideal < 0).astype(float), ideal < 0, K),
+        amplified_success(p_marked, ideal < 0, K),
+        amplified_success((ideal < 0).astype(float), ideal < 0, K),
         simulated,
         time.perf_counter() - start,
     )
