@@ -1,10 +1,8 @@
 """The arithmetic oracle: a planar position cost computed by a circuit.
 
-Every angle of ``||p - t||^2`` for planar arms is a contiguous sum of joint registers
-(their sum modulo ``2**n``, formed in place by modular adders) and lengths are linear in
-their bits, so the cost is a constant plus tables on single registers, some switched on
-by length bits. Rounded, the tables are written into a two's-complement value register
-(Gilliam, Woerner & Gonciulea 2021) whose sign bit marks ``C~(x) <= epsilon``.
+Angles of planar arms are sums of joint registers (formed in place by modular adders) and
+lengths are linear in their bits, so the cost is a constant plus tables on single registers,
+written rounded into a two's-complement value register (Gilliam, Woerner & Gonciulea 2021).
 """
 
 from __future__ import annotations
@@ -92,9 +90,8 @@ def _expansion(case: Case, length):  # L = sum_c weight_c prod(bits in c): [(c, 
 def decompose_case(case: Case) -> Decomposition:
     """Pieces of the position cost of ``case`` (planar arms, periodic angles from 0).
 
-    Refuses a case whose cost is not a single unit-weight
-    :class:`~qkinlib.cost.PositionTerm`, or whose angle axes are not periodic on
-    ``[0, 2 pi)`` with equal qubit counts. The targets are the term's.
+    Refuses a cost other than one unit-weight :class:`~qkinlib.cost.PositionTerm`, and angle
+    axes not periodic on ``[0, 2 pi)`` with equal qubit counts.
 
     Examples
     --------
@@ -102,8 +99,6 @@ def decompose_case(case: Case) -> Decomposition:
     >>> dec = decompose_case(cases.one_dof(2))
     >>> [(p.register, p.controls) for p in dec.pieces]
     [(('theta1',), ()), (('theta1',), (('l1', 0),)), (('theta1',), (('l1', 1),)), (('l1',), ())]
-    >>> dec.qubits, dec.constant
-    (2, 1.0)
     >>> k = np.arange(16)
     >>> bool(np.allclose(dec.evaluate(cases.one_dof(2), k), cases.one_dof(2).cost.at(k)))
     True
@@ -143,9 +138,8 @@ def _decompose(case: Case) -> Decomposition:
                         key = (tuple(arm.angles[i + 1 : j + 1]), tuple(sorted(set(c1) | set(c2))))
                         tables[key] += 2 * w1 * w2 * np.cos(angle)
             for controls, w in L[j]:  # -2 L_j (d . e^{i phi_j})
-                tables[(tuple(arm.angles[: j + 1]), controls)] += (
-                    -2 * w * (d[0] * np.cos(angle) + d[1] * np.sin(angle))
-                )
+                key = (tuple(arm.angles[: j + 1]), controls)
+                tables[key] += -2 * w * (d[0] * np.cos(angle) + d[1] * np.sin(angle))
     pieces = [Piece(reg, ctl, t) for (reg, ctl), t in tables.items()]
     pieces += [Piece((name,), (), t) for name, t in squares.items()]
     return Decomposition(tuple(pieces), constant, n)
@@ -200,6 +194,7 @@ class CompiledCost:
     def state_preparation(self) -> QuantumCircuit:
         """``A``: the uniform superposition of keys with ``|v(x)>`` in the value register."""
         N, b = self.key_qubits, self.value_qubits
+        n, grid = self.decomposition.qubits, self.case.grid
         value = list(range(N, N + b))
         qc = QuantumCircuit(N + b, name="A")
         qc.h(range(N + b))
@@ -207,15 +202,12 @@ class CompiledCost:
         order = sorted(range(len(pieces)), key=lambda i: pieces[i].register)
         for register, group in groupby(order, key=lambda i: pieces[i].register):
             adders = QuantumCircuit(self.num_qubits)  # last register += the others (mod 2**n)
-            target = list(self.case.grid.qubit_indices(register[-1]))
+            target = list(grid.qubit_indices(register[-1]))
             for name in register[:-1]:
-                adders.append(
-                    ModularAdderGate(self.decomposition.qubits),
-                    list(self.case.grid.qubit_indices(name)) + target,
-                )
+                adders.append(ModularAdderGate(n), [*grid.qubit_indices(name), *target])
             qc.compose(adders, inplace=True)
             for i in group:
-                ctl = [self.case.grid.qubit_indices(a)[bit] for a, bit in pieces[i].controls]
+                ctl = [grid.qubit_indices(a)[bit] for a, bit in pieces[i].controls]
                 for j in range(b):
                     diag = _phase_diagonal(self.tables[i], len(ctl), j, b)
                     qc.append(diag, target + ctl + [value[j]])
@@ -276,8 +268,6 @@ def compile_case(
 
     Examples
     --------
-    The check instance (4 key qubits, one marked configuration), simulated:
-
     >>> from qiskit.quantum_info import Statevector
     >>> from qkinlib.coherent import small_instance
     >>> compiled = compile_case(small_instance(), fuzz_fraction=2.0)
@@ -304,10 +294,8 @@ def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residua
     constant = int(np.rint(dec.constant / delta))
     offset = constant - int(np.floor(eps / delta)) - 1
     low = offset + sum(int(min(t.min(), 0)) for t in tables)  # a controlled piece may be off
-    high = offset + sum(int(max(t.max(), 0)) for t in tables)
-    return CompiledCost(
-        case, dec, eps, float(delta), tables, constant, offset, _bits(low, high), float(residual)
-    )
+    bits = _bits(low, offset + sum(int(max(t.max(), 0)) for t in tables))
+    return CompiledCost(case, dec, eps, float(delta), tables, constant, offset, bits, residual)
 
 
 def _bits(low: int, high: int) -> int:
@@ -372,15 +360,13 @@ def compile_model(
 ) -> tuple[CompiledCost, Fit]:
     """Compile a model of forward kinematics into the arithmetic oracle.
 
-    ``positions(values (n, num_axes)) -> (n, arms, 2)`` (m) is the model, e.g.
-    ``lambda v: model.positions(params, case.grid, v)``; its position cost is fitted on
-    every grid point (``samples=None``) or on ``samples`` random ones, with as many held
-    out. The fuzz band adds the largest misfit seen.
+    ``positions(values (n, num_axes)) -> (n, arms, 2)`` (m), e.g. ``lambda v:
+    model.positions(params, case.grid, v)``; its position cost is fitted on every grid point
+    (``samples=None``) or on ``samples`` random ones, as many held out; the fuzz band adds the
+    largest misfit.
 
     Examples
     --------
-    With exact forward kinematics as the "model" the misfit vanishes:
-
     >>> from qkinlib import cases
     >>> case = cases.one_dof(2)
     >>> compiled, fit = compile_model(case, case.end_effectors)

@@ -111,9 +111,7 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
         for q in qs:
             depth[q], rdepth[q] = d, r
     clifford = totals.pop("clifford")
-    return GateCounts(
-        tc.num_qubits, **totals, rotation_depth=max(rdepth), depth=max(depth), clifford=clifford
-    )
+    return GateCounts(tc.num_qubits, *totals.values(), max(rdepth), max(depth), clifford)
 
 
 @cache
@@ -138,10 +136,8 @@ def _diagonal(w: int) -> GateCounts:
     """A diagonal of generic phases on ``w`` qubits; beyond 10 by the counted recurrence."""
     if w <= 10:
         return _count(_generic_diagonal(w))
-    prev = _diagonal(w - 1)
-    return GateCounts(
-        w, 0, 0, 2**w - 1, 2 * prev.rotation_depth + w - 3, 2 * prev.depth + 2 * (w - 3), 2**w - 2
-    )
+    p, n = _diagonal(w - 1), 2**w
+    return GateCounts(w, 0, 0, n - 1, 2 * p.rotation_depth + w - 3, 2 * p.depth + 2 * w - 6, n - 2)
 
 
 @cache
@@ -413,15 +409,12 @@ class OracleCost:
 def oracle_costs(case: Case, model=None, params=None, *, marked=None) -> tuple[OracleCost, ...]:
     """Resource rows of the oracles for ``case``, each call, iteration and ``K`` iterations.
 
-    In order: QML one estimate and QML majority (given a surrogate), arithmetic, table
-    lookup, minimal. ``marked`` is the number ``m`` of configurations with cost
-    ``<= epsilon`` (counted when omitted); ``K`` is Algorithm 1's, at least 1. Any case
-    with a position cost is priced, with a surrogate (freshly trained or not) or none.
+    In order: QML one estimate and majority (given a surrogate), arithmetic, table lookup,
+    minimal. ``marked``: the number ``m`` of configurations with cost ``<= epsilon`` (counted
+    when omitted); ``K`` is Algorithm 1's, at least 1.
 
     Examples
     --------
-    A user's own 2R arm, without any surrogate, on a fault-tolerant machine:
-
     >>> from qkinlib import cases
     >>> from qkinlib.coherent import fault_tolerant_estimate
     >>> rows = oracle_costs(cases.two_dof(3, target=(0.9, 0.4), tolerance=0.2))

@@ -212,11 +212,9 @@ class ReadoutOracle:
         Or from per-readout outcome distributions (each ``(n, 2**t)``, independent given k).
         """
         if distributions is None:
-            p = np.asarray(positions, dtype=float)
+            p, t = np.asarray(positions, dtype=float), 1 << self.precision
             a = [ro.probability(p[:, ro.arm, ro.coordinate]) for ro in self.readouts]
-            distributions = [
-                phase_rows(np.arcsin(np.sqrt(x)) / np.pi, 1 << self.precision) for x in a
-            ]
+            distributions = [phase_rows(np.arcsin(np.sqrt(x)) / np.pi, t) for x in a]
         cap = self.threshold + 1
         n = np.shape(distributions[0])[0]
         total = np.zeros((n, cap + 1))
@@ -338,8 +336,8 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     readouts = []
     for a, diag in enumerate(_diagonals(model, params)):
         for c in (0, 1):
-            low, high = float(diag[c].min()), float(diag[c].max())
-            scale = max(high - low, 1e-12)
+            low = float(diag[c].min())
+            scale = max(float(diag[c].max()) - low, 1e-12)
             g = np.clip((diag[c] - low) / scale, 0.0, 1.0)
             target = float(case.targets[a][c])
             readouts.append(Readout(a, c, low, scale, target, 2 * np.arcsin(np.sqrt(g))))
@@ -347,11 +345,9 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
     y = np.arange(2**t)
     exact = [(ro.estimate(y, t) - ro.target) ** 2 / delta for ro in readouts]
-    tables = [np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact]
+    tables = tuple(np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact)
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
-    return ReadoutOracle(
-        case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits
-    )
+    return ReadoutOracle(case, model, params, t, tuple(readouts), delta, threshold, tables, bits)
 
 
 def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
@@ -433,11 +429,10 @@ def check_readout_oracle(
 ) -> OracleCheck:
     """Simulate the readout oracle on Aer and compare it with the ideal (tabulated) one.
 
-    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (and with
-    ``grover=True`` one of ``A Q**K``). ``"blockwise"``: given ``k`` the readouts act on
-    disjoint registers, so each phase estimation and the value stage are simulated
-    alone and ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``; this reaches larger
-    ``t``. The size is checked before any circuit is built.
+    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (with
+    ``grover=True`` also one of ``A Q**K``). ``"blockwise"`` (larger ``t``): the readouts act
+    on disjoint registers given ``k``, so each phase estimation and the value stage are
+    simulated alone, ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``.
 
     Examples
     --------
@@ -493,27 +488,16 @@ def check_readout_oracle(
         real_phase = 1.0 - 2.0 * spec.marked_probability(distributions=dists)
         phase, garbage = real_phase.astype(complex), 1.0 - real_phase**2
     p_marked = np.clip((1.0 - phase.real) / 2.0, 0.0, 1.0)
-    return OracleCheck(
-        t,
-        method,
-        qubits,
-        ideal,
-        phase,
-        spec.predicted_phase(positions),
-        garbage,
-        K,
-        amplified_success(p_marked, ideal < 0, K),
-        amplified_success((ideal < 0).astype(float), ideal < 0, K),
-        simulated,
-        time.perf_counter() - start,
-    )
+    success = [amplified_success(p, ideal < 0, K) for p in (p_marked, (ideal < 0).astype(float))]
+    head = (t, method, qubits, ideal, phase, spec.predicted_phase(positions), garbage, K)
+    return OracleCheck(*head, *success, simulated, time.perf_counter() - start)
 
 
 def small_instance(tolerance: float = 0.3) -> Case:
     """The check instance: the 1-DoF arm at 2 qubits per parameter, target on the grid.
 
-    The target is the configuration ``l1 = 1.37 m``, ``theta1 = pi``: at the default
-    0.3 m tolerance one configuration is marked, the others lie 0.33 m or more beyond.
+    Target ``l1 = 1.37 m``, ``theta1 = pi``: at 0.3 m one configuration is marked, the rest
+    lie 0.33 m or more beyond.
 
     Examples
     --------
