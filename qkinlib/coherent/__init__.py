@@ -1,9 +1,7 @@
 """Coherent oracles: the kinematic cost computed by a circuit instead of a table.
 
-``compile``: the arithmetic oracle (the position cost as tables on joint registers, also
-fitted to a learned model). ``readout``: the QML oracle (the surrogate driven by the
-configuration register, read out by amplitude estimation; checked on Aer). ``costs``: gate
-counts and resource rows of every oracle, fault-tolerant estimates, the verdict.
+``compile``: the arithmetic oracle (also fitted to a learned model); ``readout``: the QML
+oracle, checked on Aer; ``costs``: gate counts, fault-tolerant estimates, the verdict.
 """
 
 from .compile import compile_case, compile_model, decompose_case

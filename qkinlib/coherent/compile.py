@@ -45,8 +45,9 @@ class Decomposition:
     def evaluate(self, case: Case, index) -> np.ndarray:
         """``constant + sum of pieces`` (m^2) at flat grid indices of ``case``."""
         instance(case, "case", Case, "qkinlib.cases.Case")
-        tables = [p.table for p in self.pieces]
-        return _sum(case, self.pieces, tables, index, np.array(self.constant))
+        return _sum(
+            case, self.pieces, [p.table for p in self.pieces], index, np.array(self.constant)
+        )
 
 
 def _sum(case: Case, pieces, tables, index, start: np.ndarray) -> np.ndarray:
@@ -78,13 +79,6 @@ def _position_term(case: Case) -> PositionTerm:
             f"{case.name!r} has {[(type(t).__name__, t.name, t.weight) for t in active]}"
         )
     return active[0]
-
-
-def _expansion(case: Case, length):  # L = sum_c weight_c prod(bits in c): [(c, weight)]
-    if not isinstance(length, str):
-        return [((), float(length))]
-    ax = case.grid.axis(length)
-    return [((), ax.low)] + [(((length, b),), ax.resolution * 2**b) for b in range(ax.qubits)]
 
 
 def decompose_case(case: Case) -> Decomposition:
@@ -125,11 +119,15 @@ def _decompose(case: Case) -> Decomposition:
     for arm, target in zip(case.arms, targets):
         d = np.asarray(target, float) - np.asarray(arm.base, float)
         constant += float(d @ d)
-        L = [_expansion(case, x) for x in arm.lengths]
-        for length in arm.lengths:  # L_i^2
+        L = []  # L_i = sum_c weight_c prod(bits in c) as [(c, weight)], and L_i^2
+        for length in arm.lengths:
             if isinstance(length, str):
-                squares[length] = squares.get(length, 0.0) + case.grid.axis(length).values ** 2
+                ax = case.grid.axis(length)
+                bits = [(((length, b),), ax.resolution * 2**b) for b in range(ax.qubits)]
+                L.append([((), ax.low), *bits])
+                squares[length] = squares.get(length, 0.0) + ax.values**2
             else:
+                L.append([((), float(length))])
                 constant += float(length) ** 2
         for j in range(len(arm.angles)):
             for i in range(j):  # 2 L_i L_j cos(a_{i+1} + ... + a_j); x_b * x_b = x_b
@@ -180,8 +178,7 @@ class CompiledCost:
 
     def value(self, index) -> np.ndarray:
         """The integer ``v(x)`` written for flat grid indices ``x`` (before wrapping)."""
-        start = np.int64(self.offset)
-        return _sum(self.case, self.decomposition.pieces, self.tables, index, start)
+        return _sum(self.case, self.decomposition.pieces, self.tables, index, np.int64(self.offset))
 
     def encoded_cost(self, index) -> np.ndarray:
         """``C~(x) = delta (v(x) - offset + constant)`` (m^2)."""
@@ -222,10 +219,7 @@ class CompiledCost:
         return grover_operator(oracle, state_preparation=self.state_preparation())
 
     def circuit(self, iterations: int, *, measure: bool = True) -> QuantumCircuit:
-        """``A Q**iterations``; measures the key register, then the sign bit (last clbit).
-
-        Refused beyond memory or the time budget of :mod:`qkinlib.budget`.
-        """
+        """``A Q**iterations``, measuring the key, then the sign; within :mod:`qkinlib.budget`."""
         iterations = integer(iterations, "iterations", low=0)
         measure = boolean(measure, "measure")
         blocks = 2 * len(self.tables) * self.value_qubits + 4  # instructions of one Q
@@ -235,10 +229,9 @@ class CompiledCost:
         N = self.key_qubits
         qc = QuantumCircuit(self.num_qubits, N + 1 if measure else 0)
         qc.compose(self.state_preparation(), inplace=True)
-        if iterations:
-            Q = self.grover_operator()
-            for _ in range(iterations):
-                qc.compose(Q, inplace=True)
+        Q = self.grover_operator() if iterations else None
+        for _ in range(iterations):
+            qc.compose(Q, inplace=True)
         if measure:
             qc.measure(list(range(N)) + [self.num_qubits - 1], range(N + 1))
         return qc
@@ -276,8 +269,6 @@ def compile_case(
     >>> A = compiled.state_preparation()
     >>> Statevector(A).probabilities([A.num_qubits - 1]).round(4)  # sign bit: 1 in 16
     array([0.9375, 0.0625])
-    >>> compiled.circuit(1).count_ops()["measure"], compiled.grover_operator().num_qubits
-    (5, 13)
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
     eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, low_open=True)
@@ -299,10 +290,7 @@ def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residua
 
 
 def _bits(low: int, high: int) -> int:
-    bits = 2
-    while not (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)):
-        bits += 1
-    return bits
+    return max(2, 1 + max(high, -low - 1, 0).bit_length())  # two's complement, >= 2 bits
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from functools import cache
 import numpy as np
 from qiskit import QuantumCircuit, transpile
 from qiskit.circuit.library import DiagonalGate, ModularAdderGate, QFTGate
+from qiskit.providers import BackendV2
 from qiskit.synthesis import adder_ripple_c04
 
 from .. import cases as case_factories
@@ -88,10 +89,7 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
     """Transpile to ``FT_BASIS`` and count; refuses an ancilla-free multi-controlled X."""
     for inst in circuit.data:
         if inst.operation.name.startswith("mcx") and inst.operation.num_qubits > 3:
-            raise ValueError(
-                "circuit holds a multi-controlled X with more than two controls; build it with "
-                "one clean ancilla so that it is counted in Toffoli/T form"
-            )
+            raise ValueError("build multi-controlled X gates with one clean ancilla to count them")
     tc = transpile(circuit, basis_gates=list(FT_BASIS), optimization_level=0)
     totals = dict.fromkeys(("toffoli", "t", "rotations", "clifford"), 0)
     depth, rdepth = [0] * tc.num_qubits, [0] * tc.num_qubits
@@ -154,10 +152,7 @@ def _table_counts(n: int, m: int) -> GateCounts:
 
 
 def _majority(r: int) -> QuantumCircuit:
-    """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1.
-
-    A ``c``-bit counter started at ``2**(c-1) - (r+1)/2``, then one clean ancilla.
-    """
+    """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1 (counter, ancilla)."""
     c = max(1, math.ceil(math.log2((r + 1) / 2)) + 1)
     counter, ancilla = list(range(r, r + c)), r + c
     init, adds = QuantumCircuit(r + c + 1), QuantumCircuit(r + c + 1)
@@ -216,7 +211,7 @@ def _basis_counts(kind: str, w: int) -> tuple[int, int]:
         qc.append(ModularAdderGate(w), range(2 * w))
     elif kind == "iqft":
         qc.append(QFTGate(w).inverse(), range(w))
-    else:  # the zero reflection
+    elif kind == "reflection":
         qc.x(range(w))
         qc.h(w - 1)
         qc.mcx(list(range(w - 1)), w - 1)
@@ -241,8 +236,6 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
     >>> parts.qubits, parts.q_two_qubit > parts.a_two_qubit, whole.how
     (13, True, 'whole circuit, all-to-all')
     """
-    from qiskit.providers import BackendV2
-
     instance(compiled, "compiled", CompiledCost, "qkinlib.coherent.CompiledCost")
     if backend is not None:
         instance(backend, "backend", BackendV2, "qiskit BackendV2")
@@ -333,24 +326,19 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
     if target is None:
         p = next(p for p in range(2, 40) if readouts * _nc_failure(p) <= 0.25)
         return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * _nc_failure(p)))
-    best = None
+    options = []
     for p in range(2, 16):
         q = readouts * _nc_failure(p)
-        if q >= 0.5:
-            continue
-        r = max(1, math.ceil(math.log(1 / target) / (2 * (0.5 - q) ** 2)))
-        r += 1 - r % 2  # odd
-        if best is None or r * 2**p < best[0]:
-            best = (r * 2**p, p, r, q)
-    _, p, r, q = best
+        if q < 0.5:
+            r = max(1, math.ceil(math.log(1 / target) / (2 * (0.5 - q) ** 2)))
+            r += 1 - r % 2  # odd
+            options.append((r * 2**p, p, r, q))
+    _, p, r, q = min(options)
     return PrecisionPlan(scale, eta, n, p, r, math.exp(-2 * r * (0.5 - q) ** 2))
 
 
 def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> GateCounts:
-    """One call of the readout oracle: ``2 V + Z``, or ``2 r V + majority(r)`` (``r`` estimates).
-
-    ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``.
-    """
+    """A readout-oracle call, ``2 V + Z`` or ``2 r V + majority(r)``; ``V``: QPEs and tables."""
     spec = _readout_oracle(case, model, params, precision)
     t, V = spec.precision, GateCounts(0, 0, 0, 0, 0, 0, 0)
     for i in range(len(spec.readouts)):
@@ -500,9 +488,8 @@ def fault_tolerant_estimate(
 ) -> FaultTolerantEstimate:
     """Physical qubits, code distance and run time of ``counts`` (``qdk`` estimator, offline).
 
-    A surface code (Floquet for Majorana ``QUBIT_MODELS``) with ``T`` factories, failing
-    with probability at most ``error_budget`` in ``(0, 0.5)``; the default model has 50 ns
-    gates and error ``1e-3``. A refusal (e.g. code distance above 50) is in ``status``.
+    Surface code (Floquet for Majorana ``QUBIT_MODELS``), failing with probability at most
+    ``error_budget`` in ``(0, 0.5)``; default: 50 ns gates, error ``1e-3``. Refusals: ``status``.
 
     Examples
     --------

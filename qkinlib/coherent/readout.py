@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from qiskit import QuantumCircuit, transpile
 from qiskit.circuit.library import QFTGate, UCRYGate, grover_operator
+from qiskit.quantum_info import Statevector
 from qiskit.synthesis import synth_mcx_1_clean_kg24
 
 from .. import cases as case_factories
@@ -91,8 +92,6 @@ class RegisterSurrogate:
 
     def positions(self) -> np.ndarray:
         """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector."""
-        from qiskit.quantum_info import Statevector
-
         q, n, model = self.circuit.num_qubits, self.case.grid.num_qubits, self.model
         if q > MAX_SIMULATED_QUBITS:
             raise ValueError(
@@ -100,8 +99,9 @@ class RegisterSurrogate:
                 f"most {MAX_SIMULATED_QUBITS} are simulated (use fewer qubits per parameter)"
             )
         require_memory(16 * 2**q, f"the state vector of {q} qubits")
-        state = Statevector(_uniform_keys(self.circuit, n))
-        probs = state.probabilities().reshape(-1, 1 << n) * 2**n
+        probs = (
+            Statevector(_uniform_keys(self.circuit, n)).probabilities().reshape(-1, 1 << n) * 2**n
+        )
         out = np.empty((1 << n, len(model.arms), 2))
         work = np.arange(probs.shape[0])
         for a, arm in enumerate(model.arms):
@@ -207,10 +207,7 @@ class ReadoutOracle:
         return sum(self.tables[r][y[:, r]] for r in range(len(self.readouts))) - self.threshold - 1
 
     def marked_probability(self, positions=None, distributions=None) -> np.ndarray:
-        """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` (m).
-
-        Or from per-readout outcome distributions (each ``(n, 2**t)``, independent given k).
-        """
+        """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` or distributions."""
         if distributions is None:
             p, t = np.asarray(positions, dtype=float), 1 << self.precision
             a = [ro.probability(p[:, ro.arm, ro.coordinate]) for ro in self.readouts]
@@ -240,11 +237,7 @@ class ReadoutOracle:
         return qc
 
     def controlled_grover(self, r: int, *, sign: bool = True, ancilla: bool = False):
-        """Controlled ``Q_r`` on key, wires, flag, control (+ ancilla).
-
-        ``CZ(c, f)``, ``A^dagger``, ``Z_c`` (the sign; ``sign=False`` for even powers), a
-        phase ``-1`` on ``|c = 1, W f = 0>``, ``A``.
-        """
+        """Controlled ``Q_r`` on key, wires, flag, control (+ ancilla); ``sign=False``: no sign."""
         prep = self.preparation(r)
         flag = prep.num_qubits - 1
         work, control = list(range(self.key_qubits, flag)), flag + 1
@@ -304,11 +297,9 @@ class ReadoutOracle:
             V.compose(self.estimation(r, ancilla=ancilla), [*range(n), *reg, *extra], inplace=True)
             phases += reg[-self.precision :]
         V.compose(self.value_stage(), phases + self.value_register, inplace=True)
-        qc = QuantumCircuit(V.num_qubits, name="O_QML")
-        qc.compose(V, inplace=True)
+        qc = V.copy("O_QML")
         qc.z(self.value_register[-1])
-        qc.compose(V.inverse(), inplace=True)
-        return qc
+        return qc.compose(V.inverse())
 
 
 def readout_oracle(case: Case, model, params, precision: int) -> ReadoutOracle:
@@ -343,8 +334,7 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
             readouts.append(Readout(a, c, low, scale, target, 2 * np.arcsin(np.sqrt(g))))
     delta = 2 * 0.25 * case.epsilon / len(readouts)
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
-    y = np.arange(2**t)
-    exact = [(ro.estimate(y, t) - ro.target) ** 2 / delta for ro in readouts]
+    exact = [(ro.estimate(np.arange(2**t), t) - ro.target) ** 2 / delta for ro in readouts]
     tables = tuple(np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact)
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
     return ReadoutOracle(case, model, params, t, tuple(readouts), delta, threshold, tables, bits)
@@ -429,10 +419,9 @@ def check_readout_oracle(
 ) -> OracleCheck:
     """Simulate the readout oracle on Aer and compare it with the ideal (tabulated) one.
 
-    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (with
-    ``grover=True`` also one of ``A Q**K``). ``"blockwise"`` (larger ``t``): the readouts act
-    on disjoint registers given ``k``, so each phase estimation and the value stage are
-    simulated alone, ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``.
+    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (``grover=True``:
+    also of ``A Q**K``). ``"blockwise"`` (larger ``t``): each phase estimation and the value
+    stage alone (disjoint given ``k``), ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``.
 
     Examples
     --------
@@ -496,8 +485,7 @@ def check_readout_oracle(
 def small_instance(tolerance: float = 0.3) -> Case:
     """The check instance: the 1-DoF arm at 2 qubits per parameter, target on the grid.
 
-    Target ``l1 = 1.37 m``, ``theta1 = pi``: at 0.3 m one configuration is marked, the rest
-    lie 0.33 m or more beyond.
+    Target ``l1 = 1.37 m``, ``theta1 = pi``: one configuration within 0.3 m, the rest >= 0.33 m.
 
     Examples
     --------
