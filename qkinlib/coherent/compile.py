@@ -317,8 +317,7 @@ def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matr
 
 def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
     structure = _decompose(case)
-    unknowns = len(structure.pieces) * 2**structure.qubits + 1
-    size = case.grid.size
+    unknowns, size = len(structure.pieces) * 2**structure.qubits + 1, case.grid.size
     if samples is None:
         require_memory(size * (len(structure.pieces) + 2) * 24, "a fit on every grid point")
         fit_index, held = np.arange(size, dtype=np.int64), None

@@ -386,9 +386,8 @@ class OracleCost:
 
     def row(self) -> dict:
         """One call's logical counts, and the whole search's non-Clifford gates."""
-        keys = ("qubits", "Toffoli", "T", "rotations", "rotation depth", "depth")
+        c, keys = self.call, ("qubits", "Toffoli", "T", "rotations", "rotation depth", "depth")
         keys += ("non-Clifford / iteration", "K", "non-Clifford, all K")
-        c = self.call
         values = (c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth, c.depth)
         values += (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
         return {"case": self.case, "oracle": self.oracle} | dict(zip(keys, values))
@@ -576,8 +575,7 @@ def solution_times(
             rows = _oracle_costs(case, fitted, (marked or {}).get(n))
             pairs = [(r, _estimate(r.total, qubit_model, 0.01)) for r in rows]
         N = case.grid.num_qubits
-        for row, est in pairs:
-            out.append(SolutionTime(f"Grover: {row.oracle}", n, N, est.runtime, "estimated"))
+        out += [SolutionTime(f"Grover: {r.oracle}", n, N, e.runtime, "estimated") for r, e in pairs]
         sweep = classical.exhaustive_estimate(case, sample=1 << 16)
         out.append(SolutionTime("exhaustive sweep", n, N, sweep.seconds, "extrapolated"))
         for name, method in (("closed-form IK", classical.closed_form), ("Nelder-Mead", None)):
