@@ -1,10 +1,8 @@
 """The arithmetic oracle: a planar position cost computed by a circuit.
 
-Every angle of ``||p - t||^2`` for planar arms is a contiguous sum of joint registers
-(their sum modulo ``2**n``, formed in place by modular adders) and lengths are linear in
-their bits, so the cost is a constant plus tables on single registers, some switched on
-by length bits. Rounded, the tables are written into a two's-complement value register
-(Gilliam, Woerner & Gonciulea 2021) whose sign bit marks ``C~(x) <= epsilon``.
+Angles of planar arms are sums of joint registers (formed in place by modular adders) and
+lengths are linear in their bits, so the cost is a constant plus tables on single registers,
+written rounded into a two's-complement value register (Gilliam, Woerner & Gonciulea 2021).
 """
 
 from __future__ import annotations
@@ -47,8 +45,9 @@ class Decomposition:
     def evaluate(self, case: Case, index) -> np.ndarray:
         """``constant + sum of pieces`` (m^2) at flat grid indices of ``case``."""
         instance(case, "case", Case, "qkinlib.cases.Case")
-        tables = [p.table for p in self.pieces]
-        return _sum(case, self.pieces, tables, index, np.array(self.constant))
+        return _sum(
+            case, self.pieces, [p.table for p in self.pieces], index, np.array(self.constant)
+        )
 
 
 def _sum(case: Case, pieces, tables, index, start: np.ndarray) -> np.ndarray:
@@ -82,19 +81,11 @@ def _position_term(case: Case) -> PositionTerm:
     return active[0]
 
 
-def _expansion(case: Case, length):  # L = sum_c weight_c prod(bits in c): [(c, weight)]
-    if not isinstance(length, str):
-        return [((), float(length))]
-    ax = case.grid.axis(length)
-    return [((), ax.low)] + [(((length, b),), ax.resolution * 2**b) for b in range(ax.qubits)]
-
-
 def decompose_case(case: Case) -> Decomposition:
     """Pieces of the position cost of ``case`` (planar arms, periodic angles from 0).
 
-    Refuses a case whose cost is not a single unit-weight
-    :class:`~qkinlib.cost.PositionTerm`, or whose angle axes are not periodic on
-    ``[0, 2 pi)`` with equal qubit counts. The targets are the term's.
+    Refuses a cost other than one unit-weight :class:`~qkinlib.cost.PositionTerm`, and angle
+    axes not periodic on ``[0, 2 pi)`` with equal qubit counts.
 
     Examples
     --------
@@ -102,8 +93,6 @@ def decompose_case(case: Case) -> Decomposition:
     >>> dec = decompose_case(cases.one_dof(2))
     >>> [(p.register, p.controls) for p in dec.pieces]
     [(('theta1',), ()), (('theta1',), (('l1', 0),)), (('theta1',), (('l1', 1),)), (('l1',), ())]
-    >>> dec.qubits, dec.constant
-    (2, 1.0)
     >>> k = np.arange(16)
     >>> bool(np.allclose(dec.evaluate(cases.one_dof(2), k), cases.one_dof(2).cost.at(k)))
     True
@@ -130,11 +119,15 @@ def _decompose(case: Case) -> Decomposition:
     for arm, target in zip(case.arms, targets):
         d = np.asarray(target, float) - np.asarray(arm.base, float)
         constant += float(d @ d)
-        L = [_expansion(case, x) for x in arm.lengths]
-        for length in arm.lengths:  # L_i^2
+        L = []  # L_i = sum_c weight_c prod(bits in c) as [(c, weight)], and L_i^2
+        for length in arm.lengths:
             if isinstance(length, str):
-                squares[length] = squares.get(length, 0.0) + case.grid.axis(length).values ** 2
+                ax = case.grid.axis(length)
+                bits = [(((length, b),), ax.resolution * 2**b) for b in range(ax.qubits)]
+                L.append([((), ax.low), *bits])
+                squares[length] = squares.get(length, 0.0) + ax.values**2
             else:
+                L.append([((), float(length))])
                 constant += float(length) ** 2
         for j in range(len(arm.angles)):
             for i in range(j):  # 2 L_i L_j cos(a_{i+1} + ... + a_j); x_b * x_b = x_b
@@ -143,9 +136,8 @@ def _decompose(case: Case) -> Decomposition:
                         key = (tuple(arm.angles[i + 1 : j + 1]), tuple(sorted(set(c1) | set(c2))))
                         tables[key] += 2 * w1 * w2 * np.cos(angle)
             for controls, w in L[j]:  # -2 L_j (d . e^{i phi_j})
-                tables[(tuple(arm.angles[: j + 1]), controls)] += (
-                    -2 * w * (d[0] * np.cos(angle) + d[1] * np.sin(angle))
-                )
+                key = (tuple(arm.angles[: j + 1]), controls)
+                tables[key] += -2 * w * (d[0] * np.cos(angle) + d[1] * np.sin(angle))
     pieces = [Piece(reg, ctl, t) for (reg, ctl), t in tables.items()]
     pieces += [Piece((name,), (), t) for name, t in squares.items()]
     return Decomposition(tuple(pieces), constant, n)
@@ -186,8 +178,7 @@ class CompiledCost:
 
     def value(self, index) -> np.ndarray:
         """The integer ``v(x)`` written for flat grid indices ``x`` (before wrapping)."""
-        start = np.int64(self.offset)
-        return _sum(self.case, self.decomposition.pieces, self.tables, index, start)
+        return _sum(self.case, self.decomposition.pieces, self.tables, index, np.int64(self.offset))
 
     def encoded_cost(self, index) -> np.ndarray:
         """``C~(x) = delta (v(x) - offset + constant)`` (m^2)."""
@@ -200,6 +191,7 @@ class CompiledCost:
     def state_preparation(self) -> QuantumCircuit:
         """``A``: the uniform superposition of keys with ``|v(x)>`` in the value register."""
         N, b = self.key_qubits, self.value_qubits
+        n, grid = self.decomposition.qubits, self.case.grid
         value = list(range(N, N + b))
         qc = QuantumCircuit(N + b, name="A")
         qc.h(range(N + b))
@@ -207,15 +199,12 @@ class CompiledCost:
         order = sorted(range(len(pieces)), key=lambda i: pieces[i].register)
         for register, group in groupby(order, key=lambda i: pieces[i].register):
             adders = QuantumCircuit(self.num_qubits)  # last register += the others (mod 2**n)
-            target = list(self.case.grid.qubit_indices(register[-1]))
+            target = list(grid.qubit_indices(register[-1]))
             for name in register[:-1]:
-                adders.append(
-                    ModularAdderGate(self.decomposition.qubits),
-                    list(self.case.grid.qubit_indices(name)) + target,
-                )
+                adders.append(ModularAdderGate(n), [*grid.qubit_indices(name), *target])
             qc.compose(adders, inplace=True)
             for i in group:
-                ctl = [self.case.grid.qubit_indices(a)[bit] for a, bit in pieces[i].controls]
+                ctl = [grid.qubit_indices(a)[bit] for a, bit in pieces[i].controls]
                 for j in range(b):
                     diag = _phase_diagonal(self.tables[i], len(ctl), j, b)
                     qc.append(diag, target + ctl + [value[j]])
@@ -230,10 +219,7 @@ class CompiledCost:
         return grover_operator(oracle, state_preparation=self.state_preparation())
 
     def circuit(self, iterations: int, *, measure: bool = True) -> QuantumCircuit:
-        """``A Q**iterations``; measures the key register, then the sign bit (last clbit).
-
-        Refused beyond memory or the time budget of :mod:`qkinlib.budget`.
-        """
+        """``A Q**iterations``, measuring the key, then the sign; within :mod:`qkinlib.budget`."""
         iterations = integer(iterations, "iterations", low=0)
         measure = boolean(measure, "measure")
         blocks = 2 * len(self.tables) * self.value_qubits + 4  # instructions of one Q
@@ -243,10 +229,9 @@ class CompiledCost:
         N = self.key_qubits
         qc = QuantumCircuit(self.num_qubits, N + 1 if measure else 0)
         qc.compose(self.state_preparation(), inplace=True)
-        if iterations:
-            Q = self.grover_operator()
-            for _ in range(iterations):
-                qc.compose(Q, inplace=True)
+        Q = self.grover_operator() if iterations else None
+        for _ in range(iterations):
+            qc.compose(Q, inplace=True)
         if measure:
             qc.measure(list(range(N)) + [self.num_qubits - 1], range(N + 1))
         return qc
@@ -276,8 +261,6 @@ def compile_case(
 
     Examples
     --------
-    The check instance (4 key qubits, one marked configuration), simulated:
-
     >>> from qiskit.quantum_info import Statevector
     >>> from qkinlib.coherent import small_instance
     >>> compiled = compile_case(small_instance(), fuzz_fraction=2.0)
@@ -286,8 +269,6 @@ def compile_case(
     >>> A = compiled.state_preparation()
     >>> Statevector(A).probabilities([A.num_qubits - 1]).round(4)  # sign bit: 1 in 16
     array([0.9375, 0.0625])
-    >>> compiled.circuit(1).count_ops()["measure"], compiled.grover_operator().num_qubits
-    (5, 13)
     """
     instance(case, "case", Case, "qkinlib.cases.Case")
     eps = case.epsilon if epsilon is None else real(epsilon, "epsilon", low=0.0, low_open=True)
@@ -304,17 +285,12 @@ def _compile(case, dec: Decomposition, eps: float, fuzz_fraction: float, residua
     constant = int(np.rint(dec.constant / delta))
     offset = constant - int(np.floor(eps / delta)) - 1
     low = offset + sum(int(min(t.min(), 0)) for t in tables)  # a controlled piece may be off
-    high = offset + sum(int(max(t.max(), 0)) for t in tables)
-    return CompiledCost(
-        case, dec, eps, float(delta), tables, constant, offset, _bits(low, high), float(residual)
-    )
+    bits = _bits(low, offset + sum(int(max(t.max(), 0)) for t in tables))
+    return CompiledCost(case, dec, eps, float(delta), tables, constant, offset, bits, residual)
 
 
 def _bits(low: int, high: int) -> int:
-    bits = 2
-    while not (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)):
-        bits += 1
-    return bits
+    return max(2, 1 + max(high, -low - 1, 0).bit_length())  # two's complement, >= 2 bits
 
 
 @dataclass(frozen=True)
@@ -341,8 +317,7 @@ def _design(case: Case, structure: Decomposition, index: np.ndarray) -> csr_matr
 
 def _fit(case: Case, cost: Callable, samples: int | None, seed: int) -> Fit:
     structure = _decompose(case)
-    unknowns = len(structure.pieces) * 2**structure.qubits + 1
-    size = case.grid.size
+    unknowns, size = len(structure.pieces) * 2**structure.qubits + 1, case.grid.size
     if samples is None:
         require_memory(size * (len(structure.pieces) + 2) * 24, "a fit on every grid point")
         fit_index, held = np.arange(size, dtype=np.int64), None
@@ -372,15 +347,13 @@ def compile_model(
 ) -> tuple[CompiledCost, Fit]:
     """Compile a model of forward kinematics into the arithmetic oracle.
 
-    ``positions(values (n, num_axes)) -> (n, arms, 2)`` (m) is the model, e.g.
-    ``lambda v: model.positions(params, case.grid, v)``; its position cost is fitted on
-    every grid point (``samples=None``) or on ``samples`` random ones, with as many held
-    out. The fuzz band adds the largest misfit seen.
+    ``positions(values (n, num_axes)) -> (n, arms, 2)`` (m), e.g. ``lambda v:
+    model.positions(params, case.grid, v)``; its position cost is fitted on every grid point
+    (``samples=None``) or on ``samples`` random ones, as many held out; the fuzz band adds the
+    largest misfit.
 
     Examples
     --------
-    With exact forward kinematics as the "model" the misfit vanishes:
-
     >>> from qkinlib import cases
     >>> case = cases.one_dof(2)
     >>> compiled, fit = compile_model(case, case.end_effectors)

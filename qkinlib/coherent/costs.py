@@ -1,9 +1,7 @@
 """What the oracles cost: gate counts, resource rows, fault-tolerant estimates, verdict.
 
-Circuits are counted in Clifford + T + Toffoli + ``rz`` without optimization, so that a
-composition's counts are its parts' sums (depths add: an upper bound); rows at the
-paper's scale are sums and multiples of counted parts, which the tests check against
-whole circuits. Microsoft's estimator (``qdk``, offline) prices the counts physically.
+Counts are in Clifford + T + Toffoli + ``rz`` without optimization, so a composition's counts
+are its parts' sums (depths add: an upper bound); ``qdk``'s estimator prices them physically.
 """
 
 from __future__ import annotations
@@ -17,6 +15,7 @@ from functools import cache
 import numpy as np
 from qiskit import QuantumCircuit, transpile
 from qiskit.circuit.library import DiagonalGate, ModularAdderGate, QFTGate
+from qiskit.providers import BackendV2
 from qiskit.synthesis import adder_ripple_c04
 
 from .. import cases as case_factories
@@ -31,8 +30,9 @@ from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 
 FT_BASIS = ("ccx", "cx", "cz", "swap", "h", "s", "sdg", "x", "y", "z", "t", "tdg", "rz")
 BASIS = ("cx", "rz", "sx", "x")  # the logical basis of resources()
-QUBIT_MODELS = tuple(f"qubit_{m}_e{e}" for m, e in (("gate_ns", 3), ("gate_ns", 4),
-                     ("gate_us", 3), ("gate_us", 4), ("maj_ns", 4), ("maj_ns", 6)))  # fmt: skip
+QUBIT_MODELS = tuple(
+    f"qubit_{m}" for m in "gate_ns_e3 gate_ns_e4 gate_us_e3 gate_us_e4 maj_ns_e4 maj_ns_e6".split()
+)
 ARITHMETIC = "arithmetic"
 _QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
 
@@ -41,8 +41,7 @@ _QDK_KEYS = "numQubits tCount rotationCount rotationDepth cczCount".split()
 class GateCounts:
     """Logical counts: ``ccx``, ``T``/``T^dagger``, other ``rz``, Cliffords; depths.
 
-    ``rotation_depth`` is the longest chain of rotations; ``a + b`` composes
-    sequentially, ``a.times(k)`` repeats.
+    ``rotation_depth``: the longest chain of rotations; ``a + b`` is sequential composition.
 
     Examples
     --------
@@ -90,12 +89,9 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
     """Transpile to ``FT_BASIS`` and count; refuses an ancilla-free multi-controlled X."""
     for inst in circuit.data:
         if inst.operation.name.startswith("mcx") and inst.operation.num_qubits > 3:
-            raise ValueError(
-                "circuit holds a multi-controlled X with more than two controls; build it with "
-                "one clean ancilla so that it is counted in Toffoli/T form"
-            )
+            raise ValueError("build multi-controlled X gates with one clean ancilla to count them")
     tc = transpile(circuit, basis_gates=list(FT_BASIS), optimization_level=0)
-    totals = dict.fromkeys(("toffoli", "t", "rotation", "clifford"), 0)
+    totals = dict.fromkeys(("toffoli", "t", "rotations", "clifford"), 0)
     depth, rdepth = [0] * tc.num_qubits, [0] * tc.num_qubits
     for inst in tc.data:
         if inst.operation.name == "barrier":
@@ -105,17 +101,15 @@ def _count(circuit: QuantumCircuit) -> GateCounts:
             kind = "toffoli" if name == "ccx" else "t"
         elif name == "rz":  # pi/2 multiples: Clifford; odd pi/4 multiples: T
             a = float(inst.operation.params[0]) / (math.pi / 4)
-            kind = ("t" if round(a) % 2 else "clifford") if abs(a - round(a)) < 1e-9 else "rotation"
+            kind = "rotations" if abs(a - round(a)) >= 1e-9 else ("clifford", "t")[round(a) % 2]
         totals[kind] += 1
         qs = [tc.find_bit(q).index for q in inst.qubits]
         d = max(depth[q] for q in qs) + 1
-        r = max(rdepth[q] for q in qs) + (kind == "rotation")
+        r = max(rdepth[q] for q in qs) + (kind == "rotations")
         for q in qs:
             depth[q], rdepth[q] = d, r
-    return GateCounts(
-        tc.num_qubits, totals["toffoli"], totals["t"], totals["rotation"], max(rdepth, default=0),
-        max(depth, default=0), totals["clifford"],
-    )  # fmt: skip
+    clifford = totals.pop("clifford")
+    return GateCounts(tc.num_qubits, *totals.values(), max(rdepth), max(depth), clifford)
 
 
 @cache
@@ -140,10 +134,8 @@ def _diagonal(w: int) -> GateCounts:
     """A diagonal of generic phases on ``w`` qubits; beyond 10 by the counted recurrence."""
     if w <= 10:
         return _count(_generic_diagonal(w))
-    prev = _diagonal(w - 1)
-    return GateCounts(
-        w, 0, 0, 2**w - 1, 2 * prev.rotation_depth + w - 3, 2 * prev.depth + 2 * (w - 3), 2**w - 2
-    )
+    p, n = _diagonal(w - 1), 2**w
+    return GateCounts(w, 0, 0, n - 1, 2 * p.rotation_depth + w - 3, 2 * p.depth + 2 * w - 6, n - 2)
 
 
 @cache
@@ -154,19 +146,13 @@ def _iqft(width: int) -> GateCounts:
 
 
 def _table_counts(n: int, m: int) -> GateCounts:
-    """A table lookup by unary iteration (Babbush et al. 2018): ``n`` keys, ``m`` marks.
-
-    ``2 (2**n - 2)`` Toffolis (``n - 1`` ancillas) whatever the data; every gate in a layer.
-    """
+    """Unary-iteration lookup (Babbush et al. 2018): ``2 (2**n - 2)`` Toffolis, ``n-1`` ancillas."""
     toffoli, clifford = 2 * (2**n - 2), 3 * (2**n - 2) + 2 + m
     return GateCounts(2 * n - 1, toffoli, 0, 0, 0, toffoli + clifford, clifford)
 
 
 def _majority(r: int) -> QuantumCircuit:
-    """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1.
-
-    Then a ``c``-bit counter started at ``2**(c-1) - (r+1)/2``, one clean ancilla.
-    """
+    """``-1`` when at least ``(r+1)/2`` of the first ``r`` (odd) qubits are 1 (counter, ancilla)."""
     c = max(1, math.ceil(math.log2((r + 1) / 2)) + 1)
     counter, ancilla = list(range(r, r + c)), r + c
     init, adds = QuantumCircuit(r + c + 1), QuantumCircuit(r + c + 1)
@@ -177,13 +163,9 @@ def _majority(r: int) -> QuantumCircuit:
             adds.h(counter[i])
             _mcz(adds, [j, *counter[:i], counter[i]], ancilla)
             adds.h(counter[i])
-    qc = QuantumCircuit(r + c + 1, name="majority")
-    qc.compose(init, inplace=True)
-    qc.compose(adds, inplace=True)
+    qc = init.compose(adds)
     qc.z(counter[-1])
-    qc.compose(adds.inverse(), inplace=True)
-    qc.compose(init, inplace=True)
-    return qc
+    return qc.compose(adds.inverse()).compose(init)
 
 
 def _one_mark(n: int) -> QuantumCircuit:
@@ -211,16 +193,25 @@ class Resources:
         return self.a_two_qubit + iterations * self.q_two_qubit
 
 
+def _parts(compiled: CompiledCost) -> Counter:
+    """How many diagonals (by width), modular adders and ``QFT^-1`` the arithmetic ``A`` has."""
+    n, b = compiled.decomposition.qubits, compiled.value_qubits
+    parts = Counter({("iqft", b): 1})
+    for piece in compiled.decomposition.pieces:
+        parts[("diagonal", n + len(piece.controls) + 1)] += b
+    registers = {p.register for p in compiled.decomposition.pieces}
+    parts[("adder", n)] += sum(2 * (len(r) - 1) for r in registers)
+    return parts
+
+
 @cache
 def _basis_counts(kind: str, w: int) -> tuple[int, int]:
-    qc = QuantumCircuit(2 * w if kind == "adder" else w)
-    if kind == "diagonal":
-        qc = _generic_diagonal(w)
-    elif kind == "adder":
+    qc = _generic_diagonal(w) if kind == "diagonal" else QuantumCircuit(w + w * (kind == "adder"))
+    if kind == "adder":
         qc.append(ModularAdderGate(w), range(2 * w))
     elif kind == "iqft":
         qc.append(QFTGate(w).inverse(), range(w))
-    else:  # the zero reflection
+    elif kind == "reflection":
         qc.x(range(w))
         qc.h(w - 1)
         qc.mcx(list(range(w - 1)), w - 1)
@@ -233,10 +224,9 @@ def _basis_counts(kind: str, w: int) -> tuple[int, int]:
 def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> Resources:
     """Two-qubit gates and depths of the arithmetic oracle's ``A`` and ``Q`` (basis ``BASIS``).
 
-    By default one representative of each part (a diagonal of a given width, a modular
-    adder, the inverse QFT, the reflection) is transpiled all-to-all and the counts are
-    added (depths: an upper bound), which reaches the paper's scale. ``whole=True`` or a
-    ``backend`` (a ``BackendV2``) transpiles the whole circuits instead.
+    By default each part (diagonals, adders, ``QFT^-1``, reflection) is transpiled once and
+    the counts added (depths: an upper bound), reaching the paper's scale; ``whole=True`` or
+    a ``backend`` (``BackendV2``) transpiles the whole circuits.
 
     Examples
     --------
@@ -246,27 +236,17 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
     >>> parts.qubits, parts.q_two_qubit > parts.a_two_qubit, whole.how
     (13, True, 'whole circuit, all-to-all')
     """
-    from qiskit.providers import BackendV2
-
     instance(compiled, "compiled", CompiledCost, "qkinlib.coherent.CompiledCost")
     if backend is not None:
         instance(backend, "backend", BackendV2, "qiskit BackendV2")
     seed = integer(seed, "seed", low=0)
     if backend is None and not whole:
-        n, b = compiled.decomposition.qubits, compiled.value_qubits
-        parts: Counter = Counter()
-        for piece in compiled.decomposition.pieces:
-            parts[("diagonal", n + len(piece.controls) + 1)] += b
-        registers = {p.register for p in compiled.decomposition.pieces}
-        parts[("adder", n)] += sum(2 * (len(r) - 1) for r in registers)
-        parts[("iqft", b)] += 1
-        a2 = sum(k * _basis_counts(kind, w)[0] for (kind, w), k in parts.items())
-        ad = sum(k * _basis_counts(kind, w)[1] for (kind, w), k in parts.items()) + 1  # + H
-        r2, rd = _basis_counts("reflection", compiled.num_qubits)
-        q = compiled.num_qubits
-        return Resources(
-            q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, "composition of synthesized parts"
-        )
+        parts = _parts(compiled).items()
+        a2 = sum(k * _basis_counts(kind, w)[0] for (kind, w), k in parts)
+        ad = sum(k * _basis_counts(kind, w)[1] for (kind, w), k in parts) + 1  # + H
+        r2, rd = _basis_counts("reflection", q := compiled.num_qubits)
+        how = "composition of synthesized parts"
+        return Resources(q, a2, ad, 2 * a2 + r2, 2 * ad + rd + 1, how)
     kwargs = dict(optimization_level=1, seed_transpiler=seed)
     if backend is None:
         kwargs["basis_gates"], how = list(BASIS), "whole circuit, all-to-all"
@@ -274,18 +254,13 @@ def resources(compiled: CompiledCost, backend=None, *, whole=False, seed=0) -> R
         kwargs["backend"], how = backend, f"whole circuit on {getattr(backend, 'name', backend)}"
     tA = transpile(compiled.state_preparation(), **kwargs)
     tQ = transpile(compiled.grover_operator(), **kwargs)
-    return Resources(
-        compiled.num_qubits, int(tA.num_nonlocal_gates()), int(tA.depth()),
-        int(tQ.num_nonlocal_gates()), int(tQ.depth()), how,
-    )  # fmt: skip
+    counts = (tA.num_nonlocal_gates(), tA.depth(), tQ.num_nonlocal_gates(), tQ.depth())
+    return Resources(compiled.num_qubits, *map(int, counts), how)
 
 
 @dataclass(frozen=True)
 class PrecisionPlan:
-    """Precision ``t = precision_bits + extra_bits`` and ``repetitions`` of the QML readout.
-
-    ``readout_scale`` ``R`` and ``error_per_coordinate`` ``eta`` in m.
-    """
+    """``t = precision_bits + extra_bits``, ``repetitions`` of the QML readout; ``R``, ``eta`` m."""
 
     readout_scale: float
     error_per_coordinate: float
@@ -301,15 +276,13 @@ class PrecisionPlan:
 
     def row(self) -> dict:
         """The plan as a table row."""
-        values = (self.readout_scale, 1e3 * self.error_per_coordinate, self.precision_bits,
-                  self.precision, self.repetitions, self.failure_per_query)  # fmt: skip
+        values = (self.readout_scale, 1e3 * self.error_per_coordinate, self.precision_bits)
+        values += (self.precision, self.repetitions, self.failure_per_query)
         return dict(zip(("R (m)", "η (mm)", "n", "t", "r", "failure / query"), values))
 
 
 def tolerable_failure(iterations: int) -> float:
     """Failure per query ``d = (0.1 / (4 K))**2``: ``K`` iterations lose at most 0.1 success.
-
-    An oracle erring with probability ``d`` moves each query's output by ``2 sqrt(d)``.
 
     Examples
     --------
@@ -327,10 +300,9 @@ def _nc_failure(extra_bits: int) -> float:
 def precision_plan(case: Case, model, params, *, failure_per_query=None) -> PrecisionPlan:
     """``t`` (and repetitions) for the readout oracle to resolve ``case.tolerance``.
 
-    ``eta = tolerance / (2 sqrt(2))`` per coordinate (half the tolerance per arm) and
-    ``n = ceil(log2(pi R / eta))`` bits. Without ``failure_per_query``: one estimate, the
-    fewest extra bits with failure per query ``<= 1/4``; with it, the cheapest odd
-    majority of ``r`` estimates (Hoeffding bound ``exp(-2 r (1/2 - q)**2)``) reaching it.
+    ``eta = tolerance / (2 sqrt(2))`` per coordinate, ``n = ceil(log2(pi R / eta))`` bits.
+    Without ``failure_per_query``: one estimate, the fewest extra bits failing ``<= 1/4``;
+    with it, the cheapest odd majority of ``r`` (Hoeffding: ``exp(-2 r (1/2 - q)**2)``).
 
     Examples
     --------
@@ -353,27 +325,20 @@ def _plan(case, model, params, target: float | None) -> PrecisionPlan:
     readouts = 2 * len(model.arms)
     if target is None:
         p = next(p for p in range(2, 40) if readouts * _nc_failure(p) <= 0.25)
-        q = _nc_failure(p)
-        return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * q))
-    best = None
+        return PrecisionPlan(scale, eta, n, p, 1, min(1.0, readouts * _nc_failure(p)))
+    options = []
     for p in range(2, 16):
         q = readouts * _nc_failure(p)
-        if q >= 0.5:
-            continue
-        r = max(1, math.ceil(math.log(1 / target) / (2 * (0.5 - q) ** 2)))
-        r += 1 - r % 2  # odd
-        if best is None or r * 2**p < best[0]:
-            best = (r * 2**p, p, r, q)
-    _, p, r, q = best
+        if q < 0.5:
+            r = max(1, math.ceil(math.log(1 / target) / (2 * (0.5 - q) ** 2)))
+            r += 1 - r % 2  # odd
+            options.append((r * 2**p, p, r, q))
+    _, p, r, q = min(options)
     return PrecisionPlan(scale, eta, n, p, r, math.exp(-2 * r * (0.5 - q) ** 2))
 
 
 def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> GateCounts:
-    """One call of the readout oracle; ``r > 1`` estimates combined by majority.
-
-    ``V = sum_r [A_r + H_t + (2**t - 1) cQ_r + Z + QFT_t^-1] + tables``; one estimate:
-    ``2 V + Z``, a majority ``2 r V + majority(r)`` on ``r`` copies of the ancillas.
-    """
+    """A readout-oracle call, ``2 V + Z`` or ``2 r V + majority(r)``; ``V``: QPEs and tables."""
     spec = _readout_oracle(case, model, params, precision)
     t, V = spec.precision, GateCounts(0, 0, 0, 0, 0, 0, 0)
     for i in range(len(spec.readouts)):
@@ -394,15 +359,13 @@ def _qml_counts(case, model, params, precision: int, repetitions: int = 1) -> Ga
 
 
 def _arithmetic_counts(compiled: CompiledCost) -> GateCounts:
-    """Compute ``v`` (H, ``b`` diagonals per piece, CDKM adders, offset, QFT^-1), Z, undo."""
-    n, b = compiled.decomposition.qubits, compiled.value_qubits
-    compute = _layer(b)
-    for piece in compiled.decomposition.pieces:
-        compute = compute + _diagonal(n + len(piece.controls) + 1).times(b)
-    adders = sum(2 * (len(reg) - 1) for reg in {p.register for p in compiled.decomposition.pieces})
-    if adders:
-        compute = compute + _count(adder_ripple_c04(n, kind="fixed")).times(adders)
-    compute = compute + _layer(b) + _iqft(b)
+    """Compute ``v`` (H, diagonals, CDKM adders, offset, ``QFT^-1``), ``Z``, uncompute."""
+    compute = _layer(compiled.value_qubits).times(2)
+    for (kind, w), k in _parts(compiled).items():
+        if kind == "adder" and k:
+            compute = compute + _count(adder_ripple_c04(w, kind="fixed")).times(k)
+        elif kind != "adder":
+            compute = compute + (_diagonal(w) if kind == "diagonal" else _iqft(w)).times(k)
     return replace(compute.times(2) + _CLIFFORD, qubits=compiled.num_qubits + 1)
 
 
@@ -423,27 +386,22 @@ class OracleCost:
 
     def row(self) -> dict:
         """One call's logical counts, and the whole search's non-Clifford gates."""
-        c = self.call
-        keys = ("case", "oracle", "qubits", "Toffoli", "T", "rotations", "rotation depth", "depth",
-                "non-Clifford / iteration", "K", "non-Clifford, all K")  # fmt: skip
-        per_search = (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
-        values = (self.case, self.oracle, c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth,
-                  c.depth, *per_search)  # fmt: skip
-        return dict(zip(keys, values))
+        c, keys = self.call, ("qubits", "Toffoli", "T", "rotations", "rotation depth", "depth")
+        keys += ("non-Clifford / iteration", "K", "non-Clifford, all K")
+        values = (c.qubits, c.toffoli, c.t, c.rotations, c.rotation_depth, c.depth)
+        values += (self.iteration.non_clifford, self.iterations, self.total.non_clifford)
+        return {"case": self.case, "oracle": self.oracle} | dict(zip(keys, values))
 
 
 def oracle_costs(case: Case, model=None, params=None, *, marked=None) -> tuple[OracleCost, ...]:
     """Resource rows of the oracles for ``case``, each call, iteration and ``K`` iterations.
 
-    In order: QML one estimate and QML majority (given a surrogate), arithmetic, table
-    lookup, minimal. ``marked`` is the number ``m`` of configurations with cost
-    ``<= epsilon`` (counted when omitted); ``K`` is Algorithm 1's, at least 1. Any case
-    with a position cost is priced, with a surrogate (freshly trained or not) or none.
+    In order: QML one estimate and majority (given a surrogate), arithmetic, table lookup,
+    minimal. ``marked``: the number ``m`` of configurations with cost ``<= epsilon`` (counted
+    when omitted); ``K`` is Algorithm 1's, at least 1.
 
     Examples
     --------
-    A user's own 2R arm, without any surrogate, on a fault-tolerant machine:
-
     >>> from qkinlib import cases
     >>> from qkinlib.coherent import fault_tolerant_estimate
     >>> rows = oracle_costs(cases.two_dof(3, target=(0.9, 0.4), tolerance=0.2))
@@ -466,10 +424,10 @@ def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
     m = marked_set(case, case.epsilon).count if marked is None else marked
     K = max(1, optimal_iterations(case.grid.size, m))
 
-    def row(name, call, num_qubits, **extra):
+    def row(name, call, num_qubits, *extra):
         iteration = call + _zero_reflection(num_qubits, n)
-        return OracleCost(name, case.name, n, K, call, iteration, _layer(n) + iteration.times(K),
-                          **extra)  # fmt: skip
+        total = _layer(n) + iteration.times(K)
+        return OracleCost(name, case.name, n, K, call, iteration, total, *extra)
 
     rows = []
     if surrogate is not None:
@@ -477,9 +435,8 @@ def _oracle_costs(case, surrogate, marked) -> tuple[OracleCost, ...]:
             plan = _plan(case, *surrogate, target)
             call = _qml_counts(case, *surrogate, plan.precision, plan.repetitions)
             name = "QML readout, " + ("one estimate" if plan.repetitions == 1 else "majority")
-            extra = dict(precision=plan.precision, repetitions=plan.repetitions)
-            extra["failure_per_query"] = plan.failure_per_query
-            rows.append(row(name, call, call.qubits - 1, **extra))
+            extra = (plan.precision, plan.repetitions, plan.failure_per_query)
+            rows.append(row(name, call, call.qubits - 1, *extra))
     rows.append(row(ARITHMETIC, _arithmetic_counts(compiled), compiled.num_qubits))
     rows.append(row("table lookup", _table_counts(n, m), n))
     rows.append(row("minimal", _count(_one_mark(n)), n))
@@ -530,9 +487,8 @@ def fault_tolerant_estimate(
 ) -> FaultTolerantEstimate:
     """Physical qubits, code distance and run time of ``counts`` (``qdk`` estimator, offline).
 
-    A surface code (Floquet for Majorana ``QUBIT_MODELS``) with ``T`` factories, failing
-    with probability at most ``error_budget`` in ``(0, 0.5)``; the default model has 50 ns
-    gates and error ``1e-3``. A refusal (e.g. code distance above 50) is in ``status``.
+    Surface code (Floquet for Majorana ``QUBIT_MODELS``), failing with probability at most
+    ``error_budget`` in ``(0, 0.5)``; default: 50 ns gates, error ``1e-3``. Refusals: ``status``.
 
     Examples
     --------
@@ -566,11 +522,10 @@ def _estimate(counts: GateCounts, qubit_model: str, budget: float) -> FaultToler
     if result["status"] != "success":
         return FaultTolerantEstimate(str(result["status"]))
     pc, br = result["physicalCounts"], result["physicalCounts"]["breakdown"]
-    return FaultTolerantEstimate(
-        "success", int(pc["physicalQubits"]),
-        int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9,
-        int(br["algorithmicLogicalQubits"]), int(br["numTfactories"]),
-    )  # fmt: skip
+    distance, runtime = int(result["logicalQubit"]["codeDistance"]), float(pc["runtime"]) * 1e-9
+    logical, factories = int(br["algorithmicLogicalQubits"]), int(br["numTfactories"])
+    fields = (int(pc["physicalQubits"]), distance, runtime, logical, factories)
+    return FaultTolerantEstimate("success", *fields)
 
 
 @dataclass(frozen=True)
@@ -585,15 +540,19 @@ class SolutionTime:
 
 
 def solution_times(
-    qubits=(5, 6, 7), *, marked=None, qubit_model="qubit_gate_ns_e3", costs=None,
+    qubits=(5, 6, 7),
+    *,
+    marked=None,
+    qubit_model="qubit_gate_ns_e3",
+    costs=None,
     surrogate=load_pretrained,
-) -> tuple[SolutionTime, ...]:  # fmt: skip
+) -> tuple[SolutionTime, ...]:
     """Time to solution of the 2R arm (:func:`qkinlib.cases.two_dof`) per qubits/parameter.
 
-    Classical baselines are timed here; Grover rows are fault-tolerant run times of ``K``
-    iterations with each oracle of :func:`oracle_costs`. Dicts by qubits per parameter:
-    ``marked`` (``m``, counted when absent), ``costs`` (computed ``(OracleCost,
-    FaultTolerantEstimate)`` pairs). ``surrogate(case) -> (model, params)`` or ``None``.
+    Classical baselines are timed; Grover rows are fault-tolerant run times of ``K``
+    iterations with each oracle of :func:`oracle_costs`. By qubits per parameter: ``marked``
+    (``m``, counted when absent), ``costs`` (``(OracleCost, FaultTolerantEstimate)`` pairs).
+    ``surrogate(case) -> (model, params)`` or ``None``.
 
     Examples
     --------
@@ -613,12 +572,10 @@ def solution_times(
             fitted = None if surrogate is None else surrogate(case)
             if fitted is not None:
                 check_surrogate(*fitted, case)
-            m = (marked or {}).get(n)
-            rows = _oracle_costs(case, fitted, m)
+            rows = _oracle_costs(case, fitted, (marked or {}).get(n))
             pairs = [(r, _estimate(r.total, qubit_model, 0.01)) for r in rows]
         N = case.grid.num_qubits
-        for row, est in pairs:
-            out.append(SolutionTime(f"Grover: {row.oracle}", n, N, est.runtime, "estimated"))
+        out += [SolutionTime(f"Grover: {r.oracle}", n, N, e.runtime, "estimated") for r, e in pairs]
         sweep = classical.exhaustive_estimate(case, sample=1 << 16)
         out.append(SolutionTime("exhaustive sweep", n, N, sweep.seconds, "extrapolated"))
         for name, method in (("closed-form IK", classical.closed_form), ("Nelder-Mead", None)):

@@ -1,10 +1,8 @@
-"""The QML oracle: the trained surrogate on ``|k>`` and a coherent readout of its cost.
+"""The QML oracle: the surrogate driven by the key register, its cost read out coherently.
 
-``U_QML``'s data uploads are controlled by the key bits, so ``U_QML = sum_k |k><k| (x) U_k``.
-Each readout (arm, coordinate) is estimated by phase estimation of ``Q_r = -A_r S_0 A_r^dagger
-S_flag`` (Brassard et al. 2002); capped tables of the squared errors go into a value register
-whose sign bit is the oracle ``O = V^dagger Z V``, leaving garbage ``1 - alpha_k**2``.
-Qubits: key (Grid bit order), per readout wires, flag and phases, then the value register.
+``U_QML = sum_k |k><k| (x) U_k``; each readout (arm, coordinate) is a phase estimation of
+``Q_r = -A_r S_0 A_r^dagger S_flag`` (Brassard et al. 2002), capped tables of the squared errors
+fill a value register whose sign bit is the oracle ``O = V^dagger Z V``.
 """
 
 from __future__ import annotations
@@ -16,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from qiskit import QuantumCircuit, transpile
 from qiskit.circuit.library import QFTGate, UCRYGate, grover_operator
+from qiskit.quantum_info import Statevector
 from qiskit.synthesis import synth_mcx_1_clean_kg24
 
 from .. import cases as case_factories
@@ -71,10 +70,7 @@ def _arm_block(case: Case, model: SurrogateModel, params: SurrogateParams, arm: 
 
 
 def _diagonals(model: SurrogateModel, params: SurrogateParams) -> tuple[np.ndarray, ...]:
-    """Each arm's readout ``(x, y)`` per basis state of its wires, ``(2, 2**w)`` m.
-
-    Read from the exported ``SparsePauliOp`` s, independently of the model's fast path.
-    """
+    """Each arm's readout ``(x, y)`` per basis state of its wires, ``(2, 2**w)`` m (exported)."""
     observables = to_qiskit(model, params).observables
     out = []
     for a, arm in enumerate(model.arms):
@@ -96,8 +92,6 @@ class RegisterSurrogate:
 
     def positions(self) -> np.ndarray:
         """Readouts of ``U_QML |k>`` for every ``k``, ``(2**N, arms, 2)`` m, one state vector."""
-        from qiskit.quantum_info import Statevector
-
         q, n, model = self.circuit.num_qubits, self.case.grid.num_qubits, self.model
         if q > MAX_SIMULATED_QUBITS:
             raise ValueError(
@@ -105,8 +99,9 @@ class RegisterSurrogate:
                 f"most {MAX_SIMULATED_QUBITS} are simulated (use fewer qubits per parameter)"
             )
         require_memory(16 * 2**q, f"the state vector of {q} qubits")
-        state = Statevector(_uniform_keys(self.circuit, n))
-        probs = state.probabilities().reshape(-1, 1 << n) * 2**n
+        probs = (
+            Statevector(_uniform_keys(self.circuit, n)).probabilities().reshape(-1, 1 << n) * 2**n
+        )
         out = np.empty((1 << n, len(model.arms), 2))
         work = np.arange(probs.shape[0])
         for a, arm in enumerate(model.arms):
@@ -212,20 +207,11 @@ class ReadoutOracle:
         return sum(self.tables[r][y[:, r]] for r in range(len(self.readouts))) - self.threshold - 1
 
     def marked_probability(self, positions=None, distributions=None) -> np.ndarray:
-        """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` (m).
-
-        Or from per-readout outcome distributions (each ``(n, 2**t)``): independent given
-        ``k``, so the capped sum's distribution is their convolution.
-        """
+        """``Pr(v < 0)`` per configuration, from end effectors ``(n, arms, 2)`` or distributions."""
         if distributions is None:
-            p = np.asarray(positions, dtype=float)
-            t = 1 << self.precision
-            distributions = [
-                phase_rows(
-                    np.arcsin(np.sqrt(ro.probability(p[:, ro.arm, ro.coordinate]))) / np.pi, t
-                )
-                for ro in self.readouts
-            ]
+            p, t = np.asarray(positions, dtype=float), 1 << self.precision
+            a = [ro.probability(p[:, ro.arm, ro.coordinate]) for ro in self.readouts]
+            distributions = [phase_rows(np.arcsin(np.sqrt(x)) / np.pi, t) for x in a]
         cap = self.threshold + 1
         n = np.shape(distributions[0])[0]
         total = np.zeros((n, cap + 1))
@@ -251,11 +237,7 @@ class ReadoutOracle:
         return qc
 
     def controlled_grover(self, r: int, *, sign: bool = True, ancilla: bool = False):
-        """Controlled ``Q_r`` on key, wires, flag, control (+ ancilla).
-
-        ``CZ(c, f)``, ``A^dagger``, ``Z_c`` (the sign; ``sign=False`` for even powers), a
-        phase ``-1`` on ``|c = 1, W f = 0>``, ``A``.
-        """
+        """Controlled ``Q_r`` on key, wires, flag, control (+ ancilla); ``sign=False``: no sign."""
         prep = self.preparation(r)
         flag = prep.num_qubits - 1
         work, control = list(range(self.key_qubits, flag)), flag + 1
@@ -315,11 +297,9 @@ class ReadoutOracle:
             V.compose(self.estimation(r, ancilla=ancilla), [*range(n), *reg, *extra], inplace=True)
             phases += reg[-self.precision :]
         V.compose(self.value_stage(), phases + self.value_register, inplace=True)
-        qc = QuantumCircuit(V.num_qubits, name="O_QML")
-        qc.compose(V, inplace=True)
+        qc = V.copy("O_QML")
         qc.z(self.value_register[-1])
-        qc.compose(V.inverse(), inplace=True)
-        return qc
+        return qc.compose(V.inverse())
 
 
 def readout_oracle(case: Case, model, params, precision: int) -> ReadoutOracle:
@@ -347,28 +327,24 @@ def _readout_oracle(case, model, params, t: int) -> ReadoutOracle:
     readouts = []
     for a, diag in enumerate(_diagonals(model, params)):
         for c in (0, 1):
-            low, high = float(diag[c].min()), float(diag[c].max())
-            scale = max(high - low, 1e-12)
+            low = float(diag[c].min())
+            scale = max(float(diag[c].max()) - low, 1e-12)
             g = np.clip((diag[c] - low) / scale, 0.0, 1.0)
             target = float(case.targets[a][c])
             readouts.append(Readout(a, c, low, scale, target, 2 * np.arcsin(np.sqrt(g))))
     delta = 2 * 0.25 * case.epsilon / len(readouts)
     threshold = int(math.floor(case.epsilon / delta + 1e-9))
-    y = np.arange(2**t)
-    exact = [(ro.estimate(y, t) - ro.target) ** 2 / delta for ro in readouts]
-    tables = [np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact]
+    exact = [(ro.estimate(np.arange(2**t), t) - ro.target) ** 2 / delta for ro in readouts]
+    tables = tuple(np.minimum(np.rint(e), threshold + 1).astype(np.int64) for e in exact)
     bits = _bits(-(threshold + 1), (len(readouts) - 1) * (threshold + 1))
-    return ReadoutOracle(
-        case, model, params, t, tuple(readouts), delta, threshold, tuple(tables), bits
-    )  # fmt: skip
+    return ReadoutOracle(case, model, params, t, tuple(readouts), delta, threshold, tables, bits)
 
 
 def amplified_success(marked_probability, ideal_marked, iterations: int) -> float:
     """Success of ``K`` iterations with a reflection oracle ``O = 1 - 2 Pi``.
 
-    With ``p_k = <k,0| Pi |k,0>`` and ``a = mean(p_k) = sin**2 theta`` the key reads ``k``
-    with probability ``sin**2((2K+1) theta) p_k / (M a) + cos**2((2K+1) theta)
-    (1 - p_k) / (M (1 - a))``, summed here over the ideal marked set.
+    With ``p_k = <k,0| Pi |k,0>``, ``a = mean(p_k) = sin**2 theta``: the sum over the ideal
+    marked set of ``s p_k / (M a) + (1 - s) (1 - p_k) / (M (1 - a))``, ``s = sin**2((2K+1) theta)``.
 
     Examples
     --------
@@ -377,10 +353,6 @@ def amplified_success(marked_probability, ideal_marked, iterations: int) -> floa
     1.0
     """
     K = integer(iterations, "iterations", low=0)
-    return _amplified(marked_probability, ideal_marked, K)
-
-
-def _amplified(marked_probability, ideal_marked, K: int) -> float:
     p = np.clip(np.asarray(marked_probability, dtype=float), 0.0, 1.0)
     good = np.asarray(ideal_marked, dtype=bool)
     M, a = p.size, float(p.mean())
@@ -447,11 +419,9 @@ def check_readout_oracle(
 ) -> OracleCheck:
     """Simulate the readout oracle on Aer and compare it with the ideal (tabulated) one.
 
-    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (and with
-    ``grover=True`` one of ``A Q**K``). ``"blockwise"``: given ``k`` the readouts act on
-    disjoint registers, so each phase estimation and the value stage are simulated
-    alone and ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``; this reaches larger
-    ``t``. The size is checked before any circuit is built.
+    ``method="full"``: one state vector of ``O`` on ``2**(-N/2) sum_k |k>|0>`` (``grover=True``:
+    also of ``A Q**K``). ``"blockwise"`` (larger ``t``): each phase estimation and the value
+    stage alone (disjoint given ``k``), ``alpha_k = sum_y prod_r Pr_r(y_r | k) s(v(y))``.
 
     Examples
     --------
@@ -507,18 +477,15 @@ def check_readout_oracle(
         real_phase = 1.0 - 2.0 * spec.marked_probability(distributions=dists)
         phase, garbage = real_phase.astype(complex), 1.0 - real_phase**2
     p_marked = np.clip((1.0 - phase.real) / 2.0, 0.0, 1.0)
-    return OracleCheck(
-        t, method, qubits, ideal, phase, spec.predicted_phase(positions), garbage, K,
-        _amplified(p_marked, ideal < 0, K), _amplified((ideal < 0).astype(float), ideal < 0, K),
-        simulated, time.perf_counter() - start,
-    )  # fmt: skip
+    success = [amplified_success(p, ideal < 0, K) for p in (p_marked, (ideal < 0).astype(float))]
+    head = (t, method, qubits, ideal, phase, spec.predicted_phase(positions), garbage, K)
+    return OracleCheck(*head, *success, simulated, time.perf_counter() - start)
 
 
 def small_instance(tolerance: float = 0.3) -> Case:
     """The check instance: the 1-DoF arm at 2 qubits per parameter, target on the grid.
 
-    The target is the configuration ``l1 = 1.37 m``, ``theta1 = pi``: at the default
-    0.3 m tolerance one configuration is marked, the others lie 0.33 m or more beyond.
+    Target ``l1 = 1.37 m``, ``theta1 = pi``: one configuration within 0.3 m, the rest >= 0.33 m.
 
     Examples
     --------
