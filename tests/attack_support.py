@@ -1,14 +1,9 @@
-"""Run one call in a child process with a time and an address-space limit, and judge it.
+"""Run one call in a forked child capped in time and address space, and say what happened.
 
-A regression that hangs, allocates without bound or crashes the interpreter then
-fails one case instead of the whole suite. The child is a ``fork`` of the test
-process (qkinlib and the objects a call needs are already built), limited with
-``resource.setrlimit`` (``RLIMIT_AS`` above what it already maps, ``RLIMIT_CPU``) and
-killed by the parent at a wall-clock deadline. The child runs Qiskit serially
-(``QISKIT_IN_PARALLEL``): its thread pools are not fork-safe.
-
-A *clear* error is a ``TypeError`` or ``ValueError`` whose message names the
-parameter: what ``CONTRIBUTING.md`` asks of every public function.
+A regression that hangs, allocates without bound or crashes then fails one case, not the
+suite: the child (a ``fork``, so qkinlib and the call's objects are already built) gets
+``RLIMIT_AS`` above what it maps and ``RLIMIT_CPU``, and is killed at a wall-clock deadline.
+A *clear* error is a ``TypeError`` / ``ValueError`` whose message names the parameter.
 """
 
 from __future__ import annotations
@@ -43,9 +38,9 @@ class Outcome:
     def category(self, param: str) -> str:
         """clear, unnamed (right type, parameter not named), wrong-type, accepted, or the kind."""
         if self.kind == "raised":
-            if not self.clear_type:
-                return "wrong-type"
-            return "clear" if param in self.message else "unnamed"
+            return (
+                "wrong-type" if not self.clear_type else "clear" if self.clear(param) else "unnamed"
+            )
         return "accepted" if self.kind == "returned" else self.kind
 
     def describe(self) -> str:
@@ -55,42 +50,29 @@ class Outcome:
         return f"{self.kind} ({self.message[:200]}) after {self.seconds:.2g} s"
 
 
-def _vm_size() -> int:
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith("VmSize:"):
-                return int(line.split()[1]) * 1024
-    return 0
-
-
 def _child(call, seconds: float, memory: int, write_fd: int) -> None:
-    # Qiskit's Rust thread pool does not survive fork (a forked transpile waits forever
-    # on threads that exist only in the parent); this makes it run serially instead.
+    # Qiskit's Rust thread pool does not survive fork: run it serially.
     os.environ["QISKIT_IN_PARALLEL"] = "TRUE"
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, 1)
     os.dup2(devnull, 2)
-    limit = _vm_size() + memory
-    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    with open("/proc/self/status") as f:
+        mapped = next(int(line.split()[1]) * 1024 for line in f if line.startswith("VmSize:"))
+    resource.setrlimit(resource.RLIMIT_AS, (mapped + memory, mapped + memory))
     cpu = math.ceil(seconds) + 1
     resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
     start = time.perf_counter()
     try:
         value = call()
-        text = repr(value)
-        result = Outcome("returned", type(value).__name__, text[:500])
+        result = ("returned", type(value).__name__, repr(value)[:500], False)
     except BaseException as exc:  # noqa: BLE001 - every failure is reported to the parent
-        result = Outcome(
+        result = (
             "raised",
             type(exc).__name__,
             str(exc)[:4000],
-            isinstance(exc, (TypeError, ValueError)),
+            isinstance(exc, TypeError | ValueError),
         )
-    result = Outcome(
-        result.kind, result.error, result.message, result.clear_type, time.perf_counter() - start
-    )
-    data = pickle.dumps(result)
-    view = memoryview(data)
+    view = memoryview(pickle.dumps(Outcome(*result, time.perf_counter() - start)))
     while view:
         view = view[os.write(write_fd, view) :]
     os._exit(0)
@@ -110,18 +92,15 @@ def run_limited(call, *, seconds: float = DEFAULT_SECONDS, memory: int = DEFAULT
     start = time.perf_counter()
     chunks, deadline = [], start + seconds + 5.0
     try:
-        while True:
-            left = deadline - time.perf_counter()
-            if left <= 0:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-                return Outcome("timeout", message="wall-clock limit", seconds=seconds)
-            ready, _, _ = select.select([read_fd], [], [], left)
-            if ready:
-                chunk = os.read(read_fd, 1 << 16)
-                if not chunk:
+        while (left := deadline - time.perf_counter()) > 0:
+            if select.select([read_fd], [], [], left)[0]:
+                if not (chunk := os.read(read_fd, 1 << 16)):
                     break
                 chunks.append(chunk)
+        else:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return Outcome("timeout", message="wall-clock limit", seconds=seconds)
     finally:
         os.close(read_fd)
     _, status = os.waitpid(pid, 0)
