@@ -681,7 +681,6 @@ spatial.Seeding escalation
 spatial.compare_ik max_starts
 spatial.random_reachable_poses count
 sweep.imap_blocks size
-sweep.local_dask_cluster threads_per_worker workers
 sweep.map_blocks size
 """
 KNOWN = {(r, p) for line in KNOWN.strip().splitlines() for r, *ps in [line.split()] for p in ps}
