@@ -195,7 +195,7 @@ class Case:
 
     def position_cost(self, values) -> np.ndarray:
         """Analytic position cost (m^2) of configurations ``(n, num_axes)``."""
-        return Case.cost_from_positions(self, self.end_effectors(values))
+        return self.cost_from_positions(self.end_effectors(values))
 
     def arm_clearance(self, values) -> np.ndarray:
         """Closest approach (m) between links of different arms; 0 when they touch."""
