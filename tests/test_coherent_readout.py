@@ -25,7 +25,9 @@ def trained():
     return surrogate.load_pretrained(small_instance())
 
 
-@pytest.mark.parametrize("case", [cases.one_dof(2), cases.two_dof(2), cases.dual_arm(2)], ids=lambda c: c.name)
+@pytest.mark.parametrize(
+    "case", [cases.one_dof(2), cases.two_dof(2), cases.dual_arm(2)], ids=lambda c: c.name
+)
 def test_register_circuit_reproduces_predict_grid_on_every_k(case):
     model, params = surrogate.load_pretrained(case)
     got = register_surrogate(case, model, params).positions()
