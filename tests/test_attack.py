@@ -651,8 +651,6 @@ def test_every_good_call_works():
 # ``row parameter ...``: parameters not yet refused clearly for every bad value (the census
 # lists them; the library's faces do not check these arguments yet). Their cases xfail.
 KNOWN = """
-PREP.probabilities x
-MARKED.contains k
 budget.require_memory nbytes what
 budget.require_time seconds what
 cache.cached compute directory params
@@ -676,10 +674,6 @@ plotting.slice_indices fixed grid
 problem.Case arms
 report.markdown_table rows
 report.timed fn
-search.StatePreparation num_qubits
-spatial.Seeding escalation
-spatial.compare_ik max_starts
-spatial.random_reachable_poses count
 sweep.imap_blocks size
 sweep.map_blocks size
 """

@@ -139,7 +139,7 @@ class MarkedSet:
 
     def contains(self, k) -> np.ndarray:
         """Whether flat indices ``k`` (any shape) are marked."""
-        return self.space.cost_at(indices(k, "indices", size=self.num_states)) <= self.epsilon
+        return self.space.cost_at(indices(k, "k", size=self.num_states)) <= self.epsilon
 
     def sample(self, rng: np.random.Generator, size: int) -> np.ndarray:
         """``size`` marked states drawn uniformly (with replacement), int64."""
@@ -190,7 +190,7 @@ class ArrayMarkedSet(MarkedSet):
 
     def contains(self, k) -> np.ndarray:
         """Whether flat indices ``k`` are marked, read from the mask."""
-        return self._mask[indices(k, "indices", size=self._mask.size)]
+        return self._mask[indices(k, "k", size=self._mask.size)]
 
     def indices(self) -> np.ndarray:
         """All marked states, ascending int64 (a copy)."""
@@ -360,6 +360,10 @@ class StatePreparation:
     name: str = "custom"
     uniform_start: bool = field(default=False)
 
+    def __post_init__(self) -> None:
+        integer(self.num_qubits, "num_qubits", low=1, high=62)
+        text(self.name, "name")
+
     @classmethod
     def uniform(cls, num_qubits: int) -> StatePreparation:
         """``H^{(x)N}|0>``: every state with probability ``2**-N``."""
@@ -428,7 +432,7 @@ class StatePreparation:
 
     def probabilities(self, x) -> np.ndarray:
         """``|<x|A|0>|^2`` at flat indices ``x`` (int, any shape)."""
-        k = indices(x, "indices", size=1 << self.num_qubits)
+        k = indices(x, "x", size=1 << self.num_qubits)
         if self.uniform_start:
             return np.full(k.shape, 2.0**-self.num_qubits)
         if self.vector is not None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..budget import require_memory
 from ..cases import Case, Verification
 from ..cost import Cost, OrientationTerm, PositionTerm, Term, manipulability_cost
 from ..validation import generator, integer, real
@@ -173,5 +174,7 @@ def random_reachable_poses(chain, count: int, *, seed=None) -> tuple[np.ndarray,
     ((3, 4, 4), (3, 1))
     """
     chain = _as_chain(chain)
-    q = chain._random(generator(seed), integer(count, "count", low=1))
+    count = integer(count, "count", low=1)
+    require_memory(8 * count * (13 * chain.n + 28), f"count={count} poses")  # q, frames, poses
+    q = chain._random(generator(seed), count)
     return chain.fkine(q), q

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
+from ..budget import require_memory
 from ..kinematics import so3_geodesic
 from ..search import bbht, marked_set
 from ..validation import array, choice, frozen, generator, instance, integer, real
@@ -47,8 +48,7 @@ class Seeding:
         real(self.tolerance, "tolerance", low=0.0, low_open=True, unit="m")
         real(self.orientation_tolerance, "orientation_tolerance", low=0.0, low_open=True)
         real(self.budget_factor, "budget_factor", low=0.0, low_open=True)
-        if not self.escalation or min(self.escalation) <= 0:
-            raise ValueError(f"escalation must be factors > 0, got {self.escalation!r}")
+        array(self.escalation, "escalation", ndim=1, min_size=1, low=0.0, low_open=True)
 
 
 @dataclass(frozen=True)
@@ -368,6 +368,8 @@ def compare_ik(
     tol, seeding, max_starts = _check(
         chain, robot, refiners, seeding, max_starts, tolerance, orientation_tolerance
     )
+    if "toolbox" in methods:  # ikine_LM holds its max_starts start configurations
+        require_memory(8 * chain.n * max_starts, f"max_starts={max_starts} toolbox starts")
     streams = iter(generator(seed).spawn(len(poses) * len(methods)))
     records: dict[str, list[SolveRecord]] = {m: [] for m in methods}
     for Tt in poses:
