@@ -391,8 +391,10 @@ coherent.compile_model | case=C12, positions=C12.end_effectors
 COMPILED.value | index=[0, 3] | index:i16
 coherent.small_instance | tolerance=0.3 | tolerance:r0
 coherent.tolerable_failure | iterations=10 | iterations:n1
-coherent.amplified_success | marked_probability=0.1, ideal_marked=0.1, iterations=1
-  | marked_probability:r0 ideal_marked:r0 iterations:n0
+coherent.amplified_success | marked_probability=[1.0, 0, 0, 0], ideal_marked=[True] + [False] * 3,
+    iterations=1
+  | marked_probability:a-+above=[2.0,0,0,0]+scalar=0.5 iterations:n0
+    ideal_marked:o+floats=[0.5]*4+short=[True,False]+odd=[True]*3
 coherent.format_duration | seconds=3.0 | seconds:r?
 comparison.queries_per_solve | num_states=16, num_marked=2 | num_states:n1 num_marked:n0!
     probability:r0
@@ -421,7 +423,8 @@ coherent.solution_times | qubits=(4,), marked={4: 1}
   | qubits:=+float=(4.5,)+str="4"+huge=(10**100,) qubit_model:c
 coherent.crossover | times=TIMES, quantum="q", classical_method="c"
   | times:o quantum:t+unknown="z" classical_method:t+unknown="z"
-coherent.summarize | register_error=0.0, checks=(), rows=() | register_error:r0 checks:o rows:o
+coherent.summarize | register_error=0.0, checks=(), rows=() | register_error:r0
+    checks:=+str="x"+int=3+None=None+strs=["x"] rows:=+str="x"+int=3+None=None+strs=["x"]
 comparison.compare | case=C2, n_targets=2, seed=1
   | case:o n_targets:n1 seed:s probability:r0 methods:c?
 comparison.separable_search | case=CD | case:o probability:r0 contact:b descents:b seed:s
@@ -656,16 +659,6 @@ MARKED.contains k
 budget.require_memory nbytes what
 budget.require_time seconds what
 cache.cached compute directory params
-coherent.amplified_success ideal_marked marked_probability
-coherent.crossover classical_method quantum times
-coherent.format_duration seconds
-coherent.summarize checks register_error rows
-coherent.tolerable_failure iterations
-comparison.chain_scaling seed
-comparison.compare methods
-comparison.emulated_spread devices
-hw.diagonal_moments observables
-hw.run_circuits circuits
 plotting.plot_convergence ax cost epsilon label log
 plotting.plot_grasp ax case cones label_prefix values
 plotting.plot_torus_map ax label values

@@ -22,9 +22,10 @@ from .. import cases as case_factories
 from .. import classical
 from ..cases import Case
 from ..search import marked_set, optimal_iterations
+from ..search.iterations import MAX_ITERATIONS
 from ..surrogate import load_pretrained
 from ..surrogate.model import check_surrogate
-from ..validation import choice, function, instance, integer, real
+from ..validation import choice, function, instance, integer, real, text
 from .compile import CompiledCost, _compile, _decompose
 from .readout import OracleCheck, _diagonals, _mcz, _readout_oracle
 
@@ -289,7 +290,7 @@ def tolerable_failure(iterations: int) -> float:
     >>> tolerable_failure(100)
     6.25e-08
     """
-    return (0.1 / (4 * integer(iterations, "iterations", low=1))) ** 2
+    return (0.1 / (4 * integer(iterations, "iterations", low=1, high=MAX_ITERATIONS))) ** 2
 
 
 def _nc_failure(extra_bits: int) -> float:
@@ -476,6 +477,7 @@ def format_duration(seconds: float | None) -> str:
     """
     if seconds is None:
         return "refused"
+    seconds = real(seconds, "seconds", low=0.0, unit="s")
     for unit, size in (("years", 3.156e7), ("days", 86400.0), ("h", 3600.0), ("s", 1.0)):
         if seconds >= size:
             return f"{seconds / size:.3g} {unit}"
@@ -611,11 +613,16 @@ def crossover(times, quantum: str, classical_method: str = "exhaustive sweep") -
     >>> str(crossover(rows, "q", "c"))
     'N ≈ 14 (extrapolated)'
     """
+    for t in instance(times, "times", (list, tuple), "list or tuple of SolutionTime"):
+        instance(t, "times", SolutionTime, "list or tuple of SolutionTime")
+    quantum, classical_method = text(quantum, "quantum"), text(classical_method, "classical_method")
     q = {t.key_qubits: t.seconds for t in times if t.method == quantum and t.seconds}
     c = {t.key_qubits: t.seconds for t in times if t.method == classical_method and t.seconds}
     sizes = sorted(set(q) & set(c))
     if len(sizes) < 2:
-        raise ValueError(f"need two sizes with both {quantum!r} and {classical_method!r}")
+        both = f"quantum={quantum!r} and classical_method={classical_method!r}"
+        methods = sorted({t.method for t in times})
+        raise ValueError(f"times need two sizes with both {both}; times has methods {methods}")
     gap = [math.log(c[s] / q[s]) for s in sizes]  # > 0: Grover is faster
     for (s0, g0), (s1, g1) in zip(zip(sizes, gap), zip(sizes[1:], gap[1:])):
         if (g0 < 0) != (g1 < 0):
@@ -667,7 +674,11 @@ def summarize(register_error, checks, rows, estimates=None) -> QMLVerdict:
     >>> summarize(0.0, (), ()).native_is_cheapest
     False
     """
+    register_error = real(register_error, "register_error", low=0.0, unit="m")
+    for name, value, kind in (("checks", checks, OracleCheck), ("rows", rows, OracleCost)):
+        for x in instance(value, name, (list, tuple), f"list or tuple of {kind.__name__}"):
+            instance(x, name, kind, f"list or tuple of {kind.__name__}")
     rows = tuple(rows)
     if estimates is None:
         estimates = [_estimate(r.total, QUBIT_MODELS[0], 0.01) for r in rows]
-    return QMLVerdict(float(register_error), tuple(checks), rows, tuple(estimates))
+    return QMLVerdict(register_error, tuple(checks), rows, tuple(estimates))

@@ -22,9 +22,10 @@ from ..budget import require_memory
 from ..cases import Case
 from ..search import optimal_iterations, success_probability
 from ..search.counting import phase_rows
+from ..search.oracle import _check_mask
 from ..surrogate import SurrogateModel, SurrogateParams, predict_grid, to_qiskit
 from ..surrogate.model import append_trained_layers, check_surrogate, encode_length
-from ..validation import boolean, choice, integer
+from ..validation import array, boolean, choice, integer
 from .compile import _bits, _offset_and_iqft, _phase_diagonal
 
 MAX_PRECISION = 24  # precision qubits of a specification
@@ -353,8 +354,10 @@ def amplified_success(marked_probability, ideal_marked, iterations: int) -> floa
     1.0
     """
     K = integer(iterations, "iterations", low=0)
-    p = np.clip(np.asarray(marked_probability, dtype=float), 0.0, 1.0)
-    good = np.asarray(ideal_marked, dtype=bool)
+    p = array(marked_probability, "marked_probability", ndim=1, low=0.0, high=1.0)
+    good = _check_mask(ideal_marked, "ideal_marked")
+    if good.shape != p.shape:
+        raise ValueError(f"ideal_marked must have the shape {p.shape} of marked_probability")
     M, a = p.size, float(p.mean())
     if a <= 0.0 or a >= 1.0:
         return float(good.mean())

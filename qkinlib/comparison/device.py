@@ -114,7 +114,8 @@ def emulated_spread(
     >>> [(r.seed, r.num_qubits, r.iterations) for r in runs]
     [(1, 4, 3), (2, 4, 3)]
     """
-    devices, seeds = list(devices), [integer(s, "seeds", low=0) for s in seeds]
+    devices = list(instance(devices, "devices", (list, tuple), "list or tuple of Device"))
+    seeds = [integer(s, "seeds", low=0) for s in seeds]
     if not devices or not seeds:
         raise ValueError("devices and seeds must each hold at least one entry")
     for d in devices:

@@ -203,6 +203,8 @@ def compare(
     seed = integer(seed, "seed", low=0)
     probability = real(probability, "probability", low=0.0, high=1.0, low_open=True, high_open=True)
     default = METHODS if len(case.arms) == 2 else METHODS[:-1]
+    if methods is not None:
+        instance(methods, "methods", (list, tuple), "list or tuple of names from METHODS")
     methods = default if methods is None else tuple(methods)
     unknown = [m for m in methods if m not in METHODS]
     if unknown:

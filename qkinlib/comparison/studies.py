@@ -111,6 +111,7 @@ def chain_scaling(
     if tolerance is None:
         tolerance = cases.planar_chain(2, qubits_per_joint).tolerance
     tolerance = real(tolerance, "tolerance", low=0.0, low_open=True, unit="m")
+    seed = integer(seed, "seed", low=0)
     seeds = [int(s) for s in np.random.SeedSequence(seed).generate_state(classical_runs)]
     points = []
     for f in fractions:

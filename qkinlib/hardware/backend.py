@@ -572,9 +572,16 @@ def run_circuits(
     instance(circuits, "circuits", (list, tuple), "QuantumCircuit or a list of them")
     if not circuits:
         raise ValueError("circuits must hold at least one QuantumCircuit, got none")
+    instance(device, "device", Device, "qkinlib.hardware.Device")
     for i, c in enumerate(circuits):
         instance(c, f"circuits[{i}]", QuantumCircuit, "qiskit QuantumCircuit")
-    instance(device, "device", Device, "qkinlib.hardware.Device")
+        if c.num_qubits > device.num_qubits:
+            has = f"the {device.num_qubits} of {device.name}"
+            raise ValueError(f"circuits[{i}] has {c.num_qubits} qubits, more than {has}")
+        try:
+            _measured_qubits(c)
+        except ValueError as exc:
+            raise ValueError(f"circuits[{i}]: {exc}") from None
     seed, shots, save = _check_run(label, seed, shots, save)
     isa = _transpile(list(circuits), device, seed)
     for c in isa:

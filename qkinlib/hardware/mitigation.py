@@ -256,7 +256,7 @@ def diagonal_moments(distribution, observables) -> tuple[np.ndarray, np.ndarray]
             raise ValueError(f"observables must hold only I and Z Pauli terms, got {op.paulis[0]}")
         coeffs = np.asarray(op.coeffs)
         if np.any(np.abs(coeffs.imag) > 1e-12 * max(1.0, np.abs(coeffs).max())):
-            raise ValueError("observable coefficients must be real (a Hermitian observable)")
+            raise ValueError("observables must have real coefficients (Hermitian), got complex")
         coeffs = (coeffs * (-1j) ** op.paulis.phase).real
         values = (1 - 2 * ((bits @ op.paulis.z.T.astype(int)) & 1)) @ coeffs
         means.append(p @ values)
