@@ -354,7 +354,9 @@ def amplified_success(marked_probability, ideal_marked, iterations: int) -> floa
     1.0
     """
     K = integer(iterations, "iterations", low=0)
-    p = array(marked_probability, "marked_probability", ndim=1, low=0.0, high=1.0)
+    tol = 1e-9  # simulated phases round a little beyond [0, 1]
+    p = array(marked_probability, "marked_probability", ndim=1, low=-tol, high=1.0 + tol)
+    p = np.clip(p, 0.0, 1.0)
     good = _check_mask(ideal_marked, "ideal_marked")
     if good.shape != p.shape:
         raise ValueError(f"ideal_marked must have the shape {p.shape} of marked_probability")
