@@ -1,16 +1,18 @@
-"""``make rerun``: papermill reruns a notebook with other parameters (tools/rerun.py).
+"""``make rerun`` (tools/rerun.py): papermill reruns a notebook with other parameters.
 
-A small notebook written here, with a cell tagged ``parameters``, is rerun with another
-value and the result it computes follows the parameter; a request papermill would
-silently ignore (no ``parameters`` cell, a name the cell does not assign) is refused.
+A small notebook written here, and two real chapters at small sizes, are rerun and what
+they compute follows the parameters; requests papermill would silently ignore are refused.
 """
 
 from __future__ import annotations
 
+import ast
 import importlib.util
 import json
+import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import nbformat
@@ -18,48 +20,33 @@ import pytest
 
 pytest.importorskip("papermill")
 
-ROOT = Path(__file__).resolve().parents[1]
-RERUN = ROOT / "tools" / "rerun.py"
-
-
-def _load():
-    spec = importlib.util.spec_from_file_location("rerun", RERUN)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+RERUN = Path(__file__).resolve().parents[1] / "tools" / "rerun.py"
 
 
 def _notebook(path: Path, tagged: bool = True) -> None:
-    nb = nbformat.v4.new_notebook()
     params = nbformat.v4.new_code_cell("QUBITS = 3\nSEED = 7")
-    if tagged:
-        params.metadata["tags"] = ["parameters"]
-    nb.cells = [
-        nbformat.v4.new_markdown_cell("# A chapter"),
-        params,
-        nbformat.v4.new_code_cell(
-            "import json, pathlib\nsize = 2 ** (2 * QUBITS)\n"
-            "pathlib.Path('result.json').write_text(json.dumps({'size': size}))\nsize"
-        ),
-    ]
-    nb.metadata["kernelspec"] = {
-        "name": "python3",
-        "display_name": "Python 3",
-        "language": "python",
-    }
+    params.metadata["tags"] = ["parameters"] if tagged else []
+    code = "import json, pathlib\nsize = 2 ** (2 * QUBITS)\n"
+    code += "pathlib.Path('result.json').write_text(json.dumps({'size': size}))\nsize"
+    kernel = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb = nbformat.v4.new_notebook(metadata={"kernelspec": kernel})
+    nb.cells = [nbformat.v4.new_markdown_cell("# A chapter"), params]
+    nb.cells.append(nbformat.v4.new_code_cell(code))
     nbformat.write(nb, path)
 
 
-def _run(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, str(RERUN), *args], capture_output=True, text=True, timeout=300
-    )
+def _run(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(RERUN), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
 
 
-def _size(executed: Path) -> int:
-    nb = nbformat.read(executed, as_version=4)
-    last = nb.cells[-1]
-    return int(last.outputs[-1]["data"]["text/plain"])
+def _glued(executed: Path) -> dict[str, str]:
+    """The text of every value the executed notebook glued, by name (scrapbook records)."""
+    outputs = [o for c in nbformat.read(executed, 4).cells for o in c.get("outputs", [])]
+    key = "application/papermill.record/text/plain"
+    return {
+        o.metadata["scrapbook"]["name"]: o.data[key] for o in outputs if key in o.get("data", {})
+    }
 
 
 def test_a_rerun_follows_the_parameter(tmp_path):
@@ -68,18 +55,50 @@ def test_a_rerun_follows_the_parameter(tmp_path):
     _notebook(notebooks / "chapter.ipynb")
     done = _run("chapter", "-p", "QUBITS", "5", "--notebooks", str(notebooks), "--out", str(out))
     assert done.returncode == 0, done.stdout + done.stderr
-    assert _size(out / "chapter.ipynb") == 2**10
+    cells = nbformat.read(out / "chapter.ipynb", as_version=4).cells
+    assert int(cells[-1].outputs[-1]["data"]["text/plain"]) == 2**10
     # the kernel ran in the notebooks' folder, as nbmake and the book run a chapter
     assert json.loads((notebooks / "result.json").read_text()) == {"size": 2**10}
     # papermill injected the value after the tagged cell; the source is untouched
-    cells = nbformat.read(out / "chapter.ipynb", as_version=4).cells
     assert "injected-parameters" in cells[2].metadata.get("tags", [])
-    assert "parameters" in parameter_tags(nbformat.read(notebooks / "chapter.ipynb", 4).cells)
+    source = nbformat.read(notebooks / "chapter.ipynb", 4).cells
+    assert "parameters" in [t for c in source for t in c.metadata.get("tags", [])]
     assert not (notebooks / "chapter.ipynb").read_text().count("injected-parameters")
 
 
-def parameter_tags(cells) -> list[str]:
-    return [t for c in cells for t in c.metadata.get("tags", [])]
+def _two_dof() -> dict:
+    from qkinlib import cases, search
+
+    case = cases.two_dof(5)  # chapter 05 counts m as marked_set(case, case.epsilon)
+    return {"n_qubits": 20, "m": search.marked_set(case, case.epsilon).count}
+
+
+def _introduction() -> dict:
+    from qkinlib import search
+
+    # N = 4 parameters of 16 levels and m = 1: M = 16^4 states, K = floor(pi/4 sqrt(M))
+    return {"M_four": 16**4, "K_four": search.optimal_iterations(16**4, 1)}
+
+
+@pytest.mark.timeout(300)  # own output and cache directories: safe on any pytest-xdist worker
+@pytest.mark.parametrize(
+    ("chapter", "params", "expected"),
+    [
+        ("05_case_two_dof", "-p PAPER_QUBITS 5 -p SHOTS 100", _two_dof),  # about 11 s
+        ("01_introduction", "-p LEVELS 16", _introduction),  # about 5 s
+    ],
+    ids=["05_case_two_dof", "01_introduction"],
+)
+def test_a_chapter_reruns_at_small_parameters(tmp_path, chapter, params, expected):
+    env = dict(os.environ, QKINLIB_CACHE_DIR=str(tmp_path / "cache"))
+    start = time.perf_counter()
+    done = _run(chapter, *params.split(), "--out", str(tmp_path), env=env)
+    seconds = time.perf_counter() - start
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    glued, want = _glued(tmp_path / f"{chapter}.ipynb"), expected()
+    assert {k: ast.literal_eval(glued[k]) for k in want} == want, (
+        f"{chapter} rerun in {seconds:.0f} s"
+    )
 
 
 def test_refused_without_a_parameters_cell_or_with_an_unknown_name(tmp_path):
@@ -96,6 +115,8 @@ def test_refused_without_a_parameters_cell_or_with_an_unknown_name(tmp_path):
 
 
 def test_given_names():
-    rerun = _load()
+    spec = importlib.util.spec_from_file_location("rerun", RERUN)
+    rerun = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rerun)
     args = ["-p", "QUBITS", "6", "-r", "TOL", "1e-3", "-y", "SEED: 1"]
     assert rerun.given_names(args) == ["QUBITS", "TOL"]
