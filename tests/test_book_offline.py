@@ -1,20 +1,10 @@
-"""A private book, built as ``make book`` builds the real one, reads offline and shows images.
+"""A private two-page book, built as ``make book`` builds the real one (about 20 s).
 
-One build (about 20 s) of a two-page book from the repository's own ``_config.yml``,
-bibliography and extensions: a Markdown page with equations (the ``ket``/``bra``/
-``braket`` macros) and citations, and a small notebook that glues two figures, one as the
-bare matplotlib figure and one through :func:`qkinlib.plotting.figure_image`. The build
-runs with ``MPLBACKEND=Agg``, as pytest and many CI machines set it.
-
-Checked on the HTML it writes:
-
-* no page loads a remote script, stylesheet, font or image: every ``src``/``href`` of a
-  ``script``, ``link`` and ``img`` is local, and so is every ``url()`` and ``@import`` in
-  the stylesheets they load (followed transitively);
-* MathJax is served from the book's ``_static`` with the macros configured;
-* both glued figures are images, never the text ``<Figure size ... with 1 Axes>``;
-* the bibliography labels are author-year, as the text cites ("Boyer et al., 1998"),
-  with names decoded from LaTeX.
+From the repository's ``_config.yml``, bibliography and extensions: a page with the
+``ket``/``bra``/``braket`` macros and citations, and a notebook gluing one bare figure and
+one through :func:`qkinlib.plotting.figure_image`, built under ``MPLBACKEND=Agg``. No page
+loads anything remote (tags, inline scripts, stylesheets followed transitively), MathJax
+is local with the macros, glued figures are images, citations are author-year.
 """
 
 from __future__ import annotations
@@ -33,97 +23,53 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 REMOTE = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.IGNORECASE)  # http://, https://, //cdn
 CSS_URL = re.compile(r"""url\(\s*['"]?([^'")]+)['"]?\s*\)|@import\s+['"]([^'"]+)['"]""")
-
 PAGE = r"""# Offline page
 
-Inline math $\ket{\psi} = \alpha\ket{0} + \beta\ket{1}$ and a display equation
-
-$$
-P_K = \braket{\psi_K}{\Pi\,\psi_K} = \sin^2((2K+1)\theta), \qquad \bra{s} D \ket{s} = 1 .
-$$
+Inline $\ket{\psi} = \alpha\ket{0} + \beta\ket{1}$ and displayed
+$$P_K = \braket{\psi_K}{\Pi\,\psi_K} = \sin^2((2K+1)\theta), \qquad \bra{s} D \ket{s} = 1 .$$
 
 Grover search {cite:p}`grover1996fast` and its tight bounds {cite:p}`boyer1998tight`.
 
 ```{bibliography}
 ```
 """
-
-TOC = """format: jb-book
-root: book/index
-chapters:
-  - file: book/figures
-"""
-
+FIGURE = 'fig, ax = plt.subplots(figsize=(4, 3))\nax.plot([0, 1, 2], {})\nax.set_xlabel("x [m]")\n'
 CELLS = [
-    "import matplotlib.pyplot as plt\nfrom myst_nb import glue\n\n"
-    "from qkinlib.plotting import apply_style, figure_image\n\napply_style()",
-    "fig, ax = plt.subplots(figsize=(4, 3))\nax.plot([0, 1, 2], [0, 1, 4])\n"
-    'ax.set_xlabel("x [m]")\nglue("fig_plain", fig, display=False)\nplt.close(fig)',
-    "fig, ax = plt.subplots(figsize=(4, 3))\nax.plot([0, 1, 2], [4, 1, 0])\n"
-    'ax.set_xlabel("x [m]")\nglue("fig_svg", figure_image(fig), display=False)',
+    "import matplotlib.pyplot as plt\nfrom myst_nb import glue\n"
+    "from qkinlib.plotting import apply_style, figure_image\napply_style()",
+    FIGURE.format([0, 1, 4]) + 'glue("fig_plain", fig, display=False)\nplt.close(fig)',
+    FIGURE.format([4, 1, 0]) + 'glue("fig_svg", figure_image(fig), display=False)',
 ]
-MARKDOWN = r"""# Figures
-
-With $\ket{k}$ one configuration:
-
-```{glue:figure} fig_plain
-:name: fig-plain
-
-A figure glued as the matplotlib object.
-```
-
-```{glue:figure} fig_svg
-:name: fig-svg
-
-A figure glued through `figure_image`.
-```
-"""
+TOC = "format: jb-book\nroot: book/index\nchapters:\n  - file: book/figures\n"
+MARKDOWN = "# Figures\n\nWith $\\ket{k}$ one configuration:\n" + "".join(
+    f"\n```{{glue:figure}} {key}\n:name: {key.replace('_', '-')}\n\nA figure glued {how}.\n```\n"
+    for key, how in (("fig_plain", "as the matplotlib object"), ("fig_svg", "via figure_image"))
+)
 
 
 class _Resources(HTMLParser):
-    """Collects the ``src``/``href`` of scripts, links and images, and inline scripts."""
+    """The ``(tag, src/href)`` of scripts, stylesheet-like links and images; inline scripts."""
 
-    def __init__(self):
+    def __init__(self, html: str):
         super().__init__()
-        self.refs: list[tuple[str, str]] = []
-        self.inline_scripts: list[str] = []
-        self._in_script = False
+        self.refs, self.inline_scripts, self._in_script = [], [], False
+        self.feed(html)
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
-        if tag == "script":
-            self._in_script = "src" not in a
-            if a.get("src"):
-                self.refs.append((tag, a["src"]))
-        elif tag == "link" and a.get("href"):
-            rel = a.get("rel", "")
-            if any(r in rel for r in ("stylesheet", "preload", "icon", "modulepreload")):
-                self.refs.append((tag, a["href"]))
-        elif tag in ("img", "source", "iframe") and a.get("src"):
+        self._in_script = tag == "script" and "src" not in a
+        rels = ("stylesheet", "preload", "icon", "modulepreload")
+        if tag == "link" and a.get("href") and any(r in a.get("rel", "") for r in rels):
+            self.refs.append((tag, a["href"]))
+        elif tag in ("script", "img", "source", "iframe") and a.get("src"):
             self.refs.append((tag, a["src"]))
 
     def handle_endtag(self, tag):
-        if tag == "script":
-            self._in_script = False
+        self._in_script = self._in_script and tag != "script"
 
     def handle_data(self, data):
         if self._in_script:
             self.inline_scripts.append(data)
-
-
-def _write_book(src: Path) -> None:
-    (src / "book").mkdir(parents=True)
-    shutil.copy(ROOT / "_config.yml", src / "_config.yml")
-    shutil.copy(ROOT / "book" / "references.bib", src / "book" / "references.bib")
-    shutil.copytree(ROOT / "book" / "_ext", src / "book" / "_ext")
-    shutil.copytree(ROOT / "book" / "_static", src / "book" / "_static")
-    (src / "book" / "index.md").write_text(PAGE)
-    (src / "toc.yml").write_text(TOC)
-    nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_markdown_cell(MARKDOWN)]
-    nb.cells += [nbformat.v4.new_code_cell(c) for c in CELLS]
-    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3"}
-    nbformat.write(nb, src / "book" / "figures.ipynb")
 
 
 def _local(html_file: Path, ref: str) -> Path:
@@ -137,11 +83,9 @@ def _remote_in_css(css: Path, seen: set[Path]) -> list[str]:
     found = []
     for m in CSS_URL.finditer(css.read_text(errors="replace")):
         ref = m.group(1) or m.group(2)
-        if ref.startswith("data:"):
-            continue
         if REMOTE.match(ref):
             found.append(f"{css.name}: {ref}")
-        elif ref.endswith(".css"):
+        elif ref.endswith(".css") and not ref.startswith("data:"):
             found += _remote_in_css((css.parent / ref.split("?")[0]).resolve(), seen)
     return found
 
@@ -149,30 +93,34 @@ def _remote_in_css(css: Path, seen: set[Path]) -> list[str]:
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     src = tmp_path_factory.mktemp("offline_book")
-    _write_book(src)
+    (src / "book").mkdir()
+    shutil.copy(ROOT / "_config.yml", src / "_config.yml")
+    shutil.copy(ROOT / "book" / "references.bib", src / "book" / "references.bib")
+    for folder in ("_ext", "_static"):
+        shutil.copytree(ROOT / "book" / folder, src / "book" / folder)
+    (src / "book" / "index.md").write_text(PAGE)
+    (src / "toc.yml").write_text(TOC)
+    v4 = nbformat.v4
+    nb = v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    nb.cells = [v4.new_markdown_cell(MARKDOWN), *map(v4.new_code_cell, CELLS)]
+    nbformat.write(nb, src / "book" / "figures.ipynb")
     env = dict(os.environ, MPLBACKEND="Agg", HOME=str(src / "home"))
-    log = src / "build.log"
-    jupyter_book = Path(sys.executable).parent / "jupyter-book"
-    with open(log, "w") as out:
-        done = subprocess.run(
-            [str(jupyter_book), "build", str(src), "--toc", str(src / "toc.yml")]
-            + ["--config", str(src / "_config.yml"), "-W", "-n", "--keep-going"],
-            stdout=out,
-            stderr=subprocess.STDOUT,
-            env=env,
-            timeout=300,
-        )
-    assert done.returncode == 0, log.read_text()[-4000:]
+    cmd = [str(Path(sys.executable).parent / "jupyter-book"), "build", str(src), "-W", "-n"]
+    cmd += ["--toc", str(src / "toc.yml"), "--config", str(src / "_config.yml"), "--keep-going"]
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, (done.stdout + done.stderr)[-4000:]
     return src / "_build" / "html"
 
 
+def _pages(built: Path) -> list[Path]:
+    return sorted(p for p in built.rglob("*.html") if "_static" not in p.parts)
+
+
 def test_no_page_loads_anything_from_the_network(built):
-    pages = sorted(p for p in built.rglob("*.html") if "_static" not in p.parts)
-    assert {p.name for p in pages} >= {"index.html", "figures.html"}
+    assert {p.name for p in _pages(built)} >= {"index.html", "figures.html"}
     remote, missing, stylesheets = [], [], set()
-    for page in pages:
-        parser = _Resources()
-        parser.feed(page.read_text())
+    for page in _pages(built):
+        parser = _Resources(page.read_text())
         for tag, ref in parser.refs:
             if REMOTE.match(ref):
                 remote.append(f"{page.name}: <{tag}> {ref}")
@@ -182,9 +130,7 @@ def test_no_page_loads_anything_from_the_network(built):
                 if tag == "link" and ref.split("?")[0].endswith(".css"):
                     stylesheets.add(_local(page, ref))
         for script in parser.inline_scripts:  # e.g. a loader that injects a CDN script
-            remote += [
-                f"{page.name}: inline script {u}" for u in re.findall(r"https?://\S+", script)
-            ]
+            remote += [f"{page.name}: inline {u}" for u in re.findall(r"https?://\S+", script)]
     seen: set[Path] = set()
     for css in sorted(stylesheets):
         remote += _remote_in_css(css, seen)
@@ -193,48 +139,35 @@ def test_no_page_loads_anything_from_the_network(built):
     assert not missing, "local resources missing from the build:\n" + "\n".join(missing)
 
 
-def test_mathjax_is_served_from_static_with_the_macros(built):
-    html = (built / "book" / "index.html").read_text()
-    scripts = re.findall(r'<script[^>]+src="([^"]*mathjax[^"]*)"', html)
-    assert scripts and all("_static/mathjax/" in s for s in scripts), scripts
-    assert (built / "_static" / "mathjax" / "tex-chtml.js").stat().st_size > 100_000
-    fonts = list((built / "_static" / "mathjax" / "output" / "chtml" / "fonts").rglob("*.woff"))
-    assert len(fonts) > 10
-    assert r"\\left\\lvert #1 \\right\\rangle" in html  # \ket, as _config.yml defines it
-    assert "braket" in html and r"\ket{\psi}" in html
-
-
-def test_glued_figures_are_images_under_mplbackend_agg(built):
-    html = (built / "book" / "figures.html").read_text()
-    assert "<Figure size" not in html and "&lt;Figure size" not in html
-    images = re.findall(r'<img[^>]+src="([^"]+)"', html)
-    images = [src for src in images if "_static/" not in src]  # the theme's (Binder logo)
-    assert len(images) == 2, images
-    kinds = sorted(Path(src).suffix for src in images)
-    assert kinds == [".png", ".svg"], kinds
-    for src in images:
-        assert _local(built / "book" / "figures.html", src).stat().st_size > 1000
-
-
-def test_bibliography_labels_are_author_year(built):
-    html = (built / "book" / "index.html").read_text()
-    assert "Boyer et al., 1998" in html and "Grover, 1996" in html
-    assert "BBH" not in html and "Hoyer" not in html
-    assert "Høyer" in html
-
-
 def test_every_inline_script_once(built):
     # Sphinx 7 repeats scripts registered after the builder started (sphinx-thebe's
     # `const THEBE_JS_URL = ...`): twice is a SyntaxError in the browser on every page.
-    for page in sorted(p for p in built.rglob("*.html") if "_static" not in p.parts):
-        parser = _Resources()
-        parser.feed(page.read_text())
-        scripts = [s.strip() for s in parser.inline_scripts if s.strip()]
+    for page in _pages(built):
+        scripts = [s.strip() for s in _Resources(page.read_text()).inline_scripts if s.strip()]
         repeated = sorted({s[:60] for s in scripts if scripts.count(s) > 1})
         assert not repeated, f"{page.name}: inline scripts repeated: {repeated}"
 
 
-def test_launch_buttons_are_links_only(built):
+def test_mathjax_macros_and_author_year_citations(built):
+    html = (built / "book" / "index.html").read_text()
+    scripts = re.findall(r'<script[^>]+src="([^"]*mathjax[^"]*)"', html)
+    assert scripts and all("_static/mathjax/" in s for s in scripts), scripts
+    mathjax = built / "_static" / "mathjax"
+    assert (mathjax / "tex-chtml.js").stat().st_size > 100_000
+    assert len(list((mathjax / "output" / "chtml" / "fonts").rglob("*.woff"))) > 10
+    assert r"\\left\\lvert #1 \\right\\rangle" in html  # \ket, as _config.yml defines it
+    assert "braket" in html and r"\ket{\psi}" in html
+    assert "Boyer et al., 1998" in html and "Grover, 1996" in html
+    assert "BBH" not in html and "Hoyer" not in html and "Høyer" in html  # decoded LaTeX
+
+
+def test_glued_figures_are_images_and_launch_buttons_links(built):
     html = (built / "book" / "figures.html").read_text()
+    assert "<Figure size" not in html and "&lt;Figure size" not in html
+    images = re.findall(r'<img[^>]+src="([^"]+)"', html)
+    images = [src for src in images if "_static/" not in src]  # the theme's (Binder logo)
+    assert sorted(Path(src).suffix for src in images) == [".png", ".svg"], images
+    for src in images:
+        assert _local(built / "book" / "figures.html", src).stat().st_size > 1000
     assert "https://mybinder.org/v2/gh/" in html  # a notebook page links to Binder
     assert "thebe-launch" not in html and "thebelab" not in html.lower()

@@ -7,19 +7,23 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
+
+from qkinlib import cache
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load(path: Path, name: str):
-    spec = importlib.util.spec_from_file_location(name, path)
+def _load(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-executed = _load(ROOT / ".ci" / "executed.py", "ci_executed")
-build_times = _load(ROOT / "benchmarks" / "build_times.py", "build_times")
+executed = _load(ROOT / ".ci" / "executed.py")
+build_times = _load(ROOT / "benchmarks" / "build_times.py")
+LIBRARY_CHANGED = "qkinlib or the lock changed since it ran"
 
 
 def _notebook(text: str) -> str:
@@ -33,47 +37,42 @@ def _junit(cases: dict[str, bool]) -> str:
         f'<testcase name="{n}" time="{i + 1.5}">{"" if ok else "<failure/>"}</testcase>'
         for i, (n, ok) in enumerate(cases.items())
     )
-    return (
-        f'<?xml version="1.0"?><testsuites><testsuite name="pytest">{body}</testsuite></testsuites>'
-    )
+    return f'<?xml version="1.0"?><testsuites><testsuite name="p">{body}</testsuite></testsuites>'
 
 
 @pytest.fixture
 def repo(tmp_path):
     """A miniature repository: two notebooks, a library, a lock, a book and its config."""
     root = tmp_path / "repo"
-    (root / "notebooks").mkdir(parents=True)
-    (root / "notebooks" / "01_a.ipynb").write_text(_notebook("1 + 1"))
-    (root / "notebooks" / "02_b.ipynb").write_text(_notebook("2 + 2"))
-    (root / "qkinlib").mkdir()
-    (root / "qkinlib" / "mod.py").write_text("X = 1\n")
-    (root / "environment.lock").write_text("numpy==2.4.6\n")
-    (root / "book").mkdir()
-    (root / "book" / "_toc.yml").write_text("root: book/intro\n")
-    (root / "_config.yml").write_text("title: t\nexecute:\n  execute_notebooks: force\n")
+    for path, text in {
+        "notebooks/01_a.ipynb": _notebook("1 + 1"),
+        "notebooks/02_b.ipynb": _notebook("2 + 2"),
+        "qkinlib/mod.py": "X = 1\n",
+        "environment.lock": "numpy==2.4.6\n",
+        "book/_toc.yml": "root: book/intro\n",
+        "_config.yml": "title: t\nexecute:\n  execute_notebooks: force\n",
+    }.items():
+        (root / path).parent.mkdir(parents=True, exist_ok=True)
+        (root / path).write_text(text)
     return root
 
 
-def _run_nbmake(root, out, passed):
-    """What nbmake --overwrite leaves: executed copies with outputs, and its report."""
+def _executed(repo: Path, out: Path, b_passes: bool) -> Path:
+    """Prepare, then what nbmake --overwrite leaves (outputs in what passed, its report)."""
+    cache._fingerprint_of.cache_clear()
+    executed.prepare(out, repo)
+    passed = {"01_a.ipynb": True, "02_b.ipynb": b_passes}
     for name in passed:
         nb = json.loads((out / "notebooks" / name).read_text())
         nb["cells"][0]["outputs"] = [{"output_type": "stream", "name": "stdout", "text": "ran"}]
         (out / "notebooks" / name).write_text(json.dumps(nb))
     (out / "nbmake.xml").write_text(_junit(passed))
-
-
-def _fresh_fingerprints():
-    from qkinlib import cache
-
-    cache._fingerprint_of.cache_clear()
+    executed.record(out)
+    return out
 
 
 def test_current_copies_are_reused_and_anything_changed_is_executed(repo, tmp_path):
-    out = tmp_path / "executed"
-    executed.prepare(out, repo)
-    _run_nbmake(repo, out, {"01_a.ipynb": True, "02_b.ipynb": False})
-    executed.record(out)
+    out = _executed(repo, tmp_path / "executed", b_passes=False)
     assert executed.reusable(out, repo) == {
         "01_a.ipynb": "reused",
         "02_b.ipynb": "nbmake did not pass it",
@@ -84,33 +83,20 @@ def test_current_copies_are_reused_and_anything_changed_is_executed(repo, tmp_pa
 
 @pytest.mark.parametrize("changed", ["qkinlib/mod.py", "qkinlib/params.json", "environment.lock"])
 def test_a_changed_library_or_lock_re_executes_everything(repo, tmp_path, changed):
-    out = tmp_path / "executed"
-    _fresh_fingerprints()
-    executed.prepare(out, repo)
-    _run_nbmake(repo, out, {"01_a.ipynb": True, "02_b.ipynb": True})
-    executed.record(out)
+    out = _executed(repo, tmp_path / "executed", b_passes=True)
     assert set(executed.reusable(out, repo).values()) == {"reused"}
     (repo / changed).write_text("changed\n")
-    _fresh_fingerprints()
-    assert set(executed.reusable(out, repo).values()) == {
-        "qkinlib or the lock changed since it ran"
-    }
+    cache._fingerprint_of.cache_clear()
+    assert set(executed.reusable(out, repo).values()) == {LIBRARY_CHANGED}
 
 
 def test_the_stage_renders_reused_copies_and_executes_the_rest(repo, tmp_path):
-    import yaml
-
-    out, staged = tmp_path / "executed", tmp_path / "stage"
-    _fresh_fingerprints()
-    executed.prepare(out, repo)
-    _run_nbmake(repo, out, {"01_a.ipynb": True, "02_b.ipynb": False})
-    executed.record(out)
+    out, staged = _executed(repo, tmp_path / "executed", b_passes=False), tmp_path / "stage"
     executed.stage(out, staged, repo)
     config = yaml.safe_load((staged / "_config.yml").read_text())
     assert config["execute"]["exclude_patterns"] == ["notebooks/01_a.ipynb"]
     assert config["execute"]["execute_notebooks"] == "force"
-    a = json.loads((staged / "notebooks" / "01_a.ipynb").read_text())
-    b = json.loads((staged / "notebooks" / "02_b.ipynb").read_text())
+    a, b = (json.loads(p.read_text()) for p in sorted((staged / "notebooks").iterdir()))
     assert a["cells"][0]["outputs"] and not b["cells"][0]["outputs"]  # b runs from source
     assert (staged / "book" / "_toc.yml").is_file()
     shutil.rmtree(out)  # no record at all: everything is executed
