@@ -1,8 +1,5 @@
-"""``make check-book`` (tools/check_book.py) on a small site written here.
-
-The SVG measure runs everywhere; the browser part needs a Chromium (``$CHROMIUM`` or
-``/usr/bin/chromium``) and is skipped without one, as ``make check-book`` itself is.
-"""
+"""``make check-book`` (tools/check_book.py) on a small site written here; the browser part
+needs a Chromium (``$CHROMIUM`` or ``/usr/bin/chromium``) and is skipped without one."""
 
 from __future__ import annotations
 
@@ -13,71 +10,57 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-TOOL = ROOT / "tools" / "check_book.py"
+TOOL = Path(__file__).resolve().parents[1] / "tools" / "check_book.py"
+PAGE = '<!DOCTYPE html><html><head><meta charset="utf-8"><title>{}</title></head>'
+PAGE += '<body><main><section id="top">{}</section></main></body></html>'
+BAD = (
+    r"<p>Unrendered \(x^2\) here.</p>"
+    '<a href="missing.html">gone</a> <a href="other.html#nowhere">no anchor</a>'
+    '<div style="width: 200px; overflow-x: auto"><div style="width: 900px">wide</div></div>'
+    '<pre style="width: 200px; overflow-x: auto">' + "x" * 300 + "</pre>"
+    '<img src="small.svg" style="width: 200px"><script>console.error("boom")</script>'
+    '<img src="https://example.org/remote.png">'
+)
 
 
-def _load():
+@pytest.fixture
+def check():
     spec = importlib.util.spec_from_file_location("check_book", TOOL)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-def _svg(scale: float, width: float = 400.0) -> str:
+def _svg(scale: float) -> str:  # matplotlib's glyphs: a path scaled by 1/64, then by `scale`
     return (
-        f'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
-        f'width="{width}pt" height="100pt" viewBox="0 0 {width} 100">\n'
-        f"<!-- x [m] -->\n"
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
+        'width="400pt" height="100pt" viewBox="0 0 400 100">\n<!-- x [m] -->\n'
         f'<g transform="translate(10 90) scale({scale} -{scale})">\n'
-        f'<defs><path id="g" d="M 0 0 L 10 10" transform="scale(0.015625)"/></defs>\n'
-        f'<use xlink:href="#g"/>\n</g>\n</svg>\n'
+        '<defs><path id="g" d="M 0 0 L 10 10" transform="scale(0.015625)"/></defs>\n'
+        '<use xlink:href="#g"/>\n</g>\n</svg>\n'
     )
 
 
-def test_svg_text_size_from_matplotlib_glyph_scale():
-    check = _load()
+def test_svg_text_size_and_skip_without_chromium(check, tmp_path, monkeypatch, capsys):
     assert check.svg_min_font(_svg(0.1)) == (10.0, 400.0)
     text = '<svg viewBox="0 0 200 50"><text style="font: 7px \'DejaVu Sans\'">a</text></svg>'
     assert check.svg_min_font(text) == (7.0, 200.0)
     assert check.svg_min_font('<svg viewBox="0 0 10 10"><path d="M 0 0"/></svg>') is None
-
-
-def test_skips_and_says_so_without_chromium(tmp_path, monkeypatch, capsys):
-    check = _load()
     monkeypatch.setattr(check, "find_chromium", lambda: None)
     assert check.main([str(tmp_path)]) == 0
     assert "SKIPPED: no Chromium found" in capsys.readouterr().out
 
 
-PAGE = """<!DOCTYPE html><html><head><meta charset="utf-8"><title>{title}</title></head>
-<body><main><section id="top">{body}</section></main></body></html>"""
-
-
-def _site(root: Path) -> None:
-    good = '<p>Fine text, <a href="other.html#there">a link</a>, <a href="#top">top</a>.</p>'
-    good += '<img src="big.svg" style="width: 400px">'
-    (root / "index.html").write_text(PAGE.format(title="ok", body=good))
-    (root / "other.html").write_text(PAGE.format(title="other", body='<p id="there">x</p>'))
-    bad = (
-        r"<p>Unrendered \(x^2\) here.</p>"
-        '<a href="missing.html">gone</a> <a href="other.html#nowhere">no anchor</a>'
-        '<div style="width: 200px; overflow-x: auto"><div style="width: 900px">wide</div></div>'
-        '<pre style="width: 200px; overflow-x: auto">' + "x" * 300 + "</pre>"
-        '<img src="small.svg" style="width: 200px">'
-        '<script>console.error("boom")</script>'
-        '<img src="https://example.org/remote.png">'
-    )
-    (root / "bad.html").write_text(PAGE.format(title="bad", body=bad))
-    (root / "big.svg").write_text(_svg(0.1))  # 10 units at 400 px for 400 units: 10 px
-    (root / "small.svg").write_text(_svg(0.1))  # 10 units at 200 px for 400 units: 5 px
-
-
-def test_findings_on_a_small_site(tmp_path):
-    check = _load()
+def test_findings_on_a_small_site(check, tmp_path):
     if check.find_chromium() is None:
         pytest.skip("no Chromium")
-    _site(tmp_path)
+    good = '<p>Fine text, <a href="other.html#there">a link</a>, <a href="#top">top</a>.</p>'
+    pages = {"index": good + '<img src="big.svg" style="width: 400px">', "bad": BAD}
+    pages["other"] = '<p id="there">x</p>'
+    for name, body in pages.items():
+        (tmp_path / f"{name}.html").write_text(PAGE.format(name, body))
+    (tmp_path / "big.svg").write_text(_svg(0.1))  # 10 units at 400 px for 400 units: 10 px
+    (tmp_path / "small.svg").write_text(_svg(0.1))  # 10 units at 200 px for 400 units: 5 px
     done = subprocess.run(
         [sys.executable, str(TOOL), str(tmp_path)], capture_output=True, text=True, timeout=240
     )
@@ -88,7 +71,6 @@ def test_findings_on_a_small_site(tmp_path):
     assert "[console]" in bad and "boom" in bad
     assert "blocked non-local request https://example.org/remote.png" in bad
     assert "[tex] raw TeX" in bad and r"\(x^2\)" in bad
-    assert "missing.html: no such page" in bad
-    assert "no anchor #nowhere in other.html" in bad
+    assert "missing.html: no such page" in bad and "no anchor #nowhere in other.html" in bad
     assert bad.count("[scroll]") == 1 and "scrolls sideways by" in bad  # the <pre> may scroll
     assert "small.svg: smallest text 5.0 px" in bad and "big.svg" not in bad
