@@ -18,35 +18,25 @@ from pathlib import Path
 import nbformat
 import pytest
 
-pytest.importorskip("papermill")
+from qkinlib import cases, search
 
+pytest.importorskip("papermill")
 RERUN = Path(__file__).resolve().parents[1] / "tools" / "rerun.py"
+RECORD = "application/papermill.record/text/plain"  # how papermill keeps a glued value
 
 
 def _notebook(path: Path, tagged: bool = True) -> None:
-    params = nbformat.v4.new_code_cell("QUBITS = 3\nSEED = 7")
-    params.metadata["tags"] = ["parameters"] if tagged else []
+    v4, kernel = nbformat.v4, {"name": "python3", "display_name": "Python 3", "language": "python"}
+    params = v4.new_code_cell("QUBITS = 3\nSEED = 7", metadata={"tags": ["parameters"] * tagged})
     code = "import json, pathlib\nsize = 2 ** (2 * QUBITS)\n"
     code += "pathlib.Path('result.json').write_text(json.dumps({'size': size}))\nsize"
-    kernel = {"name": "python3", "display_name": "Python 3", "language": "python"}
-    nb = nbformat.v4.new_notebook(metadata={"kernelspec": kernel})
-    nb.cells = [nbformat.v4.new_markdown_cell("# A chapter"), params]
-    nb.cells.append(nbformat.v4.new_code_cell(code))
-    nbformat.write(nb, path)
+    cells = [v4.new_markdown_cell("# A chapter"), params, v4.new_code_cell(code)]
+    nbformat.write(v4.new_notebook(cells=cells, metadata={"kernelspec": kernel}), path)
 
 
 def _run(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
     cmd = [sys.executable, str(RERUN), *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
-
-
-def _glued(executed: Path) -> dict[str, str]:
-    """The text of every value the executed notebook glued, by name (scrapbook records)."""
-    outputs = [o for c in nbformat.read(executed, 4).cells for o in c.get("outputs", [])]
-    key = "application/papermill.record/text/plain"
-    return {
-        o.metadata["scrapbook"]["name"]: o.data[key] for o in outputs if key in o.get("data", {})
-    }
 
 
 def test_a_rerun_follows_the_parameter(tmp_path):
@@ -67,16 +57,11 @@ def test_a_rerun_follows_the_parameter(tmp_path):
 
 
 def _two_dof() -> dict:
-    from qkinlib import cases, search
-
     case = cases.two_dof(5)  # chapter 05 counts m as marked_set(case, case.epsilon)
     return {"n_qubits": 20, "m": search.marked_set(case, case.epsilon).count}
 
 
-def _introduction() -> dict:
-    from qkinlib import search
-
-    # N = 4 parameters of 16 levels and m = 1: M = 16^4 states, K = floor(pi/4 sqrt(M))
+def _introduction() -> dict:  # N = 4 parameters of 16 levels, m = 1: K = floor(pi/4 sqrt(M))
     return {"M_four": 16**4, "K_four": search.optimal_iterations(16**4, 1)}
 
 
@@ -95,10 +80,11 @@ def test_a_chapter_reruns_at_small_parameters(tmp_path, chapter, params, expecte
     done = _run(chapter, *params.split(), "--out", str(tmp_path), env=env)
     seconds = time.perf_counter() - start
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    glued, want = _glued(tmp_path / f"{chapter}.ipynb"), expected()
-    assert {k: ast.literal_eval(glued[k]) for k in want} == want, (
-        f"{chapter} rerun in {seconds:.0f} s"
-    )
+    cells = nbformat.read(tmp_path / f"{chapter}.ipynb", 4).cells
+    outputs = [o for c in cells for o in c.get("outputs", []) if RECORD in o.get("data", {})]
+    glued = {o.metadata["scrapbook"]["name"]: o.data[RECORD] for o in outputs}
+    got, want = {k: ast.literal_eval(glued[k]) for k in expected()}, expected()
+    assert got == want, f"{chapter} ({seconds:.0f} s)"
 
 
 def test_refused_without_a_parameters_cell_or_with_an_unknown_name(tmp_path):
@@ -112,10 +98,7 @@ def test_refused_without_a_parameters_cell_or_with_an_unknown_name(tmp_path):
     done = _run("missing", *common)
     assert done.returncode == 2 and "no notebook" in done.stderr
     assert not (tmp_path / "out").exists()
-
-
-def test_given_names():
-    spec = importlib.util.spec_from_file_location("rerun", RERUN)
+    spec = importlib.util.spec_from_file_location("rerun", RERUN)  # and the names it checks
     rerun = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(rerun)
     args = ["-p", "QUBITS", "6", "-r", "TOL", "1e-3", "-y", "SEED: 1"]
