@@ -1,11 +1,6 @@
-"""A private two-page book, built as ``make book`` builds the real one (about 20 s).
-
-From the repository's ``_config.yml``, bibliography and extensions: a page with the
-``ket``/``bra``/``braket`` macros and citations, and a notebook gluing one bare figure and
-one through :func:`qkinlib.plotting.figure_image`, built under ``MPLBACKEND=Agg``. No page
-loads anything remote (tags, inline scripts, stylesheets followed transitively), MathJax
-is local with the macros, glued figures are images, citations are author-year.
-"""
+"""A private two-page book (a page with the ``ket`` macros and citations, a notebook gluing
+a bare figure and one via ``figure_image``) built as ``make book`` builds the real one, under
+``MPLBACKEND=Agg`` (about 20 s): nothing remote, local MathJax, images, author-year labels."""
 
 from __future__ import annotations
 
@@ -68,8 +63,7 @@ class _Resources(HTMLParser):
         self._in_script = self._in_script and tag != "script"
 
     def handle_data(self, data):
-        if self._in_script:
-            self.inline_scripts.append(data)
+        self.inline_scripts += [data] * self._in_script
 
 
 def _local(html_file: Path, ref: str) -> Path:
@@ -94,10 +88,8 @@ def _remote_in_css(css: Path, seen: set[Path]) -> list[str]:
 def built(tmp_path_factory):
     src = tmp_path_factory.mktemp("offline_book")
     (src / "book").mkdir()
-    shutil.copy(ROOT / "_config.yml", src / "_config.yml")
-    shutil.copy(ROOT / "book" / "references.bib", src / "book" / "references.bib")
-    for folder in ("_ext", "_static"):
-        shutil.copytree(ROOT / "book" / folder, src / "book" / folder)
+    for name in ("_config.yml", "book/references.bib", "book/_ext", "book/_static"):
+        (shutil.copytree if (ROOT / name).is_dir() else shutil.copy)(ROOT / name, src / name)
     (src / "book" / "index.md").write_text(PAGE)
     (src / "toc.yml").write_text(TOC)
     v4 = nbformat.v4
@@ -112,14 +104,11 @@ def built(tmp_path_factory):
     return src / "_build" / "html"
 
 
-def _pages(built: Path) -> list[Path]:
-    return sorted(p for p in built.rglob("*.html") if "_static" not in p.parts)
-
-
-def test_no_page_loads_anything_from_the_network(built):
-    assert {p.name for p in _pages(built)} >= {"index.html", "figures.html"}
+def test_no_page_loads_anything_from_the_network_and_scripts_run_once(built):
+    pages = sorted(p for p in built.rglob("*.html") if "_static" not in p.parts)
+    assert {p.name for p in pages} >= {"index.html", "figures.html"}
     remote, missing, stylesheets = [], [], set()
-    for page in _pages(built):
+    for page in pages:
         parser = _Resources(page.read_text())
         for tag, ref in parser.refs:
             if REMOTE.match(ref):
@@ -131,6 +120,11 @@ def test_no_page_loads_anything_from_the_network(built):
                     stylesheets.add(_local(page, ref))
         for script in parser.inline_scripts:  # e.g. a loader that injects a CDN script
             remote += [f"{page.name}: inline {u}" for u in re.findall(r"https?://\S+", script)]
+        # Sphinx 7 repeats scripts registered after the builder started (sphinx-thebe's
+        # `const THEBE_JS_URL = ...`): twice is a SyntaxError in the browser on every page.
+        scripts = [s.strip() for s in parser.inline_scripts if s.strip()]
+        repeated = sorted({s[:60] for s in scripts if scripts.count(s) > 1})
+        assert not repeated, f"{page.name}: inline scripts repeated: {repeated}"
     seen: set[Path] = set()
     for css in sorted(stylesheets):
         remote += _remote_in_css(css, seen)
@@ -139,16 +133,7 @@ def test_no_page_loads_anything_from_the_network(built):
     assert not missing, "local resources missing from the build:\n" + "\n".join(missing)
 
 
-def test_every_inline_script_once(built):
-    # Sphinx 7 repeats scripts registered after the builder started (sphinx-thebe's
-    # `const THEBE_JS_URL = ...`): twice is a SyntaxError in the browser on every page.
-    for page in _pages(built):
-        scripts = [s.strip() for s in _Resources(page.read_text()).inline_scripts if s.strip()]
-        repeated = sorted({s[:60] for s in scripts if scripts.count(s) > 1})
-        assert not repeated, f"{page.name}: inline scripts repeated: {repeated}"
-
-
-def test_mathjax_macros_and_author_year_citations(built):
+def test_mathjax_citations_figures_and_launch_buttons(built):
     html = (built / "book" / "index.html").read_text()
     scripts = re.findall(r'<script[^>]+src="([^"]*mathjax[^"]*)"', html)
     assert scripts and all("_static/mathjax/" in s for s in scripts), scripts
@@ -159,9 +144,6 @@ def test_mathjax_macros_and_author_year_citations(built):
     assert "braket" in html and r"\ket{\psi}" in html
     assert "Boyer et al., 1998" in html and "Grover, 1996" in html
     assert "BBH" not in html and "Hoyer" not in html and "Høyer" in html  # decoded LaTeX
-
-
-def test_glued_figures_are_images_and_launch_buttons_links(built):
     html = (built / "book" / "figures.html").read_text()
     assert "<Figure size" not in html and "&lt;Figure size" not in html
     images = re.findall(r'<img[^>]+src="([^"]+)"', html)
