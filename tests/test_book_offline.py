@@ -2,8 +2,6 @@
 a bare figure and one via ``figure_image``) built as ``make book`` builds the real one, under
 ``MPLBACKEND=Agg`` (about 20 s): nothing remote, local MathJax, images, author-year labels."""
 
-from __future__ import annotations
-
 import os
 import re
 import shutil

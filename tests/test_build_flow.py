@@ -16,8 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _load(path: Path):
     spec = importlib.util.spec_from_file_location(path.stem, path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    spec.loader.exec_module(module := importlib.util.module_from_spec(spec))
     return module
 
 
@@ -27,8 +26,7 @@ LIBRARY_CHANGED = "qkinlib or the lock changed since it ran"
 
 
 def _notebook(text: str) -> str:
-    cell = {"cell_type": "code", "metadata": {}, "source": [text], "outputs": []}
-    cell["execution_count"] = None
+    cell = dict(cell_type="code", execution_count=None, metadata={}, source=[text], outputs=[])
     return json.dumps({"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5})
 
 
@@ -71,16 +69,6 @@ def _executed(repo: Path, out: Path, b_passes: bool) -> Path:
     return out
 
 
-def test_current_copies_are_reused_and_anything_changed_is_executed(repo, tmp_path):
-    out = _executed(repo, tmp_path / "executed", b_passes=False)
-    assert executed.reusable(out, repo) == {
-        "01_a.ipynb": "reused",
-        "02_b.ipynb": "nbmake did not pass it",
-    }
-    (repo / "notebooks" / "01_a.ipynb").write_text(_notebook("1 + 2"))
-    assert executed.reusable(out, repo)["01_a.ipynb"] == "its source changed since it ran"
-
-
 @pytest.mark.parametrize("changed", ["qkinlib/mod.py", "qkinlib/params.json", "environment.lock"])
 def test_a_changed_library_or_lock_re_executes_everything(repo, tmp_path, changed):
     out = _executed(repo, tmp_path / "executed", b_passes=True)
@@ -90,8 +78,10 @@ def test_a_changed_library_or_lock_re_executes_everything(repo, tmp_path, change
     assert set(executed.reusable(out, repo).values()) == {LIBRARY_CHANGED}
 
 
-def test_the_stage_renders_reused_copies_and_executes_the_rest(repo, tmp_path):
+def test_the_stage_renders_current_copies_and_executes_anything_changed(repo, tmp_path):
     out, staged = _executed(repo, tmp_path / "executed", b_passes=False), tmp_path / "stage"
+    reasons = executed.reusable(out, repo)
+    assert reasons == {"01_a.ipynb": "reused", "02_b.ipynb": "nbmake did not pass it"}
     executed.stage(out, staged, repo)
     config = yaml.safe_load((staged / "_config.yml").read_text())
     assert config["execute"]["exclude_patterns"] == ["notebooks/01_a.ipynb"]
@@ -99,6 +89,8 @@ def test_the_stage_renders_reused_copies_and_executes_the_rest(repo, tmp_path):
     a, b = (json.loads(p.read_text()) for p in sorted((staged / "notebooks").iterdir()))
     assert a["cells"][0]["outputs"] and not b["cells"][0]["outputs"]  # b runs from source
     assert (staged / "book" / "_toc.yml").is_file()
+    (repo / "notebooks" / "01_a.ipynb").write_text(_notebook("1 + 2"))
+    assert executed.reusable(out, repo)["01_a.ipynb"] == "its source changed since it ran"
     shutil.rmtree(out)  # no record at all: everything is executed
     assert set(executed.reusable(out, repo).values()) == {"no executed copy"}
 

@@ -1,8 +1,6 @@
 """``make check-book`` (tools/check_book.py) on a small site written here; the browser part
 needs a Chromium (``$CHROMIUM`` or ``/usr/bin/chromium``) and is skipped without one."""
 
-from __future__ import annotations
-
 import importlib.util
 import subprocess
 import sys

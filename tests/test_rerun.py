@@ -4,8 +4,6 @@ A small notebook written here, and two real chapters at small sizes, are rerun a
 they compute follows the parameters; requests papermill would silently ignore are refused.
 """
 
-from __future__ import annotations
-
 import ast
 import importlib.util
 import json

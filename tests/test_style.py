@@ -1,7 +1,5 @@
 """The mechanical part of CONTRIBUTING.md: chapter cells, tags, labels."""
 
-from __future__ import annotations
-
 import json
 import re
 import statistics
