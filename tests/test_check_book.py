@@ -24,8 +24,7 @@ BAD = (
 @pytest.fixture
 def check():
     spec = importlib.util.spec_from_file_location("check_book", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    spec.loader.exec_module(module := importlib.util.module_from_spec(spec))
     return module
 
 

@@ -1,8 +1,5 @@
-"""``make rerun`` (tools/rerun.py): papermill reruns a notebook with other parameters.
-
-A small notebook written here, and two real chapters at small sizes, are rerun and what
-they compute follows the parameters; requests papermill would silently ignore are refused.
-"""
+"""``make rerun`` (tools/rerun.py): a small notebook and two real chapters at small sizes rerun
+with papermill follow the parameters; requests papermill would silently ignore are refused."""
 
 import ast
 import importlib.util
@@ -37,7 +34,7 @@ def _run(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
 
 
-def test_a_rerun_follows_the_parameter(tmp_path):
+def test_a_rerun_follows_the_parameter_and_ignorable_requests_are_refused(tmp_path):
     notebooks, out = tmp_path / "notebooks", tmp_path / "rerun"
     notebooks.mkdir()
     _notebook(notebooks / "chapter.ipynb")
@@ -52,6 +49,21 @@ def test_a_rerun_follows_the_parameter(tmp_path):
     source = nbformat.read(notebooks / "chapter.ipynb", 4).cells
     assert "parameters" in [t for c in source for t in c.metadata.get("tags", [])]
     assert not (notebooks / "chapter.ipynb").read_text().count("injected-parameters")
+    # refused: no parameters cell, a name the cell does not assign, no such notebook
+    _notebook(tmp_path / "untagged.ipynb", tagged=False)
+    _notebook(tmp_path / "tagged.ipynb")
+    common = ("--notebooks", str(tmp_path), "--out", str(tmp_path / "out"))
+    done = _run("untagged", "-p", "QUBITS", "5", *common)
+    assert done.returncode == 2 and "no cell tagged 'parameters'" in done.stderr
+    done = _run("tagged", "-p", "QUBIT", "5", *common)
+    assert done.returncode == 2 and "assigns no QUBIT" in done.stderr and "QUBITS" in done.stderr
+    done = _run("missing", *common)
+    assert done.returncode == 2 and "no notebook" in done.stderr
+    assert not (tmp_path / "out").exists()
+    spec = importlib.util.spec_from_file_location("rerun", RERUN)  # and the names it checks
+    spec.loader.exec_module(rerun := importlib.util.module_from_spec(spec))
+    args = ["-p", "QUBITS", "6", "-r", "TOL", "1e-3", "-y", "SEED: 1"]
+    assert rerun.given_names(args) == ["QUBITS", "TOL"]
 
 
 def _two_dof() -> dict:
@@ -83,21 +95,3 @@ def test_a_chapter_reruns_at_small_parameters(tmp_path, chapter, params, expecte
     glued = {o.metadata["scrapbook"]["name"]: o.data[RECORD] for o in outputs}
     got, want = {k: ast.literal_eval(glued[k]) for k in expected()}, expected()
     assert got == want, f"{chapter} ({seconds:.0f} s)"
-
-
-def test_refused_without_a_parameters_cell_or_with_an_unknown_name(tmp_path):
-    _notebook(tmp_path / "untagged.ipynb", tagged=False)
-    _notebook(tmp_path / "tagged.ipynb")
-    common = ("--notebooks", str(tmp_path), "--out", str(tmp_path / "out"))
-    done = _run("untagged", "-p", "QUBITS", "5", *common)
-    assert done.returncode == 2 and "no cell tagged 'parameters'" in done.stderr
-    done = _run("tagged", "-p", "QUBIT", "5", *common)
-    assert done.returncode == 2 and "assigns no QUBIT" in done.stderr and "QUBITS" in done.stderr
-    done = _run("missing", *common)
-    assert done.returncode == 2 and "no notebook" in done.stderr
-    assert not (tmp_path / "out").exists()
-    spec = importlib.util.spec_from_file_location("rerun", RERUN)  # and the names it checks
-    rerun = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(rerun)
-    args = ["-p", "QUBITS", "6", "-r", "TOL", "1e-3", "-y", "SEED: 1"]
-    assert rerun.given_names(args) == ["QUBITS", "TOL"]

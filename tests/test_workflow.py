@@ -1,8 +1,7 @@
-"""The GitHub workflow's ci job runs what CI runs here (only ``bash .ci/run``) on the lock's
-Python (as the Makefile and pyproject's lower bound), uploads the ``_build/html`` it builds,
-and deploys it from the default branch only. Binder (``binder/``, read by repo2docker instead
-of the root) installs what ``make`` does: the lock's Python, ``environment.lock`` with hashes
-and no deps, then ``qkinlib`` with no deps, nothing resolved; launch buttons are links only."""
+"""The ci job runs what CI runs here (only ``bash .ci/run``) on the lock's Python (also the
+Makefile's and pyproject's), uploads the ``_build/html`` it builds, deploys from the default
+branch only. Binder (``binder/``, read by repo2docker) installs what ``make`` does: the lock's
+Python, ``environment.lock`` (hashes, no deps), ``qkinlib`` (no deps); buttons are links."""
 
 import re
 import shlex
