@@ -40,9 +40,7 @@ MARKDOWN = "# Figures\n\nWith $\\ket{k}$ one configuration:\n" + "".join(
 )
 
 
-class _Resources(HTMLParser):
-    """The ``(tag, src/href)`` of scripts, stylesheet-like links and images; inline scripts."""
-
+class _Resources(HTMLParser):  # (tag, src/href) of scripts, links and images; inline scripts
     def __init__(self, html: str):
         super().__init__()
         self.refs, self.inline_scripts, self._in_script = [], [], False

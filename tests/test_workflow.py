@@ -83,13 +83,10 @@ def test_triggers_and_deploy_on_the_default_branch_only(workflow):
     assert any(_uses(s, "actions/deploy-pages") for s in deploy["steps"])
 
 
-def test_runtime_is_the_locks_python_and_nothing_installs_with_resolution():
+def test_binder_installs_the_lock_then_qkinlib_without_deps_and_buttons_are_links():
     assert (BINDER / "runtime.txt").read_text().strip() == f"python-{_lock_python()}"
     others = {"requirements.txt", "environment.yml", "Pipfile", "pyproject.toml", "setup.py"}
     assert not others & {p.name for p in BINDER.iterdir()}
-
-
-def test_post_build_installs_the_lock_then_qkinlib_without_dependencies():
     post_build = BINDER / "postBuild"
     assert post_build.stat().st_mode & 0o111, "postBuild must be executable"
     script = post_build.read_text()
@@ -99,9 +96,6 @@ def test_post_build_installs_the_lock_then_qkinlib_without_dependencies():
     assert {"--require-hashes", "--no-deps"} <= set(lock)
     assert lock[lock.index("-r") + 1] == "environment.lock"
     assert "--no-deps" in package and package[-1] == "."
-
-
-def test_launch_buttons_are_links_only():
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
     launch, repository = config["launch_buttons"], config["repository"]
     assert launch["binderhub_url"].startswith("https://")
