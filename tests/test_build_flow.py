@@ -96,9 +96,8 @@ def test_the_stage_renders_current_copies_and_executes_anything_changed(repo, tm
 
 
 def test_build_times_sums_and_checks_the_budget(tmp_path):
-    report = tmp_path / "nbmake.xml"
     names = {f"{i:02d}_x.ipynb": True for i in range(1, 11)} | {"07b_y.ipynb": True}
-    report.write_text(_junit(names))
+    (report := tmp_path / "nbmake.xml").write_text(_junit(names))
     times = build_times.nbmake_times(report)
     assert times["01_x"] == 1.5 and times["07b_y"] == 11.5 and len(times) == 11
     text, ok = build_times.report(None, times)

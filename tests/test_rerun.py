@@ -66,6 +66,9 @@ def test_a_rerun_follows_the_parameter_and_ignorable_requests_are_refused(tmp_pa
     assert rerun.given_names(args) == ["QUBITS", "TOL"]
 
 
+SMALL_TWO_DOF = "-p PAPER_QUBITS 5 -p SHOTS 100 -p DESCENT_RUNS 2 -p CLASSICAL_ITERATIONS 50"
+
+
 def _two_dof() -> dict:
     case = cases.two_dof(5)  # chapter 05 counts m as marked_set(case, case.epsilon)
     return {"n_qubits": 20, "m": search.marked_set(case, case.epsilon).count}
@@ -79,8 +82,9 @@ def _introduction() -> dict:  # N = 4 parameters of 16 levels, m = 1: K = floor(
 @pytest.mark.parametrize(
     ("chapter", "params", "expected"),
     [
-        ("05_case_two_dof", "-p PAPER_QUBITS 5 -p SHOTS 100", _two_dof),  # about 11 s
-        ("01_introduction", "-p LEVELS 16", _introduction),  # about 5 s
+        # 11-28 s and 5-16 s on a 2-core machine, by its load (kernel start-up included)
+        ("05_case_two_dof", SMALL_TWO_DOF, _two_dof),
+        ("01_introduction", "-p LEVELS 16", _introduction),
     ],
     ids=["05_case_two_dof", "01_introduction"],
 )
