@@ -83,8 +83,7 @@ def _remote_in_css(css: Path, seen: set[Path]) -> list[str]:
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
     src = tmp_path_factory.mktemp("offline_book")
-    (src / "book").mkdir()
-    for name in ("_config.yml", "book/references.bib", "book/_ext", "book/_static"):
+    for name in ("book/_ext", "book/_static", "_config.yml", "book/references.bib"):
         (shutil.copytree if (ROOT / name).is_dir() else shutil.copy)(ROOT / name, src / name)
     (src / "book" / "index.md").write_text(PAGE)
     (src / "toc.yml").write_text(TOC)

@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 
 TOOL = Path(__file__).resolve().parents[1] / "tools" / "check_book.py"
+spec = importlib.util.spec_from_file_location("check_book", TOOL)
+spec.loader.exec_module(check := importlib.util.module_from_spec(spec))
 PAGE = '<!DOCTYPE html><html><head><meta charset="utf-8"><title>{}</title></head>'
 PAGE += '<body><main><section id="top">{}</section></main></body></html>'
 BAD = (
@@ -21,13 +23,6 @@ BAD = (
 )
 
 
-@pytest.fixture
-def check():
-    spec = importlib.util.spec_from_file_location("check_book", TOOL)
-    spec.loader.exec_module(module := importlib.util.module_from_spec(spec))
-    return module
-
-
 def _svg(scale: float) -> str:  # matplotlib's glyphs: a path scaled by 1/64, then by `scale`
     return (
         '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
@@ -38,7 +33,7 @@ def _svg(scale: float) -> str:  # matplotlib's glyphs: a path scaled by 1/64, th
     )
 
 
-def test_svg_text_size_and_skip_without_chromium(check, tmp_path, monkeypatch, capsys):
+def test_svg_text_size_and_skip_without_chromium(tmp_path, monkeypatch, capsys):
     assert check.svg_min_font(_svg(0.1)) == (10.0, 400.0)
     text = '<svg viewBox="0 0 200 50"><text style="font: 7px \'DejaVu Sans\'">a</text></svg>'
     assert check.svg_min_font(text) == (7.0, 200.0)
@@ -48,7 +43,7 @@ def test_svg_text_size_and_skip_without_chromium(check, tmp_path, monkeypatch, c
     assert "SKIPPED: no Chromium found" in capsys.readouterr().out
 
 
-def test_findings_on_a_small_site(check, tmp_path):
+def test_findings_on_a_small_site(tmp_path):
     if check.find_chromium() is None:
         pytest.skip("no Chromium")
     good = '<p>Fine text, <a href="other.html#there">a link</a>, <a href="#top">top</a>.</p>'
