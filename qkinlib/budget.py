@@ -16,7 +16,7 @@ from contextvars import ContextVar
 from pathlib import Path
 
 from .report import best_of
-from .validation import real
+from .validation import integer, real, text
 
 __all__ = ["require_time", "limit", "unlimited", "require_memory"]
 
@@ -94,6 +94,7 @@ def require_time(seconds: float, what: str, *, hint: str = "") -> None:
     --------
     >>> require_time(12.0, "a short loop")
     """
+    seconds, what = real(seconds, "seconds", low=0.0), text(what, "what")
     if seconds <= time_budget():
         return
     extra = f"; {hint}" if hint else ""
@@ -193,6 +194,7 @@ def require_memory(nbytes: int, what: str) -> None:
         ...
     ValueError: a huge table needs 9.31e+20 GiB, ...
     """
+    nbytes, what = integer(nbytes, "nbytes", low=0), text(what, "what")
     if nbytes < SMALL_REQUEST_BYTES:
         return
     budget = memory_budget_bytes()

@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .validation import function, instance
+from .validation import path as _path
 
 __all__ = ["cached"]
 
@@ -107,6 +109,10 @@ def cached(
     >>> int(first["sum"])
     6
     """
+    instance(params, "params", Mapping)
+    function(compute, "compute", "a callable () -> mapping of arrays")
+    if directory not in (None, ""):
+        _path(directory, "directory")
     material = _material(kind, params, library_fingerprint())
     path = Path(directory or cache_dir()) / f"{kind}-{cache_key(kind, params)[:32]}.npz"
     try:

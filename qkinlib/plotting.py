@@ -12,11 +12,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 from IPython import get_ipython
 from IPython.display import SVG, Image
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.text import Text
+from mpl_toolkits.mplot3d import Axes3D
 
-from .problem import CONTACT_ROUNDING
-from .validation import boolean, choice, frozen, instance, integer, real
+from .encoding import Grid
+from .problem import CONTACT_ROUNDING, Case
+from .validation import array, boolean, choice, frozen, instance, integer, real
 
 __all__ = [
     "apply_style",
@@ -180,7 +183,10 @@ def plot_convergence(
     >>> line.get_xdata().tolist(), ax.get_yscale()
     ([1, 2, 3], 'log')
     """
-    c = np.asarray(cost, dtype=float)
+    instance(ax, "ax", Axes, "matplotlib Axes")
+    c, log = array(cost, "cost"), boolean(log, "log")
+    label = label if label is None else instance(label, "label", str)
+    epsilon = epsilon if epsilon is None else real(epsilon, "epsilon")
     if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
         raise ValueError(f"cost must be a non-empty finite 1-D array, got shape {c.shape}")
     if log and np.any(c <= 0):
@@ -215,6 +221,8 @@ def plot_trajectories(
     >>> a.get_xdata().tolist(), b.get_xdata().tolist()
     ([1, 2], [1, 2, 3])
     """
+    instance(ax, "ax", Axes, "matplotlib Axes")
+    instance(series, "series", Mapping, "mapping of label -> values")
     if not series:
         raise ValueError("series must hold at least one label -> values entry")
     if not isinstance(ylabel, str) or not ylabel:
@@ -244,6 +252,8 @@ def slice_indices(grid, fixed, axes: tuple[str, str] = ("theta1", "theta2")) -> 
     >>> case.cost.diagonal()[slice_indices(case.grid, {"l1": 1.0, "l2": 0.8})].shape
     (16, 16)
     """
+    instance(grid, "grid", Grid, "qkinlib.encoding.Grid")
+    instance(fixed, "fixed", Mapping, "mapping of axis name -> value")
     a0, a1 = (grid.axis(name) for name in axes)  # unknown names raise ValueError here
     if axes[0] == axes[1]:
         raise ValueError(f"axes must name two different axes, got {axes!r}")
@@ -270,7 +280,8 @@ def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), 
     >>> im.get_array().shape, ax.get_xlim()
     ((4, 3), (np.float64(-60.0), np.float64(300.0)))
     """
-    v = np.asarray(values, dtype=float)
+    instance(ax, "ax", Axes, "matplotlib Axes")
+    v, label = array(values, "values"), instance(label, "label", str)
     if v.ndim != 2:
         raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
     d0, d1 = 360.0 / v.shape[0], 360.0 / v.shape[1]
@@ -326,7 +337,8 @@ def plot_torus_surface(ax, values, *, view, norm=None, cmap="viridis", step: int
     >>> ax.elev, ax.azim
     (30.0, 0.0)
     """
-    v = np.asarray(values, dtype=float)
+    instance(ax, "ax", Axes3D, "3-D matplotlib Axes")
+    v, view = array(values, "values"), tuple(array(view, "view", shape=(2,)).tolist())
     if v.ndim != 2:
         raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
     step = integer(step, "step", low=1, high=min(v.shape))
@@ -359,7 +371,9 @@ def plot_torus_points(ax, theta1, theta2, *, view, lift: float = 0.05, **scatter
     >>> len(dots.get_offsets())  # the point at theta1 = pi is behind the hole
     1
     """
-    t1, t2 = np.atleast_1d(np.asarray(theta1, float)), np.atleast_1d(np.asarray(theta2, float))
+    instance(ax, "ax", Axes3D, "3-D matplotlib Axes")
+    t1, t2 = np.atleast_1d(array(theta1, "theta1")), np.atleast_1d(array(theta2, "theta2"))
+    view = tuple(array(view, "view", shape=(2,)).tolist())
     if t1.shape != t2.shape or t1.ndim != 1:
         raise ValueError(f"theta1 and theta2 must be 1-D of one length, got {t1.shape}, {t2.shape}")
     shown = _facing(t1, t2, view)
@@ -387,7 +401,10 @@ def plot_grasp(ax, case, values, *, cones: bool = True, label_prefix: str = ""):
     >>> round(float(contact.depth[0]), 3), ax.get_xlabel()
     (-0.45, 'x [m]')
     """
-    z = np.asarray(values, dtype=float).reshape(1, -1)
+    instance(ax, "ax", Axes, "matplotlib Axes")
+    instance(case, "case", Case, "qkinlib.cases.Case")
+    cones, label_prefix = boolean(cones, "cones"), instance(label_prefix, "label_prefix", str)
+    z = array(values, "values").reshape(1, -1)
     if case.grasp_object is None:
         raise ValueError(f"case {case.name!r} has no grasped object to draw")
     (centre, radius), tips = case.grasp_object, case.end_effectors(z)[0]

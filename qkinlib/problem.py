@@ -9,7 +9,7 @@ import numpy as np
 from .cost import Cost
 from .encoding import Grid
 from .kinematics import _fk, _force_closure, _joints, _nearest_on_segment, _segment_distance
-from .validation import array, frozen, instance, real
+from .validation import array, describe, frozen, instance, real
 
 __all__ = ["PlanarArm", "Case"]
 
@@ -149,6 +149,8 @@ class Case:
 
     def __post_init__(self) -> None:
         instance(self.grid, "grid", Grid, "qkinlib.encoding.Grid")
+        if not isinstance(self.arms, tuple) or not all(isinstance(a, PlanarArm) for a in self.arms):
+            raise TypeError(f"arms must be a tuple of PlanarArm, got {describe(self.arms)}")
         instance(self.cost, "cost", Cost, "qkinlib.cost.Cost")
         if self.cost.grid != self.grid:
             raise ValueError(f"cost is defined on {self.cost.grid!r}, not on {self.grid!r}")

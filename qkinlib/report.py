@@ -8,7 +8,7 @@ import statistics
 import time
 from collections.abc import Callable, Mapping, Sequence
 
-from .validation import choice, integer, real
+from .validation import choice, describe, function, integer, real
 
 __all__ = ["markdown_table", "timed"]
 
@@ -55,6 +55,8 @@ def markdown_table(
     """
     from IPython.display import Markdown
 
+    if not isinstance(rows, Sequence) or not all(isinstance(r, Mapping) for r in rows):
+        raise TypeError(f"rows must be a sequence of mappings (dicts), got {describe(rows)}")
     if not rows:
         raise ValueError("rows must hold at least one row")
     cols = list(columns) if columns is not None else list(rows[0])
@@ -87,6 +89,7 @@ def timed(fn: Callable, *args, **kwargs):
     >>> result, seconds >= 0
     (6, True)
     """
+    function(fn, "fn")
     start = time.perf_counter()
     out = fn(*args, **kwargs)
     return out, time.perf_counter() - start

@@ -22,6 +22,7 @@ __all__ = ["map_blocks", "imap_blocks", "progress", "local_dask_cluster"]
 
 PROGRESS_ENV = "QKINLIB_PROGRESS"
 DEFAULT_PENDING = 32  # blocks in flight: bounds the memory held by results
+MAX_SIZE = (1 << 63) - 1  # an int64 index: the grids' largest
 # Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 (sweeps 3-7x slower); keep glibc's default.
 DASK_WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 _WORKER_CACHE_SIZE = 4
@@ -115,8 +116,8 @@ def imap_blocks(
     [(0, 2), (2, 4), (4, 5)]
     """
     _callable(function, "function", "callable (start, stop) -> result")
-    size, block_size = integer(size, "size", low=0), integer(block_size, "block_size", low=1)
-    blocks = [(s, min(s + block_size, size)) for s in range(0, size, block_size)]
+    size = integer(size, "size", low=0, high=MAX_SIZE)
+    blocks = range(0, size, integer(block_size, "block_size", low=1))  # lazy: the starts
     pool, max_pending = check_executor(executor), integer(max_pending, "max_pending", low=1)
     if isinstance(pool, (InProcessExecutor, ThreadPoolExecutor)):
         submit = lambda start, stop: pool.submit(function, start, stop)  # noqa: E731
@@ -136,8 +137,8 @@ def imap_blocks(
 def _collect(blocks, submit, max_pending: int, bar) -> Iterator:
     pending: deque[Future] = deque()
     try:
-        for i, (start, stop) in enumerate(blocks):
-            pending.append(submit(start, stop))
+        for i, start in enumerate(blocks):
+            pending.append(submit(start, min(start + blocks.step, blocks.stop)))
             while pending and (len(pending) >= max_pending or i == len(blocks) - 1):
                 yield pending.popleft().result()
                 bar.update()

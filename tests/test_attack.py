@@ -397,7 +397,7 @@ coherent.format_duration | seconds=3.0 | seconds:r?
 comparison.queries_per_solve | num_states=16, num_marked=2 | num_states:n1 num_marked:n0!
     probability:r0
 budget.require_time | seconds=1.0, what="x" | seconds:r0 what:t
-budget.require_memory | nbytes=8, what="x" | nbytes:n0 what:t
+budget.require_memory | nbytes=8, what="x" | nbytes:n0! what:t
 budget.limit | seconds=1.0 | seconds:=+nan=NAN+str="1"+bool=True+below=-1.0+None=None
 paper.value | key="bins" | key:t+unknown="nope"
 paper.claim | key="bins" | key:t+unknown="nope"
@@ -653,9 +653,6 @@ def test_every_good_call_works():
 KNOWN = """
 PREP.probabilities x
 MARKED.contains k
-budget.require_memory nbytes what
-budget.require_time seconds what
-cache.cached compute directory params
 coherent.amplified_success ideal_marked marked_probability
 coherent.crossover classical_method quantum times
 coherent.format_duration seconds
@@ -666,22 +663,10 @@ comparison.compare methods
 comparison.emulated_spread devices
 hw.diagonal_moments observables
 hw.run_circuits circuits
-plotting.plot_convergence ax cost epsilon label log
-plotting.plot_grasp ax case cones label_prefix values
-plotting.plot_torus_map ax label values
-plotting.plot_torus_points ax theta1 theta2 view
-plotting.plot_torus_surface ax values view
-plotting.plot_trajectories ax series
-plotting.slice_indices fixed grid
-problem.Case arms
-report.markdown_table rows
-report.timed fn
 search.StatePreparation num_qubits
 spatial.Seeding escalation
 spatial.compare_ik max_starts
 spatial.random_reachable_poses count
-sweep.imap_blocks size
-sweep.map_blocks size
 """
 KNOWN = {(r, p) for line in KNOWN.strip().splitlines() for r, *ps in [line.split()] for p in ps}
 # Every 47th case (``QKINLIB_ATTACK_STRIDE=1``: all); the census runs them all.
