@@ -281,7 +281,7 @@ def plot_torus_map(ax, values, *, label: str, names=(r"\theta_1", r"\theta_2"), 
     ((4, 3), (np.float64(-60.0), np.float64(300.0)))
     """
     instance(ax, "ax", Axes, "matplotlib Axes")
-    v, label = array(values, "values"), instance(label, "label", str)
+    v, label = array(values, "values", nan=True), instance(label, "label", str)  # NaN: blank
     if v.ndim != 2:
         raise ValueError(f"values must have shape (k0, k1), got {v.shape}")
     d0, d1 = 360.0 / v.shape[0], 360.0 / v.shape[1]

@@ -146,8 +146,9 @@ def array(
     high: float | None = None,
     low_open: bool = False,
     unit: str = "",
+    nan: bool = False,
 ) -> np.ndarray:
-    """A finite array of ``dtype`` (no truncation); ``None`` in ``shape`` matches any length."""
+    """A finite array of ``dtype`` (no truncation; ``nan``: NaN too); ``None`` in ``shape``: any."""
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nesting
@@ -172,8 +173,8 @@ def array(
             raise ValueError(f"{name} must have shape {want}, got shape {out.shape}")
     if out.size < min_size:
         raise ValueError(f"{name} must have at least {min_size} element(s), got {out.size}")
-    if not want_int and out.size and not np.all(np.isfinite(out)):
-        bad = int(np.sum(~np.isfinite(out)))
+    if not want_int and out.size and not np.all(np.isfinite(out) | (nan & np.isnan(out))):
+        bad = int(np.sum(~np.isfinite(out))) - (int(np.sum(np.isnan(out))) if nan else 0)
         suffix = f" (in {unit})" if unit else ""
         raise ValueError(f"{name} must be finite{suffix}; it has {bad} NaN or infinite entries")
     if out.size and (low is not None or high is not None):

@@ -188,6 +188,7 @@ POSE = ARM2.fkine([0.3, 0.2])
 UR5 = spatial.toolbox_model("UR5")
 UR5_CHAIN = spatial.from_toolbox(UR5)
 UR5_POSES = spatial.random_reachable_poses(UR5_CHAIN, 1, seed=0)[0]
+MAP_VALUES = [v for v in bad("a", np.zeros((4, 4))) if v[0] != "nan"]  # NaN: a blank cell
 
 # Rows: ``callable | good keyword arguments | param:code[+label=expression|+NAME] ...``; an
 # indented line continues the row above. The callable's text is the row's name.
@@ -441,7 +442,7 @@ plotting.plot_trajectories | ax=AX, series={"a": np.array([1.0, 0.5])}, ylabel="
 plotting.slice_indices | grid=GRID, fixed={"l1": 1.0, "l2": 0.8}
   | grid:o fixed:o+unknown={"l9":1.0} axes:=+str="theta1"+unknown=("a","b")
 plotting.plot_torus_map | ax=AX, values=np.zeros((4, 4)), label="c"
-  | ax:o values:a+shape=np.zeros(3) label:t
+  | ax:o values:=+MAP_VALUES+shape=np.zeros(3) label:t
 plotting.plot_torus_surface | ax=AX3, values=np.zeros((4, 4)), view=(30.0, 30.0)
   | ax:o values:a view:a+P1 step:n1
 plotting.plot_torus_points | ax=AX3, theta1=[0.1], theta2=[0.2], view=(30.0, 30.0)
