@@ -188,6 +188,7 @@ POSE = ARM2.fkine([0.3, 0.2])
 UR5 = spatial.toolbox_model("UR5")
 UR5_CHAIN = spatial.from_toolbox(UR5)
 UR5_POSES = spatial.random_reachable_poses(UR5_CHAIN, 1, seed=0)[0]
+MAP_VALUES = [v for v in bad("a", np.zeros((4, 4))) if v[0] != "nan"]  # NaN: a blank cell
 
 # Rows: ``callable | good keyword arguments | param:code[+label=expression|+NAME] ...``; an
 # indented line continues the row above. The callable's text is the row's name.
@@ -399,7 +400,7 @@ coherent.format_duration | seconds=3.0 | seconds:r?
 comparison.queries_per_solve | num_states=16, num_marked=2 | num_states:n1 num_marked:n0!
     probability:r0
 budget.require_time | seconds=1.0, what="x" | seconds:r0 what:t
-budget.require_memory | nbytes=8, what="x" | nbytes:n0 what:t
+budget.require_memory | nbytes=8, what="x" | nbytes:n0! what:t
 budget.limit | seconds=1.0 | seconds:=+nan=NAN+str="1"+bool=True+below=-1.0+None=None
 paper.value | key="bins" | key:t+unknown="nope"
 paper.claim | key="bins" | key:t+unknown="nope"
@@ -444,7 +445,7 @@ plotting.plot_trajectories | ax=AX, series={"a": np.array([1.0, 0.5])}, ylabel="
 plotting.slice_indices | grid=GRID, fixed={"l1": 1.0, "l2": 0.8}
   | grid:o fixed:o+unknown={"l9":1.0} axes:=+str="theta1"+unknown=("a","b")
 plotting.plot_torus_map | ax=AX, values=np.zeros((4, 4)), label="c"
-  | ax:o values:a+shape=np.zeros(3) label:t
+  | ax:o values:=+MAP_VALUES+shape=np.zeros(3) label:t
 plotting.plot_torus_surface | ax=AX3, values=np.zeros((4, 4)), view=(30.0, 30.0)
   | ax:o values:a view:a+P1 step:n1
 plotting.plot_torus_points | ax=AX3, theta1=[0.1], theta2=[0.2], view=(30.0, 30.0)
@@ -651,34 +652,12 @@ def test_every_good_call_works():
     assert outcome.kind == "returned" and outcome.message == "[]", outcome.describe()
 
 
-# ``row parameter ...``: parameters not yet refused clearly for every bad value (the census
-# lists them; the library's faces do not check these arguments yet). Their cases xfail.
-KNOWN = """
-budget.require_memory nbytes what
-budget.require_time seconds what
-cache.cached compute directory params
-plotting.plot_convergence ax cost epsilon label log
-plotting.plot_grasp ax case cones label_prefix values
-plotting.plot_torus_map ax label values
-plotting.plot_torus_points ax theta1 theta2 view
-plotting.plot_torus_surface ax values view
-plotting.plot_trajectories ax series
-plotting.slice_indices fixed grid
-problem.Case arms
-report.markdown_table rows
-report.timed fn
-sweep.imap_blocks size
-sweep.map_blocks size
-"""
-KNOWN = {(r, p) for line in KNOWN.strip().splitlines() for r, *ps in [line.split()] for p in ps}
 # Every 47th case (``QKINLIB_ATTACK_STRIDE=1``: all); the census runs them all.
 SAMPLE = CASES[:: int(os.environ.get("QKINLIB_ATTACK_STRIDE", "47"))]
 
 
 @pytest.mark.parametrize("name, param, label, value", SAMPLE, ids=lambda x: str(x)[:30])
 def test_bad_values_are_clear_errors(name, param, label, value):
-    if (name, param) in KNOWN:
-        pytest.xfail("a known gap of the census")
     outcome = run_limited(lambda: call(name, **{param: value}), seconds=SECONDS, memory=MEMORY)
     assert outcome.clear(param), f"{name}({param}={label}): {outcome.describe()}"
 
