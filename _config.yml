@@ -70,6 +70,9 @@ sphinx:
       figure: "Figure %s"
     nb_render_markdown_format: myst   # Markdown outputs (the report's tables) as MyST: tables render
     autodoc_member_order: bysource
+    autodoc_type_aliases:             # string annotations of the book's own types link to them
+      Case: qkinlib.problem.Case
+      PlanarArm: qkinlib.problem.PlanarArm
     autodoc_typehints: description          # types beside each parameter and return value
     autodoc_typehints_description_target: all
     napoleon_use_param: true

@@ -1,6 +1,6 @@
 """Classical baselines on the same problems as the quantum search, on one continuous box.
 
-Every method takes a :class:`~qkinlib.cases.Case`, minimizes its own cost ``case.cost``
+Every method takes a :class:`~qkinlib.problem.Case`, minimizes its own cost ``case.cost``
 over the box of its grid (angles periodic, lengths bounded) or over the grid itself
 (:func:`exhaustive`), and returns a :class:`ClassicalResult`: the answer in grid axis
 order, its verified error, cost evaluations (one per configuration, comparable with

@@ -3,7 +3,7 @@
 * :class:`SpatialChain` (DH, modified DH, elementary transforms; batched ``fkine``,
   ``jacob0``, ``manipulability``), :func:`from_toolbox` and :func:`toolbox_model` for the
   Robotics Toolbox's models;
-* :func:`spatial_case` -- a :class:`~qkinlib.cases.Case` for a full target pose (Table I's
+* :func:`spatial_case` -- a :class:`~qkinlib.problem.Case` for a full target pose (Table I's
   position and ``alpha_R`` x SO(3) geodesic squared); its marked set is counted exactly
   by splitting the chain;
 * :func:`grover_seeded` -- Grover-seeded hybrid IK (:class:`Seeding`, :class:`SolveRecord`),

@@ -1,4 +1,4 @@
-"""A spatial arm reaching a full SE(3) pose, as a :class:`~qkinlib.cases.Case`.
+"""A spatial arm reaching a full SE(3) pose, as a :class:`~qkinlib.problem.Case`.
 
 Cost (m^2): ``||p(q) - p_t||^2 + alpha_R d_R(R(q), R_t)^2 [+ w_m (-manipulability)]``, ``d_R``
 the SO(3) geodesic (rad); the oracle marks ``c <= tolerance**2``. The observable is
@@ -42,7 +42,7 @@ class _LastFeatures(threading.local):
 
 @dataclass(frozen=True)
 class PoseVerification(Verification):
-    """A :class:`~qkinlib.cases.Verification` plus the pose errors ``(n,)`` (m, rad)."""
+    """A :class:`~qkinlib.problem.Verification` plus the pose errors ``(n,)`` (m, rad)."""
 
     position_error: np.ndarray | None = None
     orientation_error: np.ndarray | None = None
@@ -52,7 +52,7 @@ class PoseVerification(Verification):
 class SpatialCase(Case):
     """A chain reaching ``target_pose`` (4x4, m) on a joint grid, made by :func:`spatial_case`.
 
-    Besides the :class:`~qkinlib.cases.Case` fields: ``chain``, ``target_pose`` and
+    Besides the :class:`~qkinlib.problem.Case` fields: ``chain``, ``target_pose`` and
     ``alpha_R`` (m^2/rad^2).
     """
 

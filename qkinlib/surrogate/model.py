@@ -444,7 +444,7 @@ def _arm_circuit(arm: PlanarArm, names: tuple[str, ...]) -> ArmCircuit:
 def build_model(
     case: Case, *, layers: int = 1, length_encoding: str = "arccos", circuit: str = "kinematic"
 ):
-    """The surrogate circuit family for ``case`` (its arms are :class:`PlanarArm` s).
+    """The surrogate circuit family for ``case`` (each arm a :class:`~qkinlib.problem.PlanarArm`).
 
     ``length_encoding``: ``"arccos"`` (FK exactly in the spectrum) or ``"linear"``;
     ``circuit``: ``"kinematic"`` (:class:`SurrogateModel`, <= 8 layers, 10 wires per arm,
