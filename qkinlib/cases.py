@@ -18,7 +18,7 @@ __all__ = ["one_dof", "two_dof", "dual_arm", "planar_chain", "planar_arm"]
 TWO_PI = 2.0 * np.pi
 LENGTH_BOUNDS = (0.1, 2.0)  # m
 DEFAULT_TOLERANCE = 0.005  # m
-ONE_DOF_TARGET = (np.cos(np.pi / 3), np.sin(np.pi / 3))  # m; on the unit circle at pi/3 rad
+ONE_DOF_TARGET = (float(np.cos(np.pi / 3)), float(np.sin(np.pi / 3)))  # m; unit circle at pi/3 rad
 
 
 def _angle_axis(name: str, qubits: int) -> Axis:
