@@ -464,10 +464,32 @@ def grover(
 ) -> GroverResult:
     """Grover search (amplitude amplification from ``state_preparation``) for ``cost <= epsilon``.
 
-    ``cost``: a vector ``(2**N,)`` (with the ``case`` that verifies or the ``grid`` that
-    decodes), a Case, a Cost or a MarkedSet; ``epsilon`` in cost units (m^2 for the cases).
-    ``iterations``: ``K``, default ``floor(pi/4 sqrt(M/m))`` (``floor(pi/(4 sqrt(a)))`` from
-    ``A``); ``oracle``: the ``S_f`` form. Runs beyond the budgets are refused before marking.
+    Parameters
+    ----------
+    cost : Case, Cost, MarkedSet or array of shape (2**N,)
+        What to search: a case (its cost, grid and verification), a cost over a grid, a
+        marked set, or a cost vector (with the ``case`` that verifies or the ``grid`` that
+        decodes it).
+    epsilon : float
+        The threshold, in cost units (m^2 for the paper's cases: the tolerance squared).
+    method : {"exact", "statevector", "circuit", "qulacs"}
+        The simulator (``METHODS``); all four give the same distribution.
+    iterations : int, optional
+        ``K``; default ``floor(pi/4 sqrt(M/m))``, or ``floor(pi/(4 sqrt(a)))`` from ``A``.
+    shots : int
+        Measurements drawn from the final state.
+    seed : int, optional
+        Seed of the draw (and of the simulators that sample).
+    state_preparation : StatePreparation, optional
+        ``A``; default the uniform superposition ``H^N``.
+    oracle : {"auto", "diagonal", "marked"}
+        The form of ``S_f`` in circuits.
+
+    Returns
+    -------
+    GroverResult
+        Counts, the decoded and verified solutions, ``status`` and work done. Runs beyond the
+        time or memory budget (:mod:`qkinlib.budget`) are refused before the marking.
 
     Examples
     --------
