@@ -29,6 +29,7 @@ from unittest import mock
 import numpy as np
 import pytest
 from attack_support import run_limited
+from hardware_support import ghz
 from matplotlib.figure import Figure
 from qiskit import QuantumCircuit
 from qiskit.quantum_info import SparsePauliOp
@@ -94,15 +95,6 @@ def bad(code: str, good=None) -> list:
     return [] if kind == "=" else simple[kind] + none
 
 
-def _ghz(n: int = 2) -> QuantumCircuit:
-    qc = QuantumCircuit(n, name=f"ghz{n}")
-    qc.h(0)
-    for i in range(n - 1):
-        qc.cx(i, i + 1)
-    qc.measure_all()
-    return qc
-
-
 C1, C2, CD = cases.one_dof(3), cases.two_dof(2), cases.dual_arm(2)
 C12 = cases.one_dof(2)
 GRID = C2.grid
@@ -122,7 +114,7 @@ PARAMS = surrogate.SurrogateParams(  # readout weights non-zero: Qiskit refuses 
 )
 LEARNED = surrogate.learn_state_preparation(COST16, C12.grid, temperature=0.1, steps=2)
 DEVICE = hw.emulated_device("fake_manila")
-GHZ = _ghz(2)
+GHZ = ghz(2)
 COUNTS = CircuitCounts("ghz2", (0, 1), {"00": 40, "11": 60})
 RUN = SampleRun(
     "ghz2", "fake_manila", False, None, "done", 100, 1, {}, "2026-01-01T00:00:00+00:00", {}, ()

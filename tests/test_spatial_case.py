@@ -8,21 +8,10 @@ import pytest
 
 from qkinlib import classical, search
 from qkinlib.cost import OrientationTerm, PositionTerm
-from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
+from qkinlib.spatial import spatial_case
 from qkinlib.surrogate import analysis
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
-
-
-@pytest.fixture(scope="module")
-def puma():
-    return from_toolbox(toolbox_model("Puma560"))
-
-
-@pytest.fixture(scope="module")
-def small_case(puma):
-    poses, _ = random_reachable_poses(puma, 1, seed=4)
-    return spatial_case(puma, poses[0], 3, tolerance=0.25, orientation_tolerance=0.6)
 
 
 def test_terms_declare_position_and_orientation_by_type(small_case):

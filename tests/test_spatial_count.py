@@ -4,25 +4,13 @@ import dataclasses
 import warnings
 
 import numpy as np
-import pytest
 
 from qkinlib import search
 from qkinlib.cost import Cost, Term
-from qkinlib.spatial import from_toolbox, random_reachable_poses, spatial_case, toolbox_model
+from qkinlib.spatial import random_reachable_poses, spatial_case
 from qkinlib.spatial.count import _split_joint
 
 warnings.filterwarnings("ignore", category=DeprecationWarning)
-
-
-@pytest.fixture(scope="module")
-def puma():
-    return from_toolbox(toolbox_model("Puma560"))
-
-
-@pytest.fixture(scope="module")
-def small_case(puma):
-    poses, _ = random_reachable_poses(puma, 1, seed=4)
-    return spatial_case(puma, poses[0], 3, tolerance=0.25, orientation_tolerance=0.6)
 
 
 def test_split_count_equals_brute_force_to_the_last_state(small_case):
