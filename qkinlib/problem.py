@@ -193,11 +193,14 @@ class Case:
         p = array(positions, "positions", unit="m")
         if p.shape[-2:] != (len(self.arms), 2):
             raise ValueError(f"positions must have shape (n, {len(self.arms)}, 2), got {p.shape}")
+        return self._position_cost(p)
+
+    def _position_cost(self, p: np.ndarray) -> np.ndarray:
         return np.sum(np.sum((p - self.targets) ** 2, axis=-1), axis=-1)
 
     def position_cost(self, values) -> np.ndarray:
         """Analytic position cost (m^2) of configurations ``(n, num_axes)``."""
-        return self.cost_from_positions(self.end_effectors(values))
+        return self._position_cost(self.end_effectors(values))
 
     def arm_clearance(self, values) -> np.ndarray:
         """Closest approach (m) between links of different arms; 0 when they touch."""
@@ -233,7 +236,7 @@ class Case:
         """Check decoded configurations ``(n, num_axes)`` against analytic kinematics."""
         z = np.atleast_2d(self.grid._configurations(values))
         p = self.end_effectors(z)
-        c = Case.cost_from_positions(self, p)
+        c = self._position_cost(p)
         extra = {}
         if self.grasp_object is not None:
             centre = np.asarray(self.grasp_object[0], dtype=float)
