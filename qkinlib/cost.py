@@ -163,6 +163,17 @@ class Cost:
                 total = total + t.weight * t.evaluate(z)
         return finite_result(total, "the weighted sum of the cost terms")
 
+    @property
+    def position_only(self) -> PositionTerm | None:
+        """The cost's one active term if it is a unit-weight :class:`PositionTerm`, else ``None``.
+
+        The structure closed-form counts and compiled oracles rely on, read from the type.
+        """
+        active = [t for t in self.terms if t.weight != 0.0]
+        if len(active) == 1 and isinstance(active[0], PositionTerm) and active[0].weight == 1.0:
+            return active[0]
+        return None
+
     def terms_at(self, values) -> dict[str, np.ndarray]:
         """Each term's unweighted value at ``values``, keyed by term name."""
         z = self.grid._configurations(values)

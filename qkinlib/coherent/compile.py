@@ -72,13 +72,14 @@ def _control_mask(case: Case, levels: np.ndarray, controls) -> np.ndarray:
 
 
 def _position_term(case: Case) -> PositionTerm:
-    active = [t for t in case.cost.terms if t.weight != 0.0]
-    if len(active) != 1 or not isinstance(active[0], PositionTerm) or active[0].weight != 1.0:
+    term = case.cost.position_only
+    if term is None:
+        active = [t for t in case.cost.terms if t.weight != 0.0]
         raise ValueError(
             f"only the unit-weight position cost (a PositionTerm) can be compiled; case "
             f"{case.name!r} has {[(type(t).__name__, t.name, t.weight) for t in active]}"
         )
-    return active[0]
+    return term
 
 
 def decompose_case(case: Case) -> Decomposition:

@@ -15,7 +15,7 @@ import numpy as np
 from .. import budget
 from ..budget import memory_budget_bytes
 from ..cases import Case
-from ..cost import PositionTerm, position_error
+from ..cost import position_error
 from ..encoding import Axis
 from ..sweep import check_executor, imap_blocks
 from ..validation import boolean, generator, integer, real
@@ -47,14 +47,6 @@ _PAIR_SECONDS = 1e-6  # per configuration of one arm (s)
 
 def _insert_zero_bits(x: np.ndarray, offset: int, width: int) -> np.ndarray:
     return (x & ((1 << offset) - 1)) | ((x >> offset) << (offset + width))
-
-
-def _position_term(case) -> PositionTerm | None:
-    """The case's cost when it is one PositionTerm of weight 1, else ``None``."""
-    active = [t for t in case.cost.terms if t.weight != 0.0]
-    if len(active) == 1 and isinstance(active[0], PositionTerm) and active[0].weight == 1.0:
-        return active[0]
-    return None
 
 
 @dataclass(frozen=True)
@@ -117,7 +109,7 @@ class ArcCounter:
     @staticmethod
     def build(case: Case, epsilon: float) -> ArcCounter | None:
         """The counter of ``case`` (one PositionTerm, one arm, periodic first joint), or None."""
-        term = _position_term(case)
+        term = case.cost.position_only
         if term is None or len(case.arms) != 1:
             return None
         arm = case.arms[0]
@@ -395,7 +387,7 @@ def _pair_count(space: SearchSpace, epsilon: float, targets) -> BlockMarkedSet:
 
 def _closed_form(space: SearchSpace, epsilon: float) -> BlockMarkedSet | None:
     case = space.case
-    term = _position_term(case)
+    term = case.cost.position_only
     if term is None:
         return None
     if len(case.arms) == 1:
